@@ -1,0 +1,656 @@
+"""The planar 3R arm with a passive third joint: kinematics, dynamics, PFL, torques.
+
+The equations of motion are derived once per process with
+:mod:`sympy.physics.mechanics` (:func:`derive_arm_model`, Lagrange's method on
+three rigid bodies) and lambdified into vectorised NumPy functions; nothing is
+typed by hand and nothing symbolic happens at import time.  The derivation keeps
+the link lengths ``l_1..l_3``, masses ``m_1..m_3`` and ``g_0`` as symbols, so
+one derivation serves every :class:`Arm3R`.
+
+Conventions (``DESIGN.md``): joint 1 at the origin; relative joint angles, ``q1``
+from the x axis, ``q2`` from link 1, ``q3`` (passive) from link 2; links are thin
+uniform rods (centre of mass at ``l/2``, inertia ``m l^2 / 12``); gravity ``g0``
+acts along ``-y``.  ``(x, y)`` is the base of link 3 (the passive joint axis)
+and ``theta = q1 + q2 + q3`` its orientation, the coordinates ``q'`` of eq. (7)
+of De Luca and Oriolo (2002).
+
+Every numeric method broadcasts over leading axes: a state array of shape
+``(..., 3)`` gives results of shape ``(...)``, ``(..., 3)`` or ``(..., 3, 3)``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+__all__ = ["Arm3R", "ArmModel", "derive_arm_model"]
+
+_ELBOWS = ("up", "down")
+# Relative tolerance for matching a plan's K and g0 to the arm's.
+_PARAM_RTOL = 1e-12
+# |cos q2| may exceed 1 by rounding on the workspace boundary.
+_REACH_TOL = 1e-12
+
+
+# ---------------------------------------------------------------------------
+# Symbolic derivation (lazy, cached)
+# ---------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class ArmModel:
+    """The 3R arm derived with :mod:`sympy.physics.mechanics`.
+
+    All expressions are in plain symbols (no functions of time):
+    ``M(q) ddq + c(q, dq) + g(q) = tau``.
+
+    Attributes
+    ----------
+    q, dq : tuple of Symbol
+        Joint angles ``q_1..q_3`` and rates.
+    lengths, masses : tuple of Symbol
+        ``l_1..l_3`` and ``m_1..m_3`` (positive).
+    g0 : Symbol
+        ``g_0``, gravity along ``-y``.
+    M : Matrix
+        3x3 inertia matrix.
+    c : Matrix
+        Coriolis and centrifugal vector (zero at ``dq = 0``).
+    g : Matrix
+        Gravity vector (the gradient of ``potential``).
+    kinetic, potential : Expr
+        Kinetic and potential energy.
+    fk : Matrix
+        ``(x, y, theta)``: base of link 3 and its orientation.
+    jacobian : Matrix
+        ``d fk / dq`` (3x3); its top-left 2x2 block is the ``J`` of eq. (8).
+    jdot_dq : Matrix
+        ``d/dt(jacobian) dq``, the velocity-product part of the task acceleration.
+    method : LagrangesMethod
+        The mechanics object, in the dynamic symbols ``q_t``.
+    q_t : tuple of Function
+        Dynamic symbols used by ``method``.
+    frames, mass_centres, joints, bodies, loads
+        The mechanics objects the derivation is built from (``joints[i]`` is the
+        axis of joint ``i + 1``; ``joints[3]`` is the tip).
+    """
+
+    q: tuple
+    dq: tuple
+    lengths: tuple
+    masses: tuple
+    g0: object
+    M: object
+    c: object
+    g: object
+    kinetic: object
+    potential: object
+    fk: object
+    jacobian: object
+    jdot_dq: object
+    method: object
+    q_t: tuple
+    frames: tuple
+    mass_centres: tuple
+    joints: tuple
+    bodies: tuple
+    loads: tuple
+
+    @property
+    def params(self):
+        """``(l_1, l_2, l_3, m_1, m_2, m_3, g_0)``, the order of the numeric arguments."""
+        return (*self.lengths, *self.masses, self.g0)
+
+    def to_plain(self, expr):
+        """Replace the dynamic symbols of ``method`` by the plain ``q``, ``dq``."""
+        import sympy.physics.mechanics as me
+
+        t = me.dynamicsymbols._t
+        sub = {qt.diff(t): d for qt, d in zip(self.q_t, self.dq)}
+        sub.update(dict(zip(self.q_t, self.q)))
+        return me.msubs(expr, sub)
+
+
+@lru_cache(maxsize=None)
+def derive_arm_model() -> ArmModel:
+    """Derive the 3R arm's equations of motion with Lagrange's method, once per process.
+
+    Three thin uniform rods in a chain of revolute joints with relative angles;
+    gravity ``g_0`` along ``-y`` acts at each centre of mass.  ``c`` and ``g``
+    are split from the forcing vector ``-(c + g)``: ``c`` is its part that is
+    quadratic in the rates, ``g`` the part that is not.
+
+    Returns
+    -------
+    ArmModel
+    """
+    import sympy as sp
+    import sympy.physics.mechanics as me
+    from sympy.simplify.fu import TR10i
+
+    q_t = tuple(me.dynamicsymbols("q1:4"))
+    lengths = sp.symbols("l_1:4", positive=True)
+    masses = sp.symbols("m_1:4", positive=True)
+    g0 = sp.Symbol("g_0", real=True)          # same symbol as passive_last_joint.symbolic
+
+    N = me.ReferenceFrame("N")
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    frames, centres, joints, bodies, loads = [], [], [O], [], []
+    parent, joint = N, O
+    for i in range(3):
+        # Relative angle: link i+1 is rotated by q_{i+1} from the previous link.
+        A = me.ReferenceFrame(f"L{i + 1}")
+        A.orient_axis(parent, parent.z, q_t[i])
+        G = joint.locatenew(f"G{i + 1}", lengths[i] / 2 * A.x)
+        G.v2pt_theory(joint, N, A)
+        inertia = me.inertia(A, 0, 0, masses[i] * lengths[i] ** 2 / 12)
+        bodies.append(me.RigidBody(f"link{i + 1}", G, A, masses[i], (inertia, G)))
+        loads.append((G, -masses[i] * g0 * N.y))
+        nxt = joint.locatenew(f"P{i + 2}", lengths[i] * A.x)
+        nxt.v2pt_theory(joint, N, A)
+        frames.append(A)
+        centres.append(G)
+        joints.append(nxt)
+        parent, joint = A, nxt
+
+    lagrangian = me.Lagrangian(N, *bodies)
+    method = me.LagrangesMethod(lagrangian, q_t, forcelist=loads, frame=N)
+    method.form_lagranges_equations()
+
+    q = sp.symbols("q_1:4", real=True)
+    dq = sp.symbols(r"\dot{q}_1:4", real=True)
+    t = me.dynamicsymbols._t
+    plain = {qt.diff(t): d for qt, d in zip(q_t, dq)}
+    plain.update(dict(zip(q_t, q)))
+
+    # Chained rotations leave products such as sin(q1) cos(q2) + cos(q1) sin(q2);
+    # TR10i folds them back into sin(q1 + q2) cheaply (trigsimp would take seconds).
+    def tidy(e):
+        return TR10i(sp.expand(e))
+
+    M = me.msubs(method.mass_matrix, plain).applyfunc(tidy)
+    forcing = me.msubs(method.forcing, plain)
+    c = (-forcing.subs(g0, 0)).applyfunc(tidy)
+    g = (-forcing.subs(dict.fromkeys(dq, 0))).applyfunc(tidy)
+    kinetic = tidy(me.msubs(sum(b.kinetic_energy(N) for b in bodies), plain))
+    potential = sum(m * g0 * G.pos_from(O).dot(N.y) for m, G in zip(masses, centres))
+    potential = tidy(me.msubs(potential, plain))
+
+    base3 = joints[2].pos_from(O)              # axis of the passive joint
+    fk = sp.Matrix([tidy(me.msubs(base3.dot(N.x), plain)), tidy(me.msubs(base3.dot(N.y), plain)), sum(q)])
+    jac = fk.jacobian(q)
+    jdot_dq = ((jac * sp.Matrix(dq)).jacobian(q) * sp.Matrix(dq)).applyfunc(sp.factor_terms)
+
+    return ArmModel(
+        q=q, dq=dq, lengths=lengths, masses=masses, g0=g0, M=M, c=c, g=g,
+        kinetic=kinetic, potential=potential, fk=fk, jacobian=jac, jdot_dq=jdot_dq,
+        method=method, q_t=q_t, frames=tuple(frames), mass_centres=tuple(centres),
+        joints=tuple(joints), bodies=tuple(bodies), loads=tuple(loads),
+    )
+
+
+@lru_cache(maxsize=None)
+def _numeric():
+    """Lambdify the model once: every function takes ``(q1, q2, q3, dq1, dq2, dq3, l1..l3, m1..m3, g0)``."""
+    import sympy as sp
+
+    model = derive_arm_model()
+    args = (*model.q, *model.dq, *model.params)
+
+    def make(matrix):
+        entries = list(matrix)
+        return sp.lambdify(args, entries, modules="numpy", cse=True), matrix.shape
+
+    return {
+        "M": make(model.M),
+        "c": make(model.c),
+        "g": make(model.g),
+        "J": make(model.jacobian),
+        "h": make(model.jdot_dq),
+        "E": make(sp.Matrix([model.kinetic + model.potential])),
+    }
+
+
+def _evaluate(name, q, dq, params):
+    """Evaluate lambdified matrix ``name`` and stack its entries on trailing axes."""
+    func, shape = _numeric()[name]
+    lead = np.broadcast_shapes(q.shape[:-1], dq.shape[:-1])
+    entries = func(*np.moveaxis(q, -1, 0), *np.moveaxis(dq, -1, 0), *params)
+    # Constant entries come back as Python scalars: broadcast them.
+    out = np.stack([np.broadcast_to(np.asarray(e, dtype=float), lead) for e in entries], axis=-1)
+    return out.reshape(lead + ((shape[0],) if shape[1] == 1 else shape))
+
+
+# ---------------------------------------------------------------------------
+# Input checking
+# ---------------------------------------------------------------------------
+
+def _vector(value, name, n=3, allowed=None):
+    """A float array with trailing axis of length ``n`` (or one of ``allowed``)."""
+    arr = np.asarray(value, dtype=float)
+    ok = allowed if allowed is not None else (n,)
+    if arr.ndim == 0 or arr.shape[-1] not in ok:
+        want = " or ".join(f"(..., {k})" for k in ok)
+        raise ValueError(f"{name} must have shape {want}, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite")
+    return arr
+
+
+def _scalars(names, values):
+    """Broadcast finite float arrays; the error names the offending argument."""
+    arrs = []
+    for name, v in zip(names, values):
+        a = np.asarray(v, dtype=float)
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"{name} must be finite")
+        arrs.append(a)
+    try:
+        return np.broadcast_arrays(*arrs)
+    except ValueError:
+        shapes = ", ".join(f"{n}: {a.shape}" for n, a in zip(names, arrs))
+        raise ValueError(f"arguments do not broadcast together ({shapes})") from None
+
+
+def _positive_triple(value, name):
+    try:
+        vals = tuple(float(v) for v in value)
+    except TypeError:
+        raise ValueError(f"{name} must be three positive numbers, got {value!r}") from None
+    if len(vals) != 3 or not all(math.isfinite(v) and v > 0 for v in vals):
+        raise ValueError(f"{name} must be three finite numbers > 0, got {value!r}")
+    return vals
+
+
+def _close(a, b):
+    return abs(a - b) <= _PARAM_RTOL * max(abs(a), abs(b))
+
+
+# ---------------------------------------------------------------------------
+# The arm
+# ---------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Arm3R:
+    """Planar 3R arm whose third (last) joint is passive.
+
+    Parameters
+    ----------
+    lengths : three floats > 0
+        Link lengths ``(l1, l2, l3)`` in m.
+    masses : three floats > 0
+        Link masses ``(m1, m2, m3)`` in kg; links are thin uniform rods.
+    g0 : float
+        Gravity along ``-y`` in m/s^2, ``9.81 cos(psi)``; use exactly ``0.0``
+        for the horizontal plane.
+    elbow : {"up", "down"}
+        Inverse-kinematics branch: "up" means ``q2`` in ``(-pi, 0)``, "down"
+        means ``q2`` in ``(0, pi)``.
+
+    Examples
+    --------
+    >>> arm = Arm3R()
+    >>> round(arm.K, 12)
+    0.666666666667
+    >>> q = arm.inverse_kinematics(0.5, 1.0, 0.0)
+    >>> [round(float(v), 12) for v in arm.forward_kinematics(q)]
+    [0.5, 1.0, 0.0]
+    """
+
+    lengths: tuple = (1.5, 1.5, 1.0)
+    masses: tuple = (10.0, 5.0, 1.0)
+    g0: float = 0.0
+    elbow: str = "up"
+
+    def __post_init__(self):
+        object.__setattr__(self, "lengths", _positive_triple(self.lengths, "lengths"))
+        object.__setattr__(self, "masses", _positive_triple(self.masses, "masses"))
+        try:
+            g0 = float(self.g0)
+        except (TypeError, ValueError):
+            raise ValueError(f"g0 must be a finite number, got {self.g0!r}") from None
+        if not math.isfinite(g0):
+            raise ValueError(f"g0 must be a finite number, got {self.g0!r}")
+        object.__setattr__(self, "g0", g0)
+        if self.elbow not in _ELBOWS:
+            raise ValueError(f'elbow must be "up" or "down", got {self.elbow!r}')
+
+    # -- link data ----------------------------------------------------------
+
+    @property
+    def com_distances(self):
+        """Distances ``d_i`` of the centres of mass from the joint axes: ``l_i / 2``."""
+        return tuple(l / 2 for l in self.lengths)
+
+    @property
+    def inertias(self):
+        """Barycentric inertias ``I_i = m_i l_i^2 / 12`` of the rods."""
+        return tuple(m * l * l / 12 for m, l in zip(self.masses, self.lengths))
+
+    @property
+    def K(self):
+        """Distance of the last link's centre of percussion from its base.
+
+        ``K = (I3 + m3 d3^2) / (m3 d3)``, which for the thin uniform rod is
+        exactly ``2 l3 / 3``; that closed form is returned so that it matches a
+        plan made with ``K = 2 l3 / 3`` bit for bit.
+        """
+        return 2.0 * self.lengths[2] / 3.0
+
+    @property
+    def _params(self):
+        return (*self.lengths, *self.masses, self.g0)
+
+    # -- joint-space model --------------------------------------------------
+
+    def mass_matrix(self, q):
+        """Inertia matrix ``M(q)``, shape ``(..., 3, 3)``, symmetric positive definite."""
+        q = _vector(q, "q")
+        return _evaluate("M", q, np.zeros(3), self._params)
+
+    def coriolis(self, q, dq):
+        """Coriolis and centrifugal vector ``c(q, dq)``, shape ``(..., 3)``."""
+        q, dq = _vector(q, "q"), _vector(dq, "dq")
+        return _evaluate("c", q, dq, self._params)
+
+    def gravity(self, q):
+        """Gravity vector ``g(q)``, shape ``(..., 3)`` (zero when ``g0 == 0``)."""
+        q = _vector(q, "q")
+        return _evaluate("g", q, np.zeros(3), self._params)
+
+    def energy(self, q, dq):
+        """Total energy (kinetic + potential, zero potential at ``y = 0``), shape ``(...)``."""
+        q, dq = _vector(q, "q"), _vector(dq, "dq")
+        return _evaluate("E", q, dq, self._params)[..., 0]
+
+    def inverse_dynamics(self, q, dq, ddq):
+        """Joint torques ``tau = M ddq + c + g``, shape ``(..., 3)``.
+
+        On a motion that respects the passive joint, ``tau[..., 2]`` is ~0.
+        """
+        q, dq, ddq = _vector(q, "q"), _vector(dq, "dq"), _vector(ddq, "ddq")
+        p = self._params
+        M = _evaluate("M", q, dq, p)
+        return np.einsum("...ij,...j->...i", M, ddq) + _evaluate("c", q, dq, p) + _evaluate("g", q, dq, p)
+
+    def forward_dynamics(self, q, dq, tau):
+        """Joint accelerations ``ddq = M^-1 (tau - c - g)``, shape ``(..., 3)``.
+
+        Parameters
+        ----------
+        q, dq : array_like, shape (..., 3)
+        tau : array_like, shape (..., 2) or (..., 3)
+            Active torques ``(tau1, tau2)``; a third component (0 for the
+            passive joint) is padded when omitted, and any nonzero value is
+            applied as an external torque on joint 3 (e.g. friction).
+        """
+        q, dq = _vector(q, "q"), _vector(dq, "dq")
+        tau = _vector(tau, "tau", allowed=(2, 3))
+        if tau.shape[-1] == 2:
+            tau = np.concatenate([tau, np.zeros(tau.shape[:-1] + (1,))], axis=-1)
+        p = self._params
+        M = _evaluate("M", q, dq, p)
+        rhs = tau - _evaluate("c", q, dq, p) - _evaluate("g", q, dq, p)
+        lead = np.broadcast_shapes(M.shape[:-2], rhs.shape[:-1])
+        M, rhs = np.broadcast_to(M, lead + (3, 3)), np.broadcast_to(rhs, lead + (3,))
+        return np.linalg.solve(M, rhs[..., None])[..., 0]
+
+    # -- kinematics ---------------------------------------------------------
+
+    def forward_kinematics(self, q):
+        """Base of link 3 and its orientation.
+
+        Parameters
+        ----------
+        q : array_like, shape (..., 3)
+            Relative joint angles.
+
+        Returns
+        -------
+        x, y, theta : ndarray, shape (...)
+            ``theta = q1 + q2 + q3``, not wrapped.
+        """
+        q = _vector(q, "q")
+        l1, l2, _ = self.lengths
+        a1, a12 = q[..., 0], q[..., 0] + q[..., 1]
+        return (l1 * np.cos(a1) + l2 * np.cos(a12), l1 * np.sin(a1) + l2 * np.sin(a12),
+                q[..., 0] + q[..., 1] + q[..., 2])
+
+    def jacobian(self, q):
+        """Jacobian ``d(x, y, theta)/dq``, shape ``(..., 3, 3)``.
+
+        Its top-left 2x2 block is the ``J(q1, q2)`` of eq. (8); the last row is ``(1, 1, 1)``.
+        """
+        q = _vector(q, "q")
+        return _evaluate("J", q, np.zeros(3), self._params)
+
+    def task_velocity(self, q, dq):
+        """Rates ``(dx, dy, dtheta) = J(q) dq``, each of shape ``(...)``."""
+        q, dq = _vector(q, "q"), _vector(dq, "dq")
+        v = np.einsum("...ij,...j->...i", _evaluate("J", q, dq, self._params), dq)
+        return v[..., 0], v[..., 1], v[..., 2]
+
+    def inverse_kinematics(self, x, y, theta):
+        """Joint angles placing the base of link 3 at ``(x, y)`` with orientation ``theta``.
+
+        Parameters
+        ----------
+        x, y, theta : array_like, broadcastable
+            Base of link 3 (m) and its orientation (rad).
+
+        Returns
+        -------
+        q : ndarray, shape (..., 3)
+            ``q1`` in ``[-pi, pi)``, ``q2`` on the arm's elbow branch
+            (``-acos`` for "up", ``+acos`` for "down"), and
+            ``q3 = theta - q1 - q2`` so that ``q1 + q2 + q3 == theta`` exactly.
+
+        Raises
+        ------
+        ValueError
+            When ``(x, y)`` lies outside the annulus
+            ``|l1 - l2| <= sqrt(x^2 + y^2) <= l1 + l2``.
+        """
+        x, y, theta = _scalars(("x", "y", "theta"), (x, y, theta))
+        l1, l2, _ = self.lengths
+        r2 = x * x + y * y
+        c2 = (r2 - l1 * l1 - l2 * l2) / (2 * l1 * l2)
+        bad = np.abs(c2) > 1 + _REACH_TOL
+        if np.any(bad):
+            i = np.flatnonzero(bad.ravel())[0]
+            xi, yi = x.ravel()[i], y.ravel()[i]
+            raise ValueError(
+                f"(x, y) out of reach at {int(bad.sum())} of {bad.size} point(s), first "
+                f"(x, y) = ({xi:.6g}, {yi:.6g}) at distance {math.hypot(xi, yi):.6g} from "
+                f"joint 1; reachable distances are {abs(l1 - l2):.6g} <= sqrt(x^2 + y^2) "
+                f"<= {l1 + l2:.6g} (= |l1 - l2| and l1 + l2)")
+        c2 = np.clip(c2, -1.0, 1.0)
+        q2 = np.arccos(c2) * (-1.0 if self.elbow == "up" else 1.0)
+        q1 = np.arctan2(y, x) - np.arctan2(l2 * np.sin(q2), l1 + l2 * np.cos(q2))
+        q1 = (q1 + np.pi) % (2 * np.pi) - np.pi
+        return np.stack([q1, q2, theta - q1 - q2], axis=-1)
+
+    def joint_motion(self, x, y, theta, dx=0.0, dy=0.0, dtheta=0.0, ddx=0.0, ddy=0.0, ddtheta=0.0):
+        """Joint positions, rates and accelerations of a motion of ``(x, y, theta)``.
+
+        ``q`` from :meth:`inverse_kinematics`, ``dq = J^-1 (dx, dy, dtheta)``,
+        ``ddq = J^-1 ((ddx, ddy, ddtheta) - Jdot dq)``.
+
+        Returns
+        -------
+        q, dq, ddq : ndarray, shape (..., 3)
+
+        Raises
+        ------
+        ValueError
+            Out of reach, or at a kinematic singularity (``sin q2 = 0``) where
+            the rates do not determine ``dq``.
+        """
+        names = ("x", "y", "theta", "dx", "dy", "dtheta", "ddx", "ddy", "ddtheta")
+        x, y, theta, dx, dy, dtheta, ddx, ddy, ddtheta = _scalars(
+            names, (x, y, theta, dx, dy, dtheta, ddx, ddy, ddtheta))
+        q = self.inverse_kinematics(x, y, theta)
+        J = self._regular_jacobian(q)
+        dq = np.linalg.solve(J, np.stack([dx, dy, dtheta], axis=-1)[..., None])[..., 0]
+        h = _evaluate("h", q, dq, self._params)
+        ddq = np.linalg.solve(J, (np.stack([ddx, ddy, ddtheta], axis=-1) - h)[..., None])[..., 0]
+        return q, dq, ddq
+
+    def _regular_jacobian(self, q):
+        s2 = np.sin(q[..., 1])
+        if np.any(np.abs(s2) < 1e-12):
+            raise ValueError("kinematic singularity: sin(q2) = 0 (arm stretched or folded), "
+                             "the base velocity of link 3 does not determine the joint rates")
+        return _evaluate("J", q, np.zeros(3), self._params)
+
+    # -- the model in the paper's coordinates q' = (x, y, theta) ---------------
+
+    def task_space_model(self, x, y, theta, dx, dy, dtheta):
+        """The dynamics in the coordinates ``(x, y, theta)`` of eq. (7).
+
+        From ``M ddq + c + g = tau`` with ``q' = fk(q)``, ``dq' = J dq``,
+        ``ddq' = J ddq + Jdot dq`` and ``tau = J^T F``:
+        ``B = J^-T M J^-1``, ``c' = J^-T (c - M J^-1 Jdot dq)``, ``g' = J^-T g``,
+        so that ``B ddq' + c' + g' = (F_x, F_y, F_theta)`` with
+        ``F_theta = tau_3 = 0`` for the passive joint.
+
+        Parameters
+        ----------
+        x, y, theta, dx, dy, dtheta : array_like, broadcastable
+            State of the last link; the joint state comes from the arm's elbow branch.
+
+        Returns
+        -------
+        B : ndarray, shape (..., 3, 3)
+            Last row and column ``(-m3 d3 s, m3 d3 c, I3 + m3 d3^2)``.
+        c : ndarray, shape (..., 3)
+            Last entry 0.
+        g : ndarray, shape (..., 3)
+            Last entry ``g0 m3 d3 cos(theta)``.
+        """
+        q, dq, _ = self.joint_motion(x, y, theta, dx, dy, dtheta)
+        p = self._params
+        J = _evaluate("J", q, dq, p)
+        M = _evaluate("M", q, dq, p)
+        JT = np.swapaxes(J, -1, -2)
+        Jinv = np.linalg.inv(J)
+        B = np.linalg.solve(JT, M @ Jinv)
+        h = _evaluate("h", q, dq, p)
+        rhs = _evaluate("c", q, dq, p) - np.einsum("...ij,...j->...i", M @ Jinv, h)
+        c = np.linalg.solve(JT, rhs[..., None])[..., 0]
+        g = np.linalg.solve(JT, _evaluate("g", q, dq, p)[..., None])[..., 0]
+        return B, c, g
+
+    def pfl_model(self, x, y, theta, dx, dy, dtheta):
+        """Terms of the partially linearizing feedback (10), as printed in the paper.
+
+        ``B_hat = B_a - m3^2 d3^2 / (I3 + m3 d3^2) [[s^2, -s c], [-s c, c^2]]`` and
+        ``g_hat = g_a - g0 m3 d3 c / (I3 + m3 d3^2) (-m3 d3 s, m3 d3 c)``, with
+        ``B_a, c_a, g_a`` the ``(x, y)`` blocks of :meth:`task_space_model`.
+
+        Returns
+        -------
+        B_hat : ndarray, shape (..., 2, 2)
+        c_a, g_hat : ndarray, shape (..., 2)
+        """
+        B, c, g = self.task_space_model(x, y, theta, dx, dy, dtheta)
+        th = np.broadcast_to(np.asarray(theta, dtype=float), c.shape[:-1])
+        s, co = np.sin(th), np.cos(th)
+        m, d, inertia = self.masses[2], self.com_distances[2], self.inertias[2]
+        b33 = inertia + m * d * d
+        outer = np.stack([np.stack([s * s, -s * co], -1), np.stack([-s * co, co * co], -1)], -2)
+        B_hat = B[..., :2, :2] - (m * m * d * d / b33) * outer
+        g_hat = g[..., :2] - (self.g0 * m * d * co / b33)[..., None] * np.stack([-m * d * s, m * d * co], -1)
+        return B_hat, c[..., :2], g_hat
+
+    def pfl_forces(self, x, y, theta, dx, dy, dtheta, ax, ay):
+        """Cartesian forces at the base of link 3 from the PFL (10): ``F_a = B_hat a + c_a + g_hat``.
+
+        Under these forces the base accelerates with ``(ax, ay)`` and the passive
+        link follows ``ddtheta = (s ax - c (ay + g0)) / K``, eq. (11).
+
+        Returns
+        -------
+        F : ndarray, shape (..., 2)
+            ``(F_x, F_y)``.
+        """
+        ax, ay = _scalars(("ax", "ay"), (ax, ay))
+        B_hat, c_a, g_hat = self.pfl_model(x, y, theta, dx, dy, dtheta)
+        a = np.stack([ax, ay], axis=-1)
+        return np.einsum("...ij,...j->...i", B_hat, a) + c_a + g_hat
+
+    def joint_torques(self, q12, F):
+        """Active joint torques from the Cartesian forces at the base of link 3, eq. (8).
+
+        Parameters
+        ----------
+        q12 : array_like, shape (..., 2) or (..., 3)
+            ``(q1, q2)`` (a third component is ignored).
+        F : array_like, shape (..., 2)
+            ``(F_x, F_y)``.
+
+        Returns
+        -------
+        tau : ndarray, shape (..., 2)
+            ``J(q1, q2)^T F``.
+        """
+        q12 = _vector(q12, "q12", allowed=(2, 3))
+        F = _vector(F, "F", n=2)
+        q = np.concatenate([q12[..., :2], np.zeros(q12.shape[:-1] + (1,))], axis=-1)
+        J = _evaluate("J", q, np.zeros(3), self._params)[..., :2, :2]
+        return np.einsum("...ji,...j->...i", J, F)
+
+    # -- along a plan ---------------------------------------------------------
+
+    def _check_plan(self, plan):
+        for name in ("K", "g0"):
+            mine, theirs = float(getattr(self, name)), float(getattr(plan, name))
+            if not _close(mine, theirs):
+                raise ValueError(
+                    f"plan.{name} = {theirs!r} but this arm has {name} = {mine!r}: "
+                    "the plan was made for another last link or another plane")
+
+    def joint_trajectory(self, plan, t):
+        """Joint motion along a plan: ``(q, dq, ddq)``, each of shape ``(N, 3)``.
+
+        ``q1`` is unwrapped along ``t`` (so ``q3 = theta - q1 - q2`` is continuous
+        too); the accelerations use the plan's ``ddx, ddy, ddtheta``.
+        """
+        self._check_plan(plan)
+        s = plan.sample(np.atleast_1d(np.asarray(t, dtype=float)))
+        q, dq, ddq = self.joint_motion(s.x, s.y, s.theta, s.dx, s.dy, s.dtheta, s.ddx, s.ddy, s.ddtheta)
+        q1 = np.unwrap(q[:, 0])
+        q = np.stack([q1, q[:, 1], np.asarray(s.theta, dtype=float) - q1 - q[:, 1]], axis=-1)
+        return q, dq, ddq
+
+    def nominal_torques(self, plan, t):
+        """Active torques along a plan, by the paper's route (10) then (8).
+
+        The plan is sampled at ``t``; the arm's inverse kinematics gives
+        ``(q1, q2)``; ``F_a`` is the PFL (10) with ``a = (ddx, ddy)``, the base
+        accelerations of (15) that the plan carries; ``tau = J^T F_a``.
+
+        Parameters
+        ----------
+        plan : object
+            Has ``K``, ``g0`` and ``sample(t)`` returning arrays ``x, y, theta,
+            dx, dy, dtheta, ddx, ddy`` of shape ``(N,)``.
+        t : array_like, shape (N,)
+
+        Returns
+        -------
+        tau : ndarray, shape (N, 2)
+
+        Raises
+        ------
+        ValueError
+            When ``plan.K`` or ``plan.g0`` differ from the arm's (relative 1e-12).
+        """
+        self._check_plan(plan)
+        s = plan.sample(np.atleast_1d(np.asarray(t, dtype=float)))
+        q = self.inverse_kinematics(s.x, s.y, s.theta)
+        F = self.pfl_forces(s.x, s.y, s.theta, s.dx, s.dy, s.dtheta, s.ddx, s.ddy)
+        return self.joint_torques(q[..., :2], F)

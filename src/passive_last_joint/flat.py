@@ -1,0 +1,184 @@
+"""Numeric maps between robot + compensator state and the flat (linearizing) coordinates.
+
+Every function here is lambdified from the expressions derived in
+:mod:`symbolic` (nothing is typed by hand) and vectorised: arguments
+broadcast against each other like numpy ufuncs.  ``K`` and ``g0`` are
+keyword-only everywhere.
+
+Flat coordinates are stored as an array ``flat[..., k, i]``: the k-th time
+derivative (k = 0..3, or 0..4 with the input ``v``) of the output ``y_{i+1}``,
+the centre of percussion (13).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from typing import NamedTuple
+
+import numpy as np
+import sympy as sp
+
+from . import symbolic as S
+
+__all__ = [
+    "flat_from_state", "state_from_flat", "FlatState", "rho", "decoupling_matrix", "drift",
+    "linearizing_control", "base_accelerations",
+]
+
+_STATE = (S.x, S.y, S.theta, S.dx, S.dy, S.dtheta, S.xi, S.eta)
+_FLAT = tuple(S.Y[k][i] for k in range(4) for i in range(2))
+
+
+def _lambdify(args, exprs):
+    """Lambdify a tuple of expressions into one function returning a broadcast stack.
+
+    Constant entries (e.g. the zero of A) come back from lambdify as Python
+    scalars; broadcasting them against the array entries gives every output
+    the common shape.  Common subexpressions are shared (``cse=True``).
+    """
+    f = sp.lambdify(args, list(exprs), modules="numpy", cse=True)
+
+    def call(*values):
+        out = np.broadcast_arrays(*[np.asarray(v, dtype=float) for v in f(*values)])
+        return np.stack(out, axis=-1)
+
+    return call
+
+
+@lru_cache(maxsize=None)
+def _compiled():
+    d = S.derivation()
+    inv = d.inverse
+    flat_exprs = [e for m in d.flat for e in m]
+    return {
+        "flat": _lambdify(_STATE + (S.K, S.g0), flat_exprs),
+        "rho": _lambdify((S.theta, S.xi, S.g0), [d.rho]),
+        "A": _lambdify((S.theta, S.xi, S.K, S.g0), list(d.A)),
+        "b": _lambdify((S.theta, S.dtheta, S.xi, S.eta, S.K, S.g0), list(d.b)),
+        "control": _lambdify((S.theta, S.dtheta, S.xi, S.eta, S.v1, S.v2, S.K, S.g0), list(d.control)),
+        "feedback": _lambdify((S.theta, S.dtheta, S.xi, S.sigma2, S.K, S.g0),
+                              list(d.feedback) + [d.ddtheta]),
+        # (23) in stages: theta first (atan2 with the branch sign), then the rest given theta.
+        "theta": _lambdify(_FLAT + (S.sgn, S.g0), [inv[S.theta]]),
+        "xi_dtheta": _lambdify((S.theta,) + _FLAT + (S.g0,), [inv[S.xi], inv[S.dtheta]]),
+        "rest": _lambdify((S.theta, S.dtheta) + _FLAT + (S.K, S.g0),
+                          [inv[S.eta], inv[S.x], inv[S.y], inv[S.dx], inv[S.dy]]),
+    }
+
+
+def _finite(name, value):
+    a = np.asarray(value, dtype=float)
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return a
+
+
+def _check_K_g0(K, g0):
+    K = float(_finite("K", K))
+    g0 = float(_finite("g0", g0))
+    if K <= 0:
+        raise ValueError(f"K must be > 0 (distance of the centre of percussion), got {K}")
+    return K, g0
+
+
+def flat_from_state(x, y, theta, dx, dy, dtheta, xi, eta, *, K, g0):
+    """Flat coordinates (13), (14), (16), (19) of a robot + compensator state.
+
+    Returns
+    -------
+    ndarray, shape (..., 4, 2)
+        ``flat[..., k, i]``: k-th derivative of output i.
+    """
+    K, g0 = _check_K_g0(K, g0)
+    out = _compiled()["flat"](x, y, theta, dx, dy, dtheta, xi, eta, K, g0)
+    return out.reshape(out.shape[:-1] + (4, 2))
+
+
+class FlatState(NamedTuple):
+    """Robot + compensator state recovered from flat coordinates by (23)."""
+
+    x: np.ndarray
+    y: np.ndarray
+    theta: np.ndarray
+    dx: np.ndarray
+    dy: np.ndarray
+    dtheta: np.ndarray
+    xi: np.ndarray
+    eta: np.ndarray
+    rho: np.ndarray
+
+
+def state_from_flat(flat, *, K, g0, sign):
+    """Inverse map (23): robot + compensator state from flat coordinates.
+
+    Parameters
+    ----------
+    flat : array_like, shape (..., 4, 2) (extra derivatives beyond 3 are ignored)
+    K, g0 : float
+    sign : +1 or -1 (or an array broadcasting with ``flat[..., 0, 0]``)
+        The sign of rho, which selects the branch of ``theta`` (``theta`` and
+        ``theta + pi`` have the same flat coordinates with opposite rho).
+
+    Returns
+    -------
+    FlatState
+        ``theta`` in (-pi, pi]; unwrap it along a trajectory.
+
+    Notes
+    -----
+    Where rho = 0 the map is undefined: ``dtheta`` is then ``inf`` or ``nan``.
+    Check ``rho`` (or use :class:`planning.Plan`, which does) before relying on it.
+    """
+    K, g0 = _check_K_g0(K, g0)
+    flat = np.asarray(flat, dtype=float)
+    if flat.ndim < 2 or flat.shape[-1] != 2 or flat.shape[-2] < 4:
+        raise ValueError(f"flat must have shape (..., 4, 2) or (..., 5, 2), got {flat.shape}")
+    sign = np.asarray(sign, dtype=float)
+    if not np.all(np.abs(sign) == 1.0):
+        raise ValueError(f"sign must be +1 or -1, got {sign!r}")
+    f = [flat[..., k, i] for k in range(4) for i in range(2)]
+    c = _compiled()
+    with np.errstate(divide="ignore", invalid="ignore"):  # rho = 0: documented inf / nan
+        th = c["theta"](*f, sign, g0)[..., 0]
+        xi_dth = c["xi_dtheta"](th, *f, g0)
+        xi, dth = xi_dth[..., 0], xi_dth[..., 1]
+        eta, x, y, dx, dy = np.moveaxis(c["rest"](th, dth, *f, K, g0), -1, 0)
+    return FlatState(x, y, th, dx, dy, dth, xi, eta, rho(th, xi, g0=g0))
+
+
+def rho(theta, xi, *, g0):
+    """Regularity index (20), ``rho = xi + g0 sin(theta)``."""
+    return _compiled()["rho"](theta, xi, float(g0))[..., 0]
+
+
+def decoupling_matrix(theta, xi, *, K, g0):
+    """``A(theta, xi)`` of the fourth output derivative, shape (..., 2, 2)."""
+    out = _compiled()["A"](theta, xi, float(K), float(g0))
+    return out.reshape(out.shape[:-1] + (2, 2))
+
+
+def drift(theta, dtheta, xi, eta, *, K, g0):
+    """``b(theta, dtheta, xi, eta)`` of the fourth output derivative, shape (..., 2)."""
+    return _compiled()["b"](theta, dtheta, xi, eta, float(K), float(g0))
+
+
+def linearizing_control(theta, dtheta, xi, eta, v, *, K, g0):
+    """The inversion (21): ``sigma = A^{-1} (R^T v - b)``, shape (..., 2).
+
+    ``v`` has shape (..., 2): the desired fourth derivatives of the output.
+    Singular where rho = 0.
+    """
+    v = np.asarray(v, dtype=float)
+    return _compiled()["control"](theta, dtheta, xi, eta, v[..., 0], v[..., 1], float(K), float(g0))
+
+
+def base_accelerations(theta, dtheta, xi, sigma2, *, K, g0):
+    """Feedback (15) and the resulting passive acceleration.
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        ``(ax, ay, ddtheta)``: ``(ax, ay) = R(theta) (xi + K dtheta^2, sigma2)``
+        and ``ddtheta = -(sigma2 + g0 cos theta) / K`` from (12).
+    """
+    return _compiled()["feedback"](theta, dtheta, xi, sigma2, float(K), float(g0))

@@ -1,0 +1,411 @@
+"""State-to-state planning through the flat output, section 5.
+
+A plan is a chain of phases; on each phase the centre of percussion follows
+the 7th-degree polynomial (25) between the flat coordinates of two knot
+states (with their compensator values ``xi``, ``eta``).  The robot and
+compensator trajectories follow by the inverse map (23), the nominal inputs by
+(21) and (15).
+
+Regularity is checked exactly: on each phase ``rho^2 = ydd1^2 + (ydd2 + g0)^2``
+(24) is a polynomial of degree 10 in time, so its minimum over the phase is at
+an end or at a real root of its derivative.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+from numpy.polynomial import polynomial as P
+
+from . import flat as F
+from .septic import septic_coefficients, septic_derivatives
+
+__all__ = [
+    "LinkState", "SingularPlanError", "Plan", "PlanSample", "plan_transfer", "plan_via",
+    "boundary_conditions",
+]
+
+#: A phase is singular when min |rho| falls below this fraction of max |rho| on it.
+RHO_RTOL = 1e-9
+
+
+class SingularPlanError(ValueError):
+    """The planned motion meets the singularity rho = 0 (20), or rho changes sign."""
+
+
+@dataclass(frozen=True)
+class LinkState:
+    """State of the last link: base position, orientation and their rates (SI, radians)."""
+
+    x: float
+    y: float
+    theta: float
+    dx: float = 0.0
+    dy: float = 0.0
+    dtheta: float = 0.0
+
+    def __post_init__(self):
+        for f in fields(self):
+            v = getattr(self, f.name)
+            try:
+                v = float(v)
+            except (TypeError, ValueError):
+                raise ValueError(f"LinkState.{f.name} must be a real number, got {v!r}") from None
+            if not math.isfinite(v):
+                raise ValueError(f"LinkState.{f.name} must be finite, got {v!r}")
+            object.__setattr__(self, f.name, v)
+
+    def as_tuple(self):
+        return (self.x, self.y, self.theta, self.dx, self.dy, self.dtheta)
+
+
+def boundary_conditions(state, xi, eta=0.0, *, K, g0):
+    """Flat coordinates of a knot: derivatives 0..3 of the CP, eqs. (13), (14), (16), (19).
+
+    Returns
+    -------
+    ndarray, shape (4, 2)
+    """
+    return F.flat_from_state(*state.as_tuple(), xi, eta, K=K, g0=g0)
+
+
+@dataclass(frozen=True)
+class PlanSample:
+    """A plan sampled at times ``t``: arrays of shape (N,), ``flat`` (N, 5, 2).
+
+    ``ddx, ddy`` are the Cartesian accelerations (15) of the base of the last
+    link, ``ddtheta`` its angular acceleration; ``flat[:, 4]`` is the nominal
+    input ``v`` of (22); ``phase`` the index of the phase each time falls in
+    (an interior knot belongs to the later phase).
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    theta: np.ndarray
+    dx: np.ndarray
+    dy: np.ndarray
+    dtheta: np.ndarray
+    ddx: np.ndarray
+    ddy: np.ndarray
+    ddtheta: np.ndarray
+    xi: np.ndarray
+    eta: np.ndarray
+    rho: np.ndarray
+    flat: np.ndarray
+    sigma: np.ndarray
+    phase: np.ndarray
+
+
+@dataclass(frozen=True)
+class _Phase:
+    t0: float
+    T: float            # duration
+    coeffs: np.ndarray  # (8, 2), in lambda = (t - t0) / T
+    sign: float         # sign of rho on the phase
+    theta0: float       # unwrapped theta at the start of the phase
+    ref_t: np.ndarray   # reference grid (local time) for unwrapping theta
+    ref_theta: np.ndarray
+
+    def flat(self, tau, order=4):
+        return septic_derivatives(self.coeffs, self.T, tau, order)
+
+    def rho_vector_polys(self, g0):
+        """``(ydd1, ydd2 + g0)`` as two polynomials in lambda (low order first): |.| = |rho| (24)."""
+        j = np.arange(2, 8)
+        acc = (j * (j - 1))[:, None] * self.coeffs[2:] / self.T**2
+        w1, w2 = acc[:, 0].copy(), acc[:, 1].copy()
+        w2[0] += g0
+        return w1, w2
+
+
+def _wrapped_theta(phase, tau, K, g0):
+    return F.state_from_flat(phase.flat(tau, 3), K=K, g0=g0, sign=phase.sign).theta
+
+
+def _reference_grid(phase_wo_ref, K, g0, max_step=0.5, n0=65, levels=40):
+    """A grid on which theta can be unwrapped: adjacent wrapped values differ by < ``max_step``.
+
+    Intervals with a larger step are bisected (only the new midpoints are
+    evaluated), at most ``levels`` times: near a singularity theta jumps by pi
+    and no grid resolves it, so refinement stops there.
+    """
+    tau = np.linspace(0.0, phase_wo_ref.T, n0)
+    th = _wrapped_theta(phase_wo_ref, tau, K, g0)
+    for _ in range(levels):
+        step = np.abs(np.angle(np.exp(1j * np.diff(th))))
+        big = step > max_step
+        if not big.any():
+            break
+        mid = 0.5 * (tau[:-1][big] + tau[1:][big])
+        tau = np.concatenate([tau, mid])
+        th = np.concatenate([th, _wrapped_theta(phase_wo_ref, mid, K, g0)])
+        order = np.argsort(tau, kind="stable")
+        tau, th = tau[order], th[order]
+    th = np.unwrap(th)
+    return tau, th + (phase_wo_ref.theta0 - th[0])
+
+
+def _unwrap_to_reference(phase, tau, wrapped):
+    i = np.clip(np.searchsorted(phase.ref_t, tau), 0, phase.ref_t.size - 1)
+    j = np.clip(i - 1, 0, phase.ref_t.size - 1)
+    nearest = np.where(np.abs(phase.ref_t[j] - tau) < np.abs(phase.ref_t[i] - tau), j, i)
+    ref = phase.ref_theta[nearest]
+    return wrapped + 2 * np.pi * np.round((ref - wrapped) / (2 * np.pi))
+
+
+class Plan:
+    """A planned motion of the last link (one or more phases). Make it with
+    :func:`plan_transfer` or :func:`plan_via`.
+
+    Attributes
+    ----------
+    T : float
+        Final time.
+    times : tuple of float
+        Knot times (``times[0] = 0``).
+    states, xi, eta : tuples
+        Knot states and compensator values.
+    K, g0 : float
+    """
+
+    def __init__(self, phases, states, times, xi, eta, K, g0):
+        self._phases = tuple(phases)
+        self.states = tuple(states)
+        self.times = tuple(float(t) for t in times)
+        self.xi = tuple(float(v) for v in xi)
+        self.eta = tuple(float(v) for v in eta)
+        self.K = float(K)
+        self.g0 = float(g0)
+
+    @property
+    def T(self):
+        return self.times[-1]
+
+    @property
+    def n_phases(self):
+        return len(self._phases)
+
+    @property
+    def coefficients(self):
+        """Per phase, the (8, 2) coefficients a_ij of (25) in that phase's normalised time."""
+        return tuple(p.coeffs.copy() for p in self._phases)
+
+    @property
+    def rho_signs(self):
+        """Per phase, the sign of rho (fixed by the phase's start state)."""
+        return tuple(p.sign for p in self._phases)
+
+    def _locate(self, t):
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        if t.ndim != 1:
+            raise ValueError(f"t must be a scalar or a 1-D array, got shape {t.shape}")
+        if not np.all(np.isfinite(t)):
+            raise ValueError("t must be finite")
+        eps = 1e-12 * max(1.0, self.T)
+        if t.size and (t.min() < -eps or t.max() > self.T + eps):
+            raise ValueError(f"t must lie in [0, T] = [0, {self.T:g}] s, got [{t.min():g}, {t.max():g}]")
+        starts = np.array(self.times[:-1])
+        k = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, self.n_phases - 1)
+        return t, k
+
+    def flat(self, t, order=4):
+        """Flat coordinates at ``t``: shape (N, order + 1, 2)."""
+        t, k = self._locate(t)
+        out = np.empty((t.size, order + 1, 2))
+        for i, ph in enumerate(self._phases):
+            m = k == i
+            if m.any():
+                out[m] = ph.flat(t[m] - ph.t0, order)
+        return out
+
+    def sample(self, t):
+        """Robot, compensator and nominal inputs along the plan at times ``t``.
+
+        Parameters
+        ----------
+        t : float or array_like, shape (N,), values in [0, T]
+
+        Returns
+        -------
+        PlanSample
+        """
+        t, k = self._locate(t)
+        flat = self.flat(t, 4)
+        sign = np.array([p.sign for p in self._phases])[k]
+        st = F.state_from_flat(flat, K=self.K, g0=self.g0, sign=sign)
+        theta = np.empty_like(st.theta)
+        for i, ph in enumerate(self._phases):
+            m = k == i
+            if m.any():
+                theta[m] = _unwrap_to_reference(ph, t[m] - ph.t0, st.theta[m])
+        sigma = F.linearizing_control(theta, st.dtheta, st.xi, st.eta, flat[:, 4], K=self.K, g0=self.g0)
+        acc = F.base_accelerations(theta, st.dtheta, st.xi, sigma[:, 1], K=self.K, g0=self.g0)
+        return PlanSample(
+            t=t, x=st.x, y=st.y, theta=theta, dx=st.dx, dy=st.dy, dtheta=st.dtheta,
+            ddx=acc[:, 0], ddy=acc[:, 1], ddtheta=acc[:, 2], xi=st.xi, eta=st.eta, rho=st.rho,
+            flat=flat, sigma=sigma, phase=k,
+        )
+
+    def _rho_extrema(self):
+        """Per phase: (min |rho|, its time, max |rho|), from the exact stationary points of rho^2."""
+        out = []
+        for ph in self._phases:
+            w1, w2 = ph.rho_vector_polys(self.g0)
+            rho2 = P.polyadd(P.polymul(w1, w1), P.polymul(w2, w2))     # degree 10
+            crit = P.polyroots(P.polyder(rho2)) if np.any(rho2[1:]) else np.array([])
+            # Real parts of all roots: extra candidates are harmless, none is missed.
+            lam = np.concatenate([[0.0, 1.0], np.clip(np.real(crit), 0.0, 1.0)])
+            # |rho| from the degree-5 factors, not from rho^2: no cancellation near zero.
+            vals = np.hypot(P.polyval(lam, w1), P.polyval(lam, w2))
+            i = int(np.argmin(vals))
+            out.append((float(vals[i]), ph.t0 + float(lam[i]) * ph.T, float(vals.max())))
+        return out
+
+    def min_abs_rho(self):
+        """Exact minimum of |rho| over [0, T] and the time where it is attained.
+
+        Returns
+        -------
+        (value, time) : tuple of float
+        """
+        value, time, _ = min(self._rho_extrema(), key=lambda e: e[0])
+        return value, time
+
+    def __repr__(self):
+        v, tm = self.min_abs_rho()
+        return (f"Plan({self.n_phases} phase(s), T={self.T:g} s, K={self.K:g}, g0={self.g0:g}, "
+                f"min|rho|={v:.4g} at t={tm:.4g} s)")
+
+
+def _as_states(states):
+    out = []
+    for i, s in enumerate(states):
+        if not isinstance(s, LinkState):
+            raise ValueError(f"states[{i}] must be a LinkState, got {type(s).__name__}")
+        out.append(s)
+    return out
+
+
+def _vector(name, values, n):
+    a = np.asarray(values, dtype=float)
+    if a.shape != (n,):
+        raise ValueError(f"{name} must have {n} values (one per knot), got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite, got {values!r}")
+    return a
+
+
+def plan_via(states, times, *, K, g0, xi, eta=None, check=True):
+    """Plan a multi-phase motion through knot states at given times.
+
+    Parameters
+    ----------
+    states : sequence of LinkState
+        Knot states (at least two): start, intermediate states, goal.
+    times : sequence of float
+        Increasing knot times with ``times[0] = 0``.
+    K : float
+        Distance of the centre of percussion from the passive joint, > 0.
+    g0 : float
+        Gravity along -y in the plane of motion, ``9.81 cos(psi)``.
+    xi, eta : sequence of float
+        Compensator values at each knot (``eta`` defaults to zeros). They are
+        the free parameters of the boundary conditions.
+    check : bool
+        When true (default), raise :class:`SingularPlanError` if rho vanishes
+        or changes sign on any phase.
+
+    Returns
+    -------
+    Plan
+    """
+    states = _as_states(states)
+    n = len(states)
+    if n < 2:
+        raise ValueError(f"states must hold at least two LinkStates (start and goal), got {n}")
+    times = _vector("times", times, n)
+    if times[0] != 0.0:
+        raise ValueError(f"times[0] must be 0, got {times[0]:g}")
+    if not np.all(np.diff(times) > 0):
+        raise ValueError(f"times must be strictly increasing, got {times.tolist()}")
+    xi = _vector("xi", xi, n)
+    eta = np.zeros(n) if eta is None else _vector("eta", eta, n)
+    K, g0 = F._check_K_g0(K, g0)
+
+    bc = [boundary_conditions(s, a, b, K=K, g0=g0) for s, a, b in zip(states, xi, eta)]
+    rho_knots = [a + g0 * math.sin(s.theta) for s, a in zip(states, xi)]
+    phases = []
+    theta0 = states[0].theta
+    for i in range(n - 1):
+        duration = float(times[i + 1] - times[i])
+        coeffs = septic_coefficients(bc[i], bc[i + 1], duration)
+        r0, r1 = rho_knots[i], rho_knots[i + 1]
+        sign = math.copysign(1.0, r0 if r0 != 0 else r1)
+        if check and (r0 == 0 or r1 == 0):
+            raise SingularPlanError(
+                f"rho = xi + g0 sin(theta) is 0 at knot {i if r0 == 0 else i + 1} "
+                f"(t = {times[i] if r0 == 0 else times[i + 1]:g} s): choose xi there so that rho != 0")
+        if check and r0 * r1 < 0:
+            raise SingularPlanError(
+                f"rho changes sign on phase {i} [{times[i]:g}, {times[i + 1]:g}] s: "
+                f"rho = {r0:.4g} at the start and {r1:.4g} at the end; choose xi at the knots so "
+                f"that xi + g0 sin(theta) has one sign, or add a knot")
+        bare = _Phase(float(times[i]), duration, coeffs, sign, theta0, np.array([0.0]), np.array([theta0]))
+        ref_t, ref_th = _reference_grid(bare, K, g0)
+        ph = _Phase(float(times[i]), duration, coeffs, sign, theta0, ref_t, ref_th)
+        phases.append(ph)
+        theta0 = float(ref_th[-1])
+
+    plan = Plan(phases, states, times, xi, eta, K, g0)
+    if check:
+        for i, (value, when, top) in enumerate(plan._rho_extrema()):
+            if value <= RHO_RTOL * max(top, 1.0):
+                raise SingularPlanError(
+                    f"rho vanishes at t = {when:.6g} s on phase {i} "
+                    f"[{times[i]:g}, {times[i + 1]:g}] s (min |rho| = {value:.3g}): change the "
+                    f"compensator values xi (and eta) at the knots, the duration, or add an "
+                    f"intermediate state with plan_via; pass check=False to inspect the plan")
+    return plan
+
+
+def plan_transfer(start, goal, T, *, K, g0, xi, eta=(0.0, 0.0), check=True):
+    """Plan a single-phase transfer from ``start`` to ``goal`` in time ``T``.
+
+    Parameters
+    ----------
+    start, goal : LinkState
+    T : float
+        Duration, > 0.
+    K, g0 : float
+        See :func:`plan_via`.
+    xi, eta : pair of float
+        Compensator values ``(xi_s, xi_g)`` and ``(eta_s, eta_g)`` at start and goal.
+    check : bool
+        Raise :class:`SingularPlanError` when rho vanishes or changes sign.
+
+    Returns
+    -------
+    Plan
+
+    Examples
+    --------
+    The zero-gravity case of section 5.1.1:
+
+    >>> import math, passive_last_joint as plj
+    >>> plan = plj.plan_transfer(plj.LinkState(0.5, 1.0, 0.0), plj.LinkState(1.5, 2.0, math.pi / 4),
+    ...                          10.0, K=2 / 3, g0=0.0, xi=(-0.1, -0.1))
+    >>> round(plan.T, 1)
+    10.0
+    """
+    try:
+        T = float(T)
+    except (TypeError, ValueError):
+        raise ValueError(f"T must be a number, got {T!r}") from None
+    if not math.isfinite(T) or T <= 0:
+        raise ValueError(f"T must be finite and > 0, got {T}")
+    xi = _vector("xi", xi, 2)
+    eta = _vector("eta", eta, 2)
+    return plan_via([start, goal], [0.0, T], K=K, g0=g0, xi=xi, eta=eta, check=check)

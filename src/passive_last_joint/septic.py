@@ -1,0 +1,106 @@
+"""The 7th-degree interpolation (25), with time derivatives 0..4, vectorised.
+
+``y(t) = sum_j a_j lambda^j`` with ``lambda = t / T`` meets four derivatives at
+each end.  The coefficients are linear in the scaled boundary values
+``(y_s, T dy_s, T^2 ddy_s, T^3 y3_s, y_g, T dy_g, T^2 ddy_g, T^3 y3_g)``; the
+8 x 8 rational matrix of that map is obtained *once* by solving the boundary
+conditions with SymPy (:func:`septic_matrix`), not typed in.  The book
+compares it with the printed a0..a7 (:func:`paper.printed_septic`).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from math import factorial
+
+import numpy as np
+import sympy as sp
+
+__all__ = ["septic_matrix", "septic_coefficients", "septic_derivatives", "DEGREE"]
+
+DEGREE = 7
+_N = DEGREE + 1
+_ORDERS = 4  # derivatives matched at each end: 0..3
+
+
+@lru_cache(maxsize=None)
+def septic_matrix() -> sp.Matrix:
+    """Exact map from scaled boundary values to the coefficients a0..a7.
+
+    Solves ``d^k/dlambda^k y(lambda0) = T^k y^{(k)}(t0)`` for ``k = 0..3`` and
+    ``lambda0 in {0, 1}``.
+
+    Returns
+    -------
+    sympy.Matrix, 8 x 8, rational
+        ``a = C @ (y_s, T dy_s, T^2 ddy_s, T^3 y3_s, y_g, T dy_g, T^2 ddy_g, T^3 y3_g)``.
+    """
+    lam = sp.Symbol("lambda")
+    basis = [lam**j for j in range(_N)]
+    rows = [[sp.diff(p, lam, k).subs(lam, end) for p in basis]
+            for end in (0, 1) for k in range(_ORDERS)]
+    return sp.Matrix(rows).inv()
+
+
+@lru_cache(maxsize=None)
+def _numeric_matrix():
+    return np.array(septic_matrix().tolist(), dtype=float)
+
+
+# _FALLING[k, j] = j! / (j - k)!: the k-th derivative of lambda^j is _FALLING[k, j] lambda^(j-k).
+_FALLING = np.array([[factorial(j) // factorial(j - k) if j >= k else 0 for j in range(_N)]
+                     for k in range(_N)], dtype=float)
+
+
+def septic_coefficients(start, goal, T):
+    """Coefficients a0..a7 of (25) in normalised time ``lambda = t / T``.
+
+    Parameters
+    ----------
+    start, goal : array_like, shape (4, ...)
+        Derivatives 0..3 (in time units) at ``t = 0`` and ``t = T``; trailing
+        axes (e.g. the two outputs) are carried along.
+    T : float
+        Duration, > 0.
+
+    Returns
+    -------
+    ndarray, shape (8, ...)
+    """
+    T = float(T)
+    if not np.isfinite(T) or T <= 0:
+        raise ValueError(f"T must be finite and > 0, got {T}")
+    start = np.asarray(start, dtype=float)
+    goal = np.asarray(goal, dtype=float)
+    if start.shape[:1] != (4,) or goal.shape != start.shape:
+        raise ValueError(f"start and goal must both have shape (4, ...), got {start.shape} and {goal.shape}")
+    scale = (T ** np.arange(4)).reshape((4,) + (1,) * (start.ndim - 1))
+    b = np.concatenate([start * scale, goal * scale])
+    return np.tensordot(_numeric_matrix(), b, axes=1)
+
+
+def septic_derivatives(a, T, t, order=4):
+    """Time derivatives 0..order of the polynomial (25) at times ``t``.
+
+    Parameters
+    ----------
+    a : array_like, shape (8, ...)
+        Coefficients from :func:`septic_coefficients`.
+    T : float
+    t : array_like, shape (N,)
+        Times in [0, T] (not checked here; extrapolation is plain polynomial).
+    order : int, at most 7
+
+    Returns
+    -------
+    ndarray, shape (N, order + 1, ...)
+        ``out[n, k] = d^k y / dt^k (t[n])``.
+    """
+    a = np.asarray(a, dtype=float)
+    lam = np.atleast_1d(np.asarray(t, dtype=float)) / T
+    powers = lam[:, None] ** np.arange(_N)                                     # (N, 8)
+    out = []
+    for k in range(order + 1):
+        ck = (_FALLING[k, k:] / T**k).reshape((-1,) + (1,) * (a.ndim - 1)) * a[k:]
+        out.append(np.tensordot(powers[:, : _N - k], ck, axes=1))
+    return np.stack(out, axis=1)

@@ -1,0 +1,86 @@
+"""The lambdified maps: round trip of (13)-(19) and (23), control (21), feedback (15)."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from passive_last_joint import flat as F
+
+angles = st.floats(-3.1, 3.1)
+small = st.floats(-3, 3)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.tuples(small, small, angles, small, small, small, small, small),
+       st.floats(0.1, 2.0), st.sampled_from([0.0, 4.0, 9.81]))
+def test_round_trip(state, K, g0):
+    x, y, th, dx, dy, dth, xi, eta = state
+    rho = xi + g0 * np.sin(th)
+    if abs(rho) < 1e-3:
+        return
+    fl = F.flat_from_state(*state, K=K, g0=g0)
+    back = F.state_from_flat(fl, K=K, g0=g0, sign=np.sign(rho))
+    np.testing.assert_allclose(
+        [back.x, back.y, np.cos(back.theta), np.sin(back.theta), back.dx, back.dy, back.dtheta, back.xi, back.eta],
+        [x, y, np.cos(th), np.sin(th), dx, dy, dth, xi, eta], atol=1e-8 * (1 + 1 / abs(rho)) * 10)
+    assert np.isclose(back.rho, rho)
+
+
+def test_wrong_sign_gives_the_other_branch():
+    st = (0.1, 0.2, 0.5, 0.0, 0.0, 0.3, 2.0, 0.1)
+    fl = F.flat_from_state(*st, K=0.5, g0=9.81)
+    other = F.state_from_flat(fl, K=0.5, g0=9.81, sign=-1)
+    assert np.isclose(np.cos(other.theta - 0.5), -1.0)
+    assert other.rho < 0
+
+
+def test_vectorised_shapes():
+    n = 5
+    z = np.random.default_rng(1).normal(size=(8, n))
+    z[6] += 3.0
+    fl = F.flat_from_state(*z, K=0.6, g0=0.0)
+    assert fl.shape == (n, 4, 2)
+    back = F.state_from_flat(fl, K=0.6, g0=0.0, sign=1.0)
+    assert back.theta.shape == (n,)
+    assert F.decoupling_matrix(z[2], z[6], K=0.6, g0=0.0).shape == (n, 2, 2)
+    assert F.drift(z[2], z[5], z[6], z[7], K=0.6, g0=0.0).shape == (n, 2)
+
+
+def test_control_inverts_A_sigma_plus_b():
+    rng = np.random.default_rng(2)
+    th, dth, xi, eta = rng.normal(size=(4, 6))
+    xi = xi + 3.0
+    v = rng.normal(size=(6, 2))
+    K, g0 = 0.8, 9.81
+    sigma = F.linearizing_control(th, dth, xi, eta, v, K=K, g0=g0)
+    A = F.decoupling_matrix(th, xi, K=K, g0=g0)
+    b = F.drift(th, dth, xi, eta, K=K, g0=g0)
+    R = np.stack([np.stack([np.cos(th), -np.sin(th)], -1), np.stack([np.sin(th), np.cos(th)], -1)], -2)
+    y4 = np.einsum("nij,nj->ni", R, np.einsum("nij,nj->ni", A, sigma) + b)
+    np.testing.assert_allclose(y4, v, atol=1e-12)
+
+
+def test_feedback_15_reproduces_model_12():
+    th, dth, xi, s2, K, g0 = 0.7, -0.4, 1.3, 0.25, 0.6, 9.81
+    ax, ay, ddth = F.base_accelerations(th, dth, xi, s2, K=K, g0=g0)
+    assert np.isclose(ddth, (np.sin(th) * ax - np.cos(th) * (ay + g0)) / K)
+    # xi + K dtheta^2 is the acceleration along the link, sigma2 the normal one
+    assert np.isclose(np.cos(th) * ax + np.sin(th) * ay, xi + K * dth**2)
+    assert np.isclose(-np.sin(th) * ax + np.cos(th) * ay, s2)
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(K=0.0, g0=0.0, sign=1), "K must be > 0"),
+    (dict(K=-1.0, g0=0.0, sign=1), "K must be > 0"),
+    (dict(K=np.nan, g0=0.0, sign=1), "K must be finite"),
+    (dict(K=1.0, g0=np.inf, sign=1), "g0 must be finite"),
+    (dict(K=1.0, g0=0.0, sign=0.5), "sign must be"),
+])
+def test_bad_arguments(kw, match):
+    with pytest.raises(ValueError, match=match):
+        F.state_from_flat(np.ones((4, 2)), **kw)
+
+
+def test_bad_flat_shape():
+    with pytest.raises(ValueError, match="flat must have shape"):
+        F.state_from_flat(np.ones((3, 2)), K=1.0, g0=0.0, sign=1)

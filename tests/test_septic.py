@@ -1,0 +1,73 @@
+"""The interpolation (25): derived coefficients against the printed ones, boundary values."""
+
+import numpy as np
+import pytest
+import sympy as sp
+from hypothesis import given, settings, strategies as st
+
+from passive_last_joint import paper
+from passive_last_joint.septic import septic_coefficients, septic_derivatives, septic_matrix
+
+
+def test_derived_coefficients_equal_printed():
+    printed, v, s = paper.printed_septic()
+    T = s["T"]
+    b = sp.Matrix([s["ys"], s["dys"] * T, s["ddys"] * T**2, s["d3ys"] * T**3,
+                   s["yg"], s["dyg"] * T, s["ddyg"] * T**2, s["d3yg"] * T**3])
+    derived = septic_matrix() * b
+    for j in range(8):
+        assert sp.expand(derived[j] - printed[j]) == 0, f"a{j}"
+
+
+def test_printed_nominal_input_is_the_fourth_derivative():
+    printed, v, s = paper.printed_septic()
+    lam, T = s["lam"], s["T"]
+    y = sum(a * lam**j for j, a in enumerate(printed))
+    assert sp.expand(sp.diff(y, lam, 4) / T**4 - v) == 0
+
+
+def test_a_wrong_coefficient_is_detected():
+    printed, _, s = paper.printed_septic()
+    T = s["T"]
+    b = sp.Matrix([s["ys"], s["dys"] * T, s["ddys"] * T**2, s["d3ys"] * T**3,
+                   s["yg"], s["dyg"] * T, s["ddyg"] * T**2, s["d3yg"] * T**3])
+    derived = septic_matrix() * b
+    assert sp.expand(derived[5] - (printed[5] + s["dyg"] * T)) != 0
+
+
+finite = st.floats(-10, 10, allow_nan=False)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(finite, min_size=16, max_size=16), st.floats(0.1, 20))
+def test_boundary_values_are_met(values, T):
+    start = np.array(values[:8]).reshape(4, 2)
+    goal = np.array(values[8:]).reshape(4, 2)
+    a = septic_coefficients(start, goal, T)
+    d = septic_derivatives(a, T, [0.0, T], order=3)
+    scale = 1 + np.abs(values).max() * max(1, T) ** 3
+    np.testing.assert_allclose(d[0], start, atol=1e-12 * scale)
+    np.testing.assert_allclose(d[1], goal, atol=1e-9 * scale)
+
+
+def test_derivatives_match_numpy_polynomial():
+    rng = np.random.default_rng(0)
+    a = rng.normal(size=(8, 2))
+    T = 2.5
+    t = np.linspace(0, T, 7)
+    d = septic_derivatives(a, T, t, order=4)
+    for i in range(2):
+        p = np.polynomial.Polynomial(a[:, i]) 
+        for k in range(5):
+            np.testing.assert_allclose(d[:, k, i], p.deriv(k)(t / T) / T**k, rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("T", [0.0, -1.0, np.inf, np.nan])
+def test_bad_duration(T):
+    with pytest.raises(ValueError, match="T must be"):
+        septic_coefficients(np.zeros((4, 2)), np.zeros((4, 2)), T)
+
+
+def test_bad_shapes():
+    with pytest.raises(ValueError, match="shape"):
+        septic_coefficients(np.zeros((3, 2)), np.zeros((3, 2)), 1.0)
