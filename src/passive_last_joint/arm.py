@@ -230,7 +230,10 @@ def _evaluate(name, q, dq, params):
 
 def _vector(value, name, n=3, allowed=None):
     """A float array with trailing axis of length ``n`` (or one of ``allowed``)."""
-    arr = np.asarray(value, dtype=float)
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be an array of numbers, got {value!r}") from None
     ok = allowed if allowed is not None else (n,)
     if arr.ndim == 0 or arr.shape[-1] not in ok:
         want = " or ".join(f"(..., {k})" for k in ok)
@@ -244,7 +247,10 @@ def _scalars(names, values):
     """Broadcast finite float arrays; the error names the offending argument."""
     arrs = []
     for name, v in zip(names, values):
-        a = np.asarray(v, dtype=float)
+        try:
+            a = np.asarray(v, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(f"{name} must be a number or an array of numbers, got {v!r}") from None
         if not np.all(np.isfinite(a)):
             raise ValueError(f"{name} must be finite")
         arrs.append(a)
