@@ -7,10 +7,13 @@ dynamic feedback, so planning reduces to interpolating it.
 
 Public API (see the book and DESIGN.md)::
 
-    LinkState, plan_transfer, plan_via, Plan, PlanSample, SingularPlanError, Arm3R
+    LinkState, plan_transfer, plan_via, Plan, PlanSample, SingularPlanError, Arm3R, tracking_gains
 """
 
+from .arm import Arm3R
 from .planning import LinkState, Plan, PlanSample, SingularPlanError, plan_transfer, plan_via
+from .tracking import tracking_gains
 
-__all__ = ["LinkState", "Plan", "PlanSample", "SingularPlanError", "plan_transfer", "plan_via"]
+__all__ = ["Arm3R", "LinkState", "Plan", "PlanSample", "SingularPlanError", "plan_transfer", "plan_via",
+           "tracking_gains"]
 __version__ = "0.1.0"

@@ -221,6 +221,21 @@ class Plan:
                 out[m] = ph.flat(t[m] - ph.t0, order)
         return out
 
+    def phase_flat(self, index, t, order=4):
+        """Flat coordinates of phase ``index`` at absolute times ``t`` in its closed interval.
+
+        At an interior knot, :meth:`flat` gives the later phase; this gives
+        either side, e.g. to measure the jump of the 4th derivative there.
+        """
+        if not 0 <= index < self.n_phases:
+            raise ValueError(f"index must be in [0, {self.n_phases - 1}], got {index}")
+        ph = self._phases[index]
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        eps = 1e-12 * max(1.0, self.T)
+        if t.size and (t.min() < ph.t0 - eps or t.max() > ph.t0 + ph.T + eps):
+            raise ValueError(f"t must lie in phase {index}: [{ph.t0:g}, {ph.t0 + ph.T:g}] s")
+        return ph.flat(t - ph.t0, order)
+
     def sample(self, t):
         """Robot, compensator and nominal inputs along the plan at times ``t``.
 

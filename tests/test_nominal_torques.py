@@ -1,0 +1,45 @@
+"""The paper's torque route (23) -> (21) -> (15) -> (10) -> (8) along real plans, against
+joint-space inverse dynamics (6) of the mechanics-derived 3R model."""
+
+import numpy as np
+import pytest
+
+from passive_last_joint import paper
+
+
+def _second_derivative_fd(f, t, h):
+    return (f(t + h) - 2 * f(t) + f(t - h)) / h**2
+
+
+@pytest.mark.parametrize("case", paper.CASES, ids=lambda c: c.name)
+def test_pfl_route_equals_joint_space_inverse_dynamics(case):
+    plan = paper.case_plan(case)
+    arm = paper.case_arm(case)
+    # avoid the interior knot of the swing-up, where v (and the torque) jumps
+    t = np.linspace(0.0, plan.T, 401)
+    t = t[np.all(np.abs(t[:, None] - np.array(case.times[1:-1])[None, :]) > 1e-6, axis=1)] if len(case.times) > 2 else t
+    tau = arm.nominal_torques(plan, t)
+    q, dq, ddq = arm.joint_trajectory(plan, t)
+    full = arm.inverse_dynamics(q, dq, ddq)
+    scale = 1.0 + np.abs(full).max()
+    np.testing.assert_allclose(tau, full[:, :2], atol=1e-9 * scale, rtol=0)
+    assert np.abs(full[:, 2]).max() < 1e-9 * scale
+
+
+def test_joint_accelerations_are_the_derivatives_of_the_joint_path():
+    """ddq of joint_trajectory against central differences of the IK positions (independent of (15))."""
+    case = paper.ZERO_GRAVITY
+    plan, arm = paper.case_plan(case), paper.case_arm(case)
+    t = np.linspace(0.5, 9.5, 19)
+    h = 1e-4
+    qf = lambda tt: arm.joint_trajectory(plan, tt)[0]
+    _, dq, ddq = arm.joint_trajectory(plan, t)
+    np.testing.assert_allclose((qf(t + h) - qf(t - h)) / (2 * h), dq, rtol=1e-6, atol=1e-6)
+    np.testing.assert_allclose(_second_derivative_fd(qf, t, h), ddq, rtol=1e-4, atol=1e-4)
+
+
+def test_wrong_arm_for_the_plan():
+    plan = paper.case_plan(paper.ZERO_GRAVITY)
+    arm = paper.case_arm(paper.SWING_UP)   # g0 = 9.81: another plane
+    with pytest.raises(ValueError, match="g0"):
+        arm.nominal_torques(plan, [0.0, 1.0])
