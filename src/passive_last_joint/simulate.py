@@ -1,0 +1,322 @@
+"""Simulation of the full 3R arm (joint-space dynamics of :class:`arm.Arm3R`).
+
+Two drives:
+
+- :func:`simulate_open_loop` replays the nominal torques of a plan;
+- :func:`simulate_tracking` closes the loop of section 5: from the measured
+  joint state, the forward kinematics and (13)-(19) give the actual flat
+  coordinates, the tracking law (26) gives ``v``, then (21), the feedback
+  (15), the PFL (10) and the torque map (8) give the torques, and the
+  compensator (17)-(18) is integrated alongside the arm.
+
+Multi-phase plans are integrated phase by phase (the nominal input jumps at
+the knots).  A simulation stops with a status, never with NaN, when |rho|
+falls below ``rho_min`` (the linearizing controller is singular there), when
+the arm reaches its elbow singularity, or when the state blows up.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from . import flat as F
+from .tracking import tracking_gains
+
+__all__ = ["SimulationResult", "simulate_open_loop", "simulate_tracking", "initial_state_on_plan"]
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """Outcome of a simulation: arrays over the output times ``t`` (shape (N,)).
+
+    Attributes
+    ----------
+    t, q (N, 3), dq (N, 3), tau (N, 2)
+    xi, eta, rho : (N,)
+        Compensator state and regularity index (open loop: the plan's ``xi``,
+        ``eta`` at ``t``, and rho of the actual theta with them).
+    cp : (N, 2)
+        Actual centre of percussion.
+    cp_error : (N, 2)
+        Desired CP minus actual CP.
+    status : str
+        ``"completed"``, ``"singular"`` (|rho| < rho_min), ``"elbow singular"``,
+        ``"diverged"`` or ``"stalled"`` (evaluation budget spent).
+    message : str
+        What happened, with the time and the value when the run stopped early.
+    t_stop : float
+        Time when the run ended.
+    nfev : int
+        Right-hand-side evaluations.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    dq: np.ndarray
+    xi: np.ndarray
+    eta: np.ndarray
+    rho: np.ndarray
+    tau: np.ndarray
+    cp: np.ndarray
+    cp_error: np.ndarray
+    status: str
+    message: str
+    t_stop: float
+    nfev: int = 0
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def ok(self):
+        return self.status == "completed"
+
+
+def _as_vec(name, value, n):
+    a = np.asarray(value, dtype=float)
+    if a.shape != (n,):
+        raise ValueError(f"{name} must have shape ({n},), got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return a
+
+
+def _check_tolerances(rtol, atol):
+    for name, v in (("rtol", rtol), ("atol", atol)):
+        if not (np.isfinite(v) and v > 0):
+            raise ValueError(f"{name} must be finite and > 0, got {v!r}")
+
+
+def _output_times(plan, t_eval, n_default=1001):
+    if t_eval is None:
+        return np.linspace(0.0, plan.T, n_default)
+    t = np.asarray(t_eval, dtype=float)
+    if t.ndim != 1 or t.size == 0 or not np.all(np.isfinite(t)):
+        raise ValueError("t_eval must be a non-empty 1-D array of finite times")
+    if np.any(np.diff(t) <= 0) or t[0] < 0 or t[-1] > plan.T * (1 + 1e-12):
+        raise ValueError(f"t_eval must be increasing and lie in [0, T] = [0, {plan.T:g}] s")
+    return t
+
+
+def _cp(arm, q):
+    x, y, th = arm.forward_kinematics(q)
+    return np.stack([x + arm.K * np.cos(th), y + arm.K * np.sin(th)], axis=-1)
+
+
+def initial_state_on_plan(arm, plan):
+    """Joint state ``(q0, dq0)`` and compensator ``(xi0, eta0)`` of the plan at t = 0."""
+    q, dq, _ = arm.joint_trajectory(plan, [0.0])
+    return q[0], dq[0], plan.xi[0], plan.eta[0]
+
+
+def _events(rho_of, rho_min, sign0, blowup):
+    """Terminal events: |rho| < rho_min (closed loop only), sin q2 = 0, blow-up."""
+    def singular(t, z):
+        return sign0 * rho_of(t, z) - rho_min
+    singular.terminal, singular.direction = True, -1
+
+    def elbow(t, z):
+        return abs(np.sin(z[1])) - 1e-6
+    elbow.terminal, elbow.direction = True, -1
+
+    def diverged(t, z):
+        return blowup - np.abs(z).max()
+    diverged.terminal, diverged.direction = True, -1
+    return [singular, elbow, diverged]
+
+
+class _Stalled(Exception):
+    pass
+
+
+def _integrate(rhs_raw, z0, plan, t_out, events, rtol, atol, method, max_nfev):
+    """Integrate phase by phase; returns (t, z, status, message, t_stop, nfev)."""
+    knots = np.asarray(plan.times)
+    ts, zs, nfev = [], [], 0
+    z = np.asarray(z0, dtype=float)
+    count = [0, 0.0]
+
+    def rhs(t, y):
+        count[0] += 1
+        count[1] = t
+        if count[0] > max_nfev:
+            raise _Stalled
+        return rhs_raw(t, y)
+
+    names = ("singular", "elbow singular", "diverged")
+    for i in range(len(knots) - 1):
+        a, b = knots[i], knots[i + 1]
+        last = i == len(knots) - 2
+        inside = t_out[(t_out >= a) & ((t_out <= b) if last else (t_out < b))]
+        # b is always evaluated (the next phase starts from it) but kept only when asked for
+        try:
+            sol = solve_ivp(rhs, (a, b), z, method=method, t_eval=np.union1d(inside, [b]), events=events,
+                            rtol=rtol, atol=atol)
+        except _Stalled:
+            te = count[1]
+            return (np.concatenate(ts) if ts else np.zeros(0), np.concatenate(zs) if zs else np.zeros((0, z.size)),
+                    "stalled", f"stopped after {max_nfev} right-hand-side evaluations at t = {te:.6g} s "
+                    "(steps shrink near a singularity); raise max_nfev to go on", float(te), count[0] - 1)
+        nfev = count[0]
+        keep = np.isin(sol.t, inside)
+        ts.append(sol.t[keep])
+        zs.append(sol.y.T[keep])
+        if sol.status == 1:
+            k = next(j for j, e in enumerate(sol.t_events) if len(e))
+            te, ze = sol.t_events[k][0], sol.y_events[k][0]
+            ts.append(np.array([te]))
+            zs.append(ze[None, :])
+            msgs = (f"|rho| fell below rho_min at t = {te:.6g} s: the linearizing controller is singular there",
+                    f"the arm reached its elbow singularity (sin q2 = 0) at t = {te:.6g} s",
+                    f"the state exceeded {np.abs(ze).max():.3g} at t = {te:.6g} s: the motion diverged")
+            return np.concatenate(ts), np.concatenate(zs), names[k], msgs[k], float(te), nfev
+        if sol.status < 0:
+            te = float(sol.t[-1]) if sol.t.size else float(a)
+            return (np.concatenate(ts), np.concatenate(zs).reshape(-1, z.size), "diverged",
+                    f"the integrator failed at t = {te:.6g} s: {sol.message}", te, nfev)
+        z = sol.y[:, -1]   # the state is continuous across the knot
+    return np.concatenate(ts), np.concatenate(zs), "completed", "reached the final time", float(plan.T), count[0]
+
+
+def simulate_open_loop(arm, plan, q0=None, dq0=None, *, t_eval=None, rtol=1e-9, atol=1e-9,
+                       method="DOP853", blowup=1e6, max_nfev=50_000):
+    """Replay the plan's nominal torques on the full joint-space dynamics.
+
+    Parameters
+    ----------
+    arm : Arm3R
+    plan : Plan
+    q0, dq0 : array_like, shape (3,), optional
+        Initial joint state; defaults to the plan's start (inverse kinematics).
+    t_eval : array_like, optional
+        Output times (default: 1001 points on [0, T]).
+    rtol, atol : float
+    method : str
+        ``solve_ivp`` method.
+    blowup : float
+        Stop with status ``"diverged"`` when a joint angle or rate exceeds this.
+    max_nfev : int
+        Stop with status ``"stalled"`` after this many right-hand-side evaluations.
+
+    Returns
+    -------
+    SimulationResult
+        ``extra["goal_error"]``: final (x, y, theta, dx, dy, dtheta) minus the
+        plan's, when the run completed.
+    """
+    _check_tolerances(rtol, atol)
+    t_out = _output_times(plan, t_eval)
+    qs, dqs, _, _ = initial_state_on_plan(arm, plan)
+    q0 = qs if q0 is None else _as_vec("q0", q0, 3)
+    dq0 = dqs if dq0 is None else _as_vec("dq0", dq0, 3)
+
+    def torque(t):
+        return arm.nominal_torques(plan, [min(max(t, 0.0), plan.T)])[0]
+
+    def rhs(t, z):
+        q, dq = z[:3], z[3:]
+        return np.concatenate([dq, arm.forward_dynamics(q, dq, torque(t))])
+
+    # open loop: no controller to become singular, so only the elbow and blow-up events
+    events = _events(None, 0.0, 1.0, blowup)[1:]
+    t, z, status, message, t_stop, nfev = _integrate(rhs, np.concatenate([q0, dq0]), plan, t_out, events,
+                                                     rtol, atol, method, max_nfev)
+    q, dq = z[:, :3], z[:, 3:]
+    s = plan.sample(np.clip(t, 0, plan.T))
+    cp = _cp(arm, q)
+    tau = arm.nominal_torques(plan, np.clip(t, 0, plan.T))
+    x, y, th = arm.forward_kinematics(q)
+    extra = {}
+    if status == "completed":
+        dx, dy, dth = arm.task_velocity(q[-1], dq[-1])
+        fin = s.x[-1], s.y[-1], s.theta[-1], s.dx[-1], s.dy[-1], s.dtheta[-1]
+        extra["goal_error"] = np.array([x[-1], y[-1], th[-1], dx, dy, dth]) - np.array(fin)
+    return SimulationResult(
+        t=t, q=q, dq=dq, xi=s.xi, eta=s.eta, rho=s.xi + plan.g0 * np.sin(th), tau=tau, cp=cp,
+        cp_error=s.flat[:, 0] - cp, status=status, message=message, t_stop=t_stop, nfev=nfev, extra=extra)
+
+
+def simulate_tracking(arm, plan, q0, dq0=(0.0, 0.0, 0.0), *, xi0, eta0=0.0, poles=(-2, -2, -2, -2),
+                      t_eval=None, rtol=1e-9, atol=1e-9, method="DOP853", rho_min=1e-6, blowup=1e6,
+                      max_nfev=50_000):
+    """Closed-loop tracking of a plan by the linearizing controller with the law (26).
+
+    Parameters
+    ----------
+    arm : Arm3R
+        Its ``K`` and ``g0`` must be the plan's.
+    plan : Plan
+    q0, dq0 : array_like, shape (3,)
+        Initial joint state of the arm (measured).
+    xi0, eta0 : float
+        Initial compensator state.
+    poles : 4 numbers
+        Eigenvalues of each CP error chain; gains by :func:`tracking.tracking_gains`.
+    t_eval : array_like, optional
+        Output times (default: 1001 points on [0, T]).
+    rtol, atol : float
+    method : str
+    rho_min : float
+        Stop with status ``"singular"`` when |rho| falls below this.
+    blowup : float
+        Stop with status ``"diverged"`` when a state component exceeds this.
+    max_nfev : int
+        Stop with status ``"stalled"`` after this many right-hand-side evaluations
+        (near a singularity the steps shrink without end).
+
+    Returns
+    -------
+    SimulationResult
+    """
+    _check_tolerances(rtol, atol)
+    arm._check_plan(plan)
+    t_out = _output_times(plan, t_eval)
+    q0 = _as_vec("q0", q0, 3)
+    dq0 = _as_vec("dq0", dq0, 3)
+    xi0, eta0 = (float(_as_vec(n, [v], 1)[0]) for n, v in (("xi0", xi0), ("eta0", eta0)))
+    if not (np.isfinite(rho_min) and rho_min > 0):
+        raise ValueError(f"rho_min must be finite and > 0, got {rho_min!r}")
+    gains = tracking_gains(poles)
+    K, g0 = plan.K, plan.g0
+
+    def controller(t, z):
+        """Torques, flat coordinates and sigma from the measured state (and the compensator)."""
+        q, dq, xi, eta = z[:3], z[3:6], z[6], z[7]
+        x, y, th = arm.forward_kinematics(q)
+        dx, dy, dth = arm.task_velocity(q, dq)
+        actual = F.flat_from_state(x, y, th, dx, dy, dth, xi, eta, K=K, g0=g0)        # (4, 2)
+        desired = plan.flat([min(max(t, 0.0), plan.T)], 4)[0]                            # (5, 2)
+        # (26): v = yd'''' + f3 e''' + f2 e'' + f1 e' + f0 e
+        v = desired[4] + np.tensordot(gains, (desired[:4] - actual)[::-1], axes=1)
+        sigma = F.linearizing_control(th, dth, xi, eta, v, K=K, g0=g0)
+        ax, ay, _ = F.base_accelerations(th, dth, xi, sigma[1], K=K, g0=g0)
+        Fa = arm.pfl_forces(x, y, th, dx, dy, dth, ax, ay)
+        tau = arm.joint_torques(q[:2], Fa)
+        return tau, sigma, actual
+
+    def rhs(t, z):
+        tau, sigma, _ = controller(t, z)
+        ddq = arm.forward_dynamics(z[:3], z[3:6], tau)
+        return np.concatenate([z[3:6], ddq, [z[7], sigma[0]]])
+
+    def rho_of(t, z):
+        return z[6] + g0 * np.sin(z[0] + z[1] + z[2])
+
+    z0 = np.concatenate([q0, dq0, [xi0, eta0]])
+    rho0 = rho_of(0.0, z0)
+    if abs(rho0) < rho_min:
+        raise ValueError(f"xi0 gives rho = xi0 + g0 sin(theta0) = {rho0:.3g} at t = 0: the controller is "
+                         "singular there; choose xi0 with |rho| > rho_min")
+    events = _events(rho_of, rho_min, np.sign(rho0), blowup)
+    t, z, status, message, t_stop, nfev = _integrate(rhs, z0, plan, t_out, events, rtol, atol, method, max_nfev)
+    if status == "singular":
+        message += f" (|rho| = {abs(rho_of(t[-1], z[-1])):.3g})"
+    tau = np.array([controller(tk, zk)[0] for tk, zk in zip(t, z)])
+    q = z[:, :3]
+    cp = _cp(arm, q)
+    desired = plan.flat(np.clip(t, 0, plan.T), 0)[:, 0]
+    return SimulationResult(
+        t=t, q=q, dq=z[:, 3:6], xi=z[:, 6], eta=z[:, 7], rho=rho_of(t, z.T), tau=tau, cp=cp,
+        cp_error=desired - cp, status=status, message=message, t_stop=t_stop, nfev=nfev,
+        extra={"gains": gains})
