@@ -14,7 +14,7 @@ def results():
     return {r.id: r for r in claims.evaluate()}
 
 
-@pytest.mark.parametrize("claim", claims.CLAIMS, ids=lambda c: c.id)
+@pytest.mark.parametrize("claim", claims.all_claims(), ids=lambda c: c.id)
 def test_verdict(results, claim):
     r = results[claim.id]
     assert r.verdict == claim.expected, f"{claim.id}: {r.measured}"
@@ -24,7 +24,7 @@ def test_verdict(results, claim):
 
 
 def test_ids_are_unique():
-    ids = [c.id for c in claims.CLAIMS]
+    ids = [c.id for c in claims.all_claims()]
     assert len(ids) == len(set(ids))
 
 
@@ -37,6 +37,6 @@ def test_report_json_lists_every_claim():
     out = subprocess.run([sys.executable, "-m", "passive_last_joint", "report", "--json"],
                          capture_output=True, text=True, check=True).stdout
     rows = json.loads(out)
-    assert [r["id"] for r in rows] == [c.id for c in claims.CLAIMS]
+    assert [r["id"] for r in rows] == [c.id for c in claims.all_claims()]
     for r in rows:
         assert set(r) >= {"id", "claim", "where", "measured", "verdict"}

@@ -22,7 +22,8 @@ from typing import Callable
 
 import numpy as np
 
-__all__ = ["Claim", "ClaimResult", "CLAIMS", "evaluate", "report_rows", "REPRODUCED", "PARTLY", "NOT_REPRODUCED"]
+__all__ = ["Claim", "ClaimResult", "CORE_CLAIMS", "all_claims", "evaluate", "report_rows", "REPRODUCED", "PARTLY",
+           "NOT_REPRODUCED", "symbolic_identity", "within"]
 
 REPRODUCED, PARTLY, NOT_REPRODUCED = "[Re]", "[~Re]", "[¬Re]"
 
@@ -73,11 +74,13 @@ class ClaimResult:
 
 # ----------------------------------------------------------------- judges
 
-def _symbolic_identity(value):
+def symbolic_identity(value):
+    """Judge for an exact symbolic comparison (``True`` when derived = printed)."""
     return (REPRODUCED, "derived = printed (exact)") if value else (NOT_REPRODUCED, "derived != printed")
 
 
-def _within(tol, unit="", fmt=".2e"):
+def within(tol, unit="", fmt=".2e"):
+    """Judge: reproduced when the measured number is at most ``tol``."""
     def judge(value):
         v = float(value)
         return (REPRODUCED if v <= tol else NOT_REPRODUCED), f"{v:{fmt}}{unit} (tolerance {tol:g}{unit})"
@@ -230,36 +233,36 @@ def _judge_continuity(value):
         f"derivatives 0-3 match to {cont:.1e}; the 4th jumps by {jump:.2f} m/s^4")
 
 
-CLAIMS = (
-    Claim("eq14", "First derivative of the CP output", "eq. (14)", _eq("d1", "14"), _symbolic_identity, REPRODUCED),
+CORE_CLAIMS = (
+    Claim("eq14", "First derivative of the CP output", "eq. (14)", _eq("d1", "14"), symbolic_identity, REPRODUCED),
     Claim("eq14b", "Second derivative depends on (a_x, a_y) through a singular matrix", "eq. after (14)",
-          _eq("d2_in_a", "d2_in_a"), _symbolic_identity, REPRODUCED),
+          _eq("d2_in_a", "d2_in_a"), symbolic_identity, REPRODUCED),
     Claim("eq15", "Input transformation (15) and the resulting passive acceleration", "eq. (15), sec. 4",
-          _eq("feedback", "15"), _symbolic_identity, REPRODUCED),
-    Claim("eq16", "Second output derivative under (15)", "eq. (16)", _eq("d2", "16"), _symbolic_identity, REPRODUCED),
+          _eq("feedback", "15"), symbolic_identity, REPRODUCED),
+    Claim("eq16", "Second output derivative under (15)", "eq. (16)", _eq("d2", "16"), symbolic_identity, REPRODUCED),
     Claim("eq19", "Third output derivative with the compensator (17)-(18)", "eq. (19)", _eq("d3", "19"),
-          _symbolic_identity, REPRODUCED),
+          symbolic_identity, REPRODUCED),
     Claim("eqA", "Decoupling matrix A(theta, xi) of the fourth derivative", "eq. before (20)", _eq("A", "A"),
-          _symbolic_identity, REPRODUCED),
+          symbolic_identity, REPRODUCED),
     Claim("eqb", "Drift b(theta, dtheta, xi, eta) of the fourth derivative", "eq. before (20)", _eq("b", "b"),
-          _symbolic_identity, REPRODUCED),
+          symbolic_identity, REPRODUCED),
     Claim("eq20", "A is nonsingular iff rho = xi + g0 sin(theta) != 0", "eq. (20)", _eq("rho", "20"),
-          _symbolic_identity, REPRODUCED),
+          symbolic_identity, REPRODUCED),
     Claim("eq22", "The inversion (21) gives two chains of four integrators", "eqs. (21)-(22)", _eq22,
-          _symbolic_identity, REPRODUCED),
-    Claim("eq23", "Closed-form inverse of the linearizing coordinates", "eq. (23)", _eq23, _symbolic_identity,
+          symbolic_identity, REPRODUCED),
+    Claim("eq23", "Closed-form inverse of the linearizing coordinates", "eq. (23)", _eq23, symbolic_identity,
           REPRODUCED),
-    Claim("eq24", "rho^2 = ydd1^2 + (ydd2 + g0)^2", "eq. (24)", _eq24, _symbolic_identity, REPRODUCED),
+    Claim("eq24", "rho^2 = ydd1^2 + (ydd2 + g0)^2", "eq. (24)", _eq24, symbolic_identity, REPRODUCED),
     Claim("eq25", "Coefficients a0..a7 of the 7th-degree interpolation", "eq. (25), sec. 5", _septic_coefficients,
-          _symbolic_identity, REPRODUCED),
+          symbolic_identity, REPRODUCED),
     Claim("eq25v", "Nominal inputs v_i as the 4th derivative of (25)", "sec. 5, after (25)", _septic_v,
-          _symbolic_identity, REPRODUCED),
-    Claim("gains", "Eigenvalues all at -2 give F1 = F2 = [8 24 32 16]", "sec. 5.1.1", _gains, _within(1e-9),
+          symbolic_identity, REPRODUCED),
+    Claim("gains", "Eigenvalues all at -2 give F1 = F2 = [8 24 32 16]", "sec. 5.1.1", _gains, within(1e-9),
           REPRODUCED),
     Claim("fig4-rho", "Rapid rotation near the CP around t = 6 s, where rho decreases", "sec. 5.1.1, Figs. 4-6",
           _zero_gravity_rho_dip, _judge_rho_dip, REPRODUCED),
     Claim("fig9-cp", "Inverted transfer: the CP is always kept at the same height", "sec. 5.2.1, Fig. 9",
-          _inverted_cp_height, _within(1e-12, " m"), REPRODUCED),
+          _inverted_cp_height, within(1e-12, " m"), REPRODUCED),
     Claim("fig11-tilt", "Slow inverted transfer: the third link hardly leaves the vertical", "sec. 5.2.1, Fig. 11",
           _inverted_slow_tilt, _judge_tilt, REPRODUCED),
     Claim("swingup-1phase", "Swing-up with x_s = x_g: y1 stays constant and the plan meets rho = 0",
@@ -271,9 +274,28 @@ CLAIMS = (
 )
 
 
+#: Modules that contribute claims, each defining a tuple ``CLAIMS`` (imported on first use).
+SECTIONS = ("claims_regularity", "claims_zero_gravity", "claims_gravity")
+
+
+@lru_cache(maxsize=None)
+def all_claims():
+    """Every claim: the core ones (chapters 2-3) and those of each section module."""
+    from importlib import import_module
+
+    out = list(CORE_CLAIMS)
+    for name in SECTIONS:
+        out.extend(import_module(f"{__package__}.{name}").CLAIMS)
+    ids = [c.id for c in out]
+    dup = {i for i in ids if ids.count(i) > 1}
+    if dup:
+        raise ValueError(f"duplicate claim ids: {sorted(dup)}")
+    return tuple(out)
+
+
 @lru_cache(maxsize=None)
 def evaluate(ids=None):
-    """Run the claims (all, or those with the given ids) and return their results.
+    """Run the claims (all, or those with the given ids, in registry order).
 
     Parameters
     ----------
@@ -283,16 +305,23 @@ def evaluate(ids=None):
     -------
     tuple of ClaimResult
     """
+    registry = all_claims()
+    if ids is not None:
+        unknown = set(ids) - {c.id for c in registry}
+        if unknown:
+            raise ValueError(f"unknown claim id(s): {sorted(unknown)}")
+        registry = [c for c in registry if c.id in set(ids)]
     out = []
-    chosen = CLAIMS if ids is None else [c for c in CLAIMS if c.id in set(ids)]
-    if ids is not None and len(chosen) != len(set(ids)):
-        unknown = set(ids) - {c.id for c in CLAIMS}
-        raise ValueError(f"unknown claim id(s): {sorted(unknown)}")
-    for c in chosen:
+    for c in registry:
         value = c.measure()
         verdict, measured = c.judge(value)
         out.append(ClaimResult(c.id, c.claim, c.where, measured, verdict, value, c.errata))
     return tuple(out)
+
+
+def result(claim_id):
+    """The result of one claim (for gluing in a chapter)."""
+    return evaluate((claim_id,))[0]
 
 
 def report_rows(results=None):

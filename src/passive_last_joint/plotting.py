@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["controller_diagram", "link_stroboscope", "time_histories"]
+__all__ = ["controller_diagram", "link_stroboscope", "time_histories", "arm_snapshots", "animate_arm"]
 
 
 def _box(ax, xy, w, h, text, color="#e8eef7"):
@@ -107,3 +107,105 @@ def time_histories(t, series, *, ylabels, xlabel="t [s]", figsize=None):
     axes[-1].set_xlabel(xlabel)
     fig.tight_layout()
     return fig
+
+
+def _arm_points(arm, q):
+    """Joint positions of the 3R arm, shape (..., 4, 2): base, elbow, passive joint, tip."""
+    q = np.asarray(q, dtype=float)
+    l1, l2, l3 = arm.lengths
+    a1, a2, a3 = q[..., 0], q[..., 0] + q[..., 1], q[..., 0] + q[..., 1] + q[..., 2]
+    p0 = np.zeros(q.shape[:-1] + (2,))
+    p1 = p0 + l1 * np.stack([np.cos(a1), np.sin(a1)], -1)
+    p2 = p1 + l2 * np.stack([np.cos(a2), np.sin(a2)], -1)
+    p3 = p2 + l3 * np.stack([np.cos(a3), np.sin(a3)], -1)
+    return np.stack([p0, p1, p2, p3], axis=-2)
+
+
+def arm_snapshots(arm, q, *, n=12, ax=None, cp=None, title=None):
+    """Stroboscopic view of the whole arm (active links grey, passive link blue).
+
+    Parameters
+    ----------
+    arm : Arm3R
+    q : array_like, shape (N, 3)
+        Joint angles along the motion.
+    n : int
+        Number of snapshots (first and last drawn darker).
+    cp : array_like, shape (N, 2), optional
+        Centre-of-percussion path to overlay.
+    """
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(5.5, 5))
+    pts = _arm_points(arm, q)
+    idx = np.linspace(0, len(pts) - 1, n).round().astype(int)
+    for j, i in enumerate(idx):
+        alpha = 1.0 if j in (0, len(idx) - 1) else 0.3
+        ax.plot(pts[i, :3, 0], pts[i, :3, 1], "-o", color="0.45", lw=1.6, ms=3, alpha=alpha)
+        ax.plot(pts[i, 2:, 0], pts[i, 2:, 1], "-", color="C0", lw=2.0, alpha=alpha)
+    if cp is not None:
+        cp = np.asarray(cp)
+        ax.plot(cp[:, 0], cp[:, 1], "--", color="C3", lw=1.1, label="centre of percussion")
+        ax.legend(fontsize=8, loc="best")
+    ax.plot(0, 0, "ks", ms=7)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    if title:
+        ax.set_title(title, fontsize=10)
+    return ax.figure
+
+
+def animate_arm(arm, t, q, *, cp=None, frames=50, interval=None, size=(3.8, 3.8)):
+    """A light HTML animation of the arm (matplotlib ``FuncAnimation`` to jshtml).
+
+    Parameters
+    ----------
+    arm : Arm3R
+    t : array_like, shape (N,)
+    q : array_like, shape (N, 3)
+    cp : array_like, shape (N, 2), optional
+        Desired CP path, drawn as a dashed line.
+    frames : int
+        Number of frames (resampled from the N samples): keep pages light.
+    interval : float, optional
+        Milliseconds per frame; default plays in real time.
+
+    Returns
+    -------
+    str
+        HTML to display with ``IPython.display.HTML``.
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import FuncAnimation
+
+    t = np.asarray(t, dtype=float)
+    pts = _arm_points(arm, q)
+    idx = np.linspace(0, len(t) - 1, frames).round().astype(int)
+    reach = sum(arm.lengths) * 1.05
+    fig, ax = plt.subplots(figsize=size, dpi=72)
+    ax.set_xlim(-reach, reach)
+    ax.set_ylim(-reach, reach)
+    ax.set_aspect("equal")
+    ax.grid(alpha=0.3)
+    if cp is not None:
+        cp = np.asarray(cp)
+        ax.plot(cp[:, 0], cp[:, 1], "--", color="C3", lw=1.0)
+    active, = ax.plot([], [], "-o", color="0.4", lw=2.0, ms=4)
+    passive, = ax.plot([], [], "-", color="C0", lw=3.0)
+    label = ax.text(0.02, 0.95, "", transform=ax.transAxes, fontsize=9)
+    fig.tight_layout()
+
+    def draw(k):
+        i = idx[k]
+        active.set_data(pts[i, :3, 0], pts[i, :3, 1])
+        passive.set_data(pts[i, 2:, 0], pts[i, 2:, 1])
+        label.set_text(f"t = {t[i]:.2f} s")
+        return active, passive, label
+
+    if interval is None:
+        interval = 1000.0 * (t[-1] - t[0]) / max(frames - 1, 1)
+    anim = FuncAnimation(fig, draw, frames=len(idx), interval=interval, blit=True)
+    plt.close(fig)  # otherwise the last frame also shows as a static figure
+    return anim.to_jshtml(default_mode="loop")
