@@ -45,9 +45,13 @@ def test_boundary_values_are_met(values, T):
     goal = np.array(values[8:]).reshape(4, 2)
     a = septic_coefficients(start, goal, T)
     d = septic_derivatives(a, T, [0.0, T], order=3)
-    scale = 1 + np.abs(values).max() * max(1, T) ** 3
-    np.testing.assert_allclose(d[0], start, atol=1e-12 * scale)
-    np.testing.assert_allclose(d[1], goal, atol=1e-9 * scale)
+    # Round-off bound: coefficients are up to 84 times the scaled boundary values
+    # T^k y^(k), the 3rd derivative sums 8 of them times up to 210 and divides by
+    # T^3: 8 * 84 * 210 * eps ~ 3e-11, relative to size / T^k.
+    size = np.abs(np.concatenate([start, goal]) * np.tile(T ** np.arange(4), 2)[:, None]).max()
+    atol = 1e-10 * (1 + size) / T ** np.arange(4)[:, None]
+    assert np.all(np.abs(d[0] - start) <= atol)
+    assert np.all(np.abs(d[1] - goal) <= atol)
 
 
 def test_derivatives_match_numpy_polynomial():

@@ -9,7 +9,9 @@ Two drives:
   (15), the PFL (10) and the torque map (8) give the torques, and the
   compensator (17)-(18) is integrated alongside the arm.
 
-Multi-phase plans are integrated phase by phase (the nominal input jumps at
+The closed loop runs as one function generated from the SymPy expressions
+(:mod:`fused`); the tests check it against the modular composition of
+:mod:`flat` and :mod:`arm`.  Multi-phase plans are integrated phase by phase (the nominal input jumps at
 the knots).  A simulation stops with a status, never with NaN, when |rho|
 falls below ``rho_min`` (the linearizing controller is singular there), when
 the arm reaches its elbow singularity, or when the state blows up.
@@ -23,6 +25,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from . import flat as F
+from .fused import closed_loop_function, desired_flat_function
 from .tracking import tracking_gains
 
 __all__ = ["SimulationResult", "simulate_open_loop", "simulate_tracking", "initial_state_on_plan"]
@@ -239,7 +242,7 @@ def simulate_open_loop(arm, plan, q0=None, dq0=None, *, t_eval=None, rtol=1e-9, 
 
 def simulate_tracking(arm, plan, q0, dq0=(0.0, 0.0, 0.0), *, xi0, eta0=0.0, poles=(-2, -2, -2, -2),
                       t_eval=None, rtol=1e-9, atol=1e-9, method="DOP853", rho_min=1e-6, blowup=1e6,
-                      max_nfev=50_000):
+                      max_nfev=50_000, plant=None):
     """Closed-loop tracking of a plan by the linearizing controller with the law (26).
 
     Parameters
@@ -264,6 +267,9 @@ def simulate_tracking(arm, plan, q0, dq0=(0.0, 0.0, 0.0), *, xi0, eta0=0.0, pole
     max_nfev : int
         Stop with status ``"stalled"`` after this many right-hand-side evaluations
         (near a singularity the steps shrink without end).
+    plant : Arm3R, optional
+        The arm that is actually driven, when it differs from the controller's
+        model ``arm`` (model mismatch); defaults to ``arm``.
 
     Returns
     -------
@@ -279,26 +285,18 @@ def simulate_tracking(arm, plan, q0, dq0=(0.0, 0.0, 0.0), *, xi0, eta0=0.0, pole
         raise ValueError(f"rho_min must be finite and > 0, got {rho_min!r}")
     gains = tracking_gains(poles)
     K, g0 = plan.K, plan.g0
-
-    def controller(t, z):
-        """Torques, flat coordinates and sigma from the measured state (and the compensator)."""
-        q, dq, xi, eta = z[:3], z[3:6], z[6], z[7]
-        x, y, th = arm.forward_kinematics(q)
-        dx, dy, dth = arm.task_velocity(q, dq)
-        actual = F.flat_from_state(x, y, th, dx, dy, dth, xi, eta, K=K, g0=g0)        # (4, 2)
-        desired = plan.flat([min(max(t, 0.0), plan.T)], 4)[0]                            # (5, 2)
-        # (26): v = yd'''' + f3 e''' + f2 e'' + f1 e' + f0 e
-        v = desired[4] + np.tensordot(gains, (desired[:4] - actual)[::-1], axes=1)
-        sigma = F.linearizing_control(th, dth, xi, eta, v, K=K, g0=g0)
-        ax, ay, _ = F.base_accelerations(th, dth, xi, sigma[1], K=K, g0=g0)
-        Fa = arm.pfl_forces(x, y, th, dx, dy, dth, ax, ay)
-        tau = arm.joint_torques(q[:2], Fa)
-        return tau, sigma, actual
+    plant = arm if plant is None else plant
+    # The whole loop -- measured state -> (13)-(19) -> (26) -> (21) -> (15) -> (10) -> (8) ->
+    # plant forward dynamics -- is one function generated from the SymPy expressions.
+    loop = closed_loop_function()
+    desired = desired_flat_function(plan)
+    fixed = (*gains.tolist(), K, *arm.lengths, *arm.masses, arm.g0, *plant.lengths, *plant.masses, plant.g0)
 
     def rhs(t, z):
-        tau, sigma, _ = controller(t, z)
-        ddq = arm.forward_dynamics(z[:3], z[3:6], tau)
-        return np.concatenate([z[3:6], ddq, [z[7], sigma[0]]])
+        return np.array(loop(*z.tolist(), *desired(t).tolist(), *fixed)[:8])
+
+    def torques(t, z):
+        return loop(*z.tolist(), *desired(t).tolist(), *fixed)[8:10]
 
     def rho_of(t, z):
         return z[6] + g0 * np.sin(z[0] + z[1] + z[2])
@@ -312,7 +310,7 @@ def simulate_tracking(arm, plan, q0, dq0=(0.0, 0.0, 0.0), *, xi0, eta0=0.0, pole
     t, z, status, message, t_stop, nfev = _integrate(rhs, z0, plan, t_out, events, rtol, atol, method, max_nfev)
     if status == "singular":
         message += f" (|rho| = {abs(rho_of(t[-1], z[-1])):.3g})"
-    tau = np.array([controller(tk, zk)[0] for tk, zk in zip(t, z)])
+    tau = np.array([torques(tk, zk) for tk, zk in zip(t, z)]).reshape(-1, 2)
     q = z[:, :3]
     cp = _cp(arm, q)
     desired = plan.flat(np.clip(t, 0, plan.T), 0)[:, 0]
