@@ -1,0 +1,117 @@
+# Build and test the book and the library from the pinned environment in .venv.
+#
+#   make book    set up .venv if needed, build the book (every chapter executed, -W -n)
+#   make test    unit/property tests, every chapter under nbmake, then the -W book build
+#   make lab     JupyterLab on book/, the MyST .md chapters open as notebooks
+#   make clean   remove _build and .nbmake
+#
+# Needs only Python 3.11 and make (and the package registry for the first set-up).
+# `make -k test` runs all three parts of the test even when one fails.
+
+SHELL := /bin/bash
+.SHELLFLAGS := -eu -o pipefail -c
+.DEFAULT_GOAL := help
+
+VENV      := .venv
+PY        := $(VENV)/bin/python
+PIP       := $(PY) -m pip
+STAMP     := $(VENV)/.stamp
+LAB_STAMP := $(VENV)/.stamp-lab
+BUILD     := _build
+# nbmake ignores every notebook with `_build` in its path: so not under $(BUILD).
+NBDIR     := .nbmake
+REPORTS   := $(BUILD)/test-reports
+
+# Parallel workers for pytest (pytest-xdist); `make test XDIST=` runs serially.
+XDIST        ?= -n 2
+PYTEST_ARGS  ?=
+NB_TIMEOUT   ?= 300
+LAB_ARGS     ?=
+
+# Headless plotting in tests; silence the debugger's frozen-modules notice in kernels.
+export MPLBACKEND := Agg
+export PYDEVD_DISABLE_FILE_VALIDATION := 1
+
+.PHONY: help venv book test test-unit test-notebooks lab clean
+
+help:
+	@echo "make book   build the book into $(BUILD)/html (sets up $(VENV) first)"
+	@echo "make test   unit + property tests, every chapter under nbmake, -W book build"
+	@echo "make lab    JupyterLab on book/ (chapters open as notebooks)"
+	@echo "make clean  remove $(BUILD) and $(NBDIR)"
+
+# ---------------------------------------------------------------- environment
+
+venv: $(STAMP)
+
+# Re-run only when the pins or the package metadata change.
+$(STAMP): requirements.txt pyproject.toml
+	@py="$$(command -v python3.11 || true)"; \
+	if [ -z "$$py" ] && command -v python3 >/dev/null 2>&1 \
+	   && python3 -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))'; then \
+	  py="$$(command -v python3)"; \
+	fi; \
+	if [ -z "$$py" ]; then \
+	  echo "error: Python 3.11 is needed (python3.11, or a python3 that is 3.11)" >&2; exit 1; \
+	fi; \
+	if [ -x $(PY) ] && ! $(PY) -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))' 2>/dev/null; then \
+	  echo "$(VENV) is not a working Python 3.11 environment: recreating it"; rm -rf $(VENV); \
+	fi; \
+	if [ ! -x $(PY) ]; then echo "creating $(VENV) with $$py"; "$$py" -m venv $(VENV); fi
+	$(PIP) install --quiet -r requirements.txt
+	$(PIP) install --quiet -e . --no-deps
+	@touch $@
+
+# ---------------------------------------------------------------- book
+
+book: $(STAMP)
+	$(VENV)/bin/jupyter-book build --all -W -n --keep-going .
+	@echo
+	@echo "The book is at: $(CURDIR)/$(BUILD)/html/index.html"
+
+# ---------------------------------------------------------------- tests
+
+# pytest exit status 5 means "no test collected": report it plainly, fail anyway.
+define run_pytest
+	rc=0; $(1) || rc=$$?; \
+	if [ $$rc -eq 5 ]; then echo "error: pytest collected no test in $(2)" >&2; fi; \
+	exit $$rc
+endef
+
+test: test-unit test-notebooks book
+
+test-unit: $(STAMP)
+	@mkdir -p $(REPORTS)
+	@$(call run_pytest,$(VENV)/bin/pytest tests $(XDIST) --junitxml=$(REPORTS)/unit.xml $(PYTEST_ARGS),tests/)
+
+# nbmake collects only .ipynb: convert each chapter that is a jupytext notebook
+# into $(NBDIR), keeping its place relative to the root, and run them all.
+test-notebooks: $(STAMP)
+	@rm -rf $(NBDIR); mkdir -p $(NBDIR) $(REPORTS); n=0; \
+	for md in book/*.md; do \
+	  if head -n 20 "$$md" | grep -q '^jupytext:'; then \
+	    out="$(NBDIR)/$${md%.md}.ipynb"; mkdir -p "$$(dirname "$$out")"; \
+	    $(VENV)/bin/jupytext --quiet --to ipynb --output "$$out" "$$md"; n=$$((n+1)); \
+	  fi; \
+	done; \
+	echo "converted $$n chapter(s) to $(NBDIR)"
+	@$(call run_pytest,$(VENV)/bin/pytest --nbmake --nbmake-timeout=$(NB_TIMEOUT) $(XDIST) --junitxml=$(REPORTS)/notebooks.xml $(PYTEST_ARGS) $(NBDIR),$(NBDIR))
+
+# ---------------------------------------------------------------- lab
+
+# requirements-lab.txt pins JupyterLab under the constraints of requirements.txt.
+# jupytext ships the JupyterLab extension; overrides.json makes it the default
+# viewer for Markdown and MyST files of this environment only (not ~/.jupyter).
+$(LAB_STAMP): requirements-lab.txt jupyterlab/overrides.json $(STAMP)
+	$(PIP) install --quiet -r requirements-lab.txt
+	mkdir -p $(VENV)/share/jupyter/lab/settings
+	cp jupyterlab/overrides.json $(VENV)/share/jupyter/lab/settings/overrides.json
+	@touch $@
+
+lab: $(LAB_STAMP)
+	$(VENV)/bin/jupyter lab $$( [ "$$(id -u)" = 0 ] && echo --allow-root ) $(LAB_ARGS) book/
+
+# ---------------------------------------------------------------- clean
+
+clean:
+	rm -rf $(BUILD) $(NBDIR)
