@@ -89,3 +89,25 @@ def test_bad_inputs(zero_gravity):
         sim.simulate_tracking(arm, plan, q0, xi0=-0.1, t_eval=[0, 20])
     with pytest.raises(ValueError, match="g0"):
         sim.simulate_tracking(paper.case_arm(paper.SWING_UP), plan, q0, xi0=-0.1)
+
+
+def test_torque_limit_saturates_and_is_recorded(zero_gravity):
+    plan, arm = zero_gravity
+    x0, y0, th0 = paper.TRACKING_START
+    q0 = arm.inverse_kinematics(x0, y0, math.radians(th0))
+    t = np.linspace(0, 3, 61)
+    free = sim.simulate_tracking(arm, plan, q0, xi0=-0.1, t_eval=t, rtol=1e-8, atol=1e-8)
+    limit = 0.9 * np.abs(free.tau).max(axis=0)
+    r = sim.simulate_tracking(arm, plan, q0, xi0=-0.1, t_eval=t, rtol=1e-8, atol=1e-8, torque_limit=limit)
+    # Clipping breaks the linearization: here xi drifts through zero and the run stops singular
+    # (rho = xi is only 0.1 on this plan) -- with a status, finite values and the record.
+    assert r.status in ("completed", "singular"), r.message
+    assert np.all(np.isfinite(r.q)) and np.all(np.isfinite(r.tau))
+    sat = r.extra["saturated"]
+    assert sat.shape == r.tau.shape and sat.any() and r.extra["saturated_times"].size > 0
+    assert np.all(np.abs(r.tau) <= limit + 1e-12)
+    assert np.all(np.abs(r.extra["tau_demanded"])[sat] > np.broadcast_to(limit, sat.shape)[sat])
+    n = len(r.t)
+    assert np.abs(r.q - free.q[:n]).max() > 1e-6      # the limit acted on the plant
+    with pytest.raises(ValueError, match="torque_limit"):
+        sim.simulate_tracking(arm, plan, q0, xi0=-0.1, torque_limit=(-1.0, 2.0))

@@ -18,7 +18,152 @@ from functools import lru_cache
 
 import numpy as np
 
-__all__ = ["closed_loop_function", "desired_flat_function"]
+__all__ = ["closed_loop_function", "open_loop_functions", "nominal_torque_function", "desired_flat_function"]
+
+
+def _generic(name, rows, cols, symmetric=False):
+    """A matrix of plain symbols ``name_rk`` (linear algebra on it stays small)."""
+    import sympy as sp
+
+    m = sp.zeros(rows, cols)
+    for r in range(rows):
+        for k in range(cols):
+            m[r, k] = m[k, r] if symmetric and k < r else sp.Symbol(f"{name}_{r}{k}", real=True)
+    return m
+
+
+def _entries(generic_m, actual):
+    import sympy as sp
+
+    return {generic_m[r, k]: actual[r, k] for r in range(generic_m.rows) for k in range(generic_m.cols)
+            if isinstance(generic_m[r, k], sp.Symbol)}
+
+
+def _pfl_torques(model, params, J, a):
+    """(10) then (8): torques of the active joints for base accelerations ``a = (ax, ay)``.
+
+    The task-space model of (7) is ``J^-T M J^-1`` etc.; theta_dd is eliminated
+    from its last row (Schur complement); ``tau = J2^T F_a``.  Built on generic
+    entry symbols, then the arm's entries are substituted (``xreplace``): no
+    symbolic inverse of trigonometric matrices, no expression swell.
+    """
+    import sympy as sp
+
+    Mg, cg, gg, hg = _generic("M", 3, 3, True), _generic("c", 3, 1), _generic("g", 3, 1), _generic("h", 3, 1)
+    Jg = sp.Matrix([[sp.Symbol("J_00"), sp.Symbol("J_01"), 0], [sp.Symbol("J_10"), sp.Symbol("J_11"), 0],
+                    [1, 1, 1]])
+    Jinv = Jg.inv()
+    B = Jinv.T * Mg * Jinv
+    cq = Jinv.T * (cg - Mg * Jinv * hg)
+    gq = Jinv.T * gg
+    b33 = B[2, 2]
+    F = []
+    for r in range(2):
+        Bhat = [B[r, 0] - B[r, 2] * B[2, 0] / b33, B[r, 1] - B[r, 2] * B[2, 1] / b33]
+        F.append(Bhat[0] * a[0] + Bhat[1] * a[1] + cq[r] - B[r, 2] * cq[2] / b33 + gq[r] - B[r, 2] * gq[2] / b33)
+    tau = list(Jg[:2, :2].T * sp.Matrix(F))
+    sub = {**_entries(Mg, model.M.subs(params)), **_entries(cg, model.c.subs(params)),
+           **_entries(gg, model.g.subs(params)), **_entries(hg, model.jdot_dq.subs(params)),
+           **{Jg[r, k]: J[r, k] for r in range(2) for k in range(2)}}
+    return [e.xreplace(sub) for e in tau]
+
+
+def _forward_dynamics(model, params, tau):
+    """``M ddq = (tau1, tau2, 0) - c - g`` solved by Cramer's rule on generic entries."""
+    import sympy as sp
+
+    Mg, rg = _generic("M", 3, 3, True), _generic("r", 3, 1)
+    det = Mg.det(method="berkowitz")
+    out = []
+    for j in range(3):
+        Mj = Mg.copy()
+        Mj[:, j] = rg
+        out.append(Mj.det(method="berkowitz") / det)
+    rhs = sp.Matrix([tau[0], tau[1], 0]) - model.c.subs(params) - model.g.subs(params)
+    sub = {**_entries(Mg, model.M.subs(params)), **{rg[r, 0]: rhs[r] for r in range(3)}}
+    return [e.xreplace(sub) for e in out]
+
+
+@lru_cache(maxsize=None)
+def open_loop_functions():
+    """Generated scalar functions for replaying a plan's nominal torques.
+
+    Returns
+    -------
+    (flat_to_motion, pfl_torques, forward_dynamics) : callables
+        ``flat_to_motion(yd_00, ..., yd_41, sign_rho, K, g0) -> [x, y, theta, dx, dy, dtheta, ax, ay]``:
+        (23), then (21) with ``v`` the planned fourth derivative, then (15);
+        ``pfl_torques(q1, q2, q3, dq1, dq2, dq3, ax, ay, l1, l2, l3, m1, m2, m3, g0) -> [tau1, tau2]``:
+        (10) then (8);
+        ``forward_dynamics(q1, q2, q3, dq1, dq2, dq3, tau1, tau2, l1, ..., g0) -> [ddq1, ddq2, ddq3]``.
+    """
+    import sympy as sp
+
+    from . import symbolic as S
+    from .arm import derive_arm_model
+
+    model = derive_arm_model()
+    d = S.derivation()
+    yd = [[sp.Symbol(f"yd_{k}{i}", real=True) for i in range(2)] for k in range(5)]
+    flat_sub = {S.Y[k][i]: yd[k][i] for k in range(4) for i in range(2)}
+    st = {S.theta: d.inverse[S.theta].xreplace(flat_sub)}
+    for key in (S.xi, S.dtheta, S.eta, S.x, S.y, S.dx, S.dy):        # (23), in its order
+        st[key] = d.inverse[key].xreplace(flat_sub).xreplace(st)
+    on = {**st, S.v1: yd[4][0], S.v2: yd[4][1]}
+    sigma = [e.xreplace(on) for e in d.control]                                     # (21)
+    a = [e.xreplace(on).xreplace({S.sigma2: sigma[1]}) for e in d.feedback]         # (15)
+    motion = [st[S.x], st[S.y], st[S.theta], st[S.dx], st[S.dy], st[S.dtheta], a[0], a[1]]
+    flat_to_motion = sp.lambdify((*[s for row in yd for s in row], S.sgn, S.K, S.g0), motion,
+                                 modules="math", cse=True)
+
+    ax, ay = sp.symbols("a_x a_y", real=True)
+    identity = dict(zip(model.params, model.params))
+    tau = _pfl_torques(model, identity, model.jacobian, (ax, ay))
+    pfl = sp.lambdify((*model.q, *model.dq, ax, ay, *model.params), tau, modules="math", cse=True)
+
+    tau_sym = sp.symbols("tau_1:3", real=True)
+    ddq = _forward_dynamics(model, identity, tau_sym)
+    fd = sp.lambdify((*model.q, *model.dq, *tau_sym, *model.params), ddq, modules="math", cse=True)
+    return flat_to_motion, pfl, fd
+
+
+def nominal_torque_function(arm, plan):
+    """Fast scalar nominal torques of ``plan`` for ``arm`` at one time (open-loop replay).
+
+    The same route as :meth:`arm.Arm3R.nominal_torques` -- (23), (21), (15), the arm's
+    inverse kinematics, (10), (8) -- without per-call array overhead.
+
+    Returns
+    -------
+    callable ``f(t) -> (tau1, tau2)``
+    """
+    flat_to_motion, pfl, _ = open_loop_functions()
+    desired = desired_flat_function(plan)
+    signs = plan.rho_signs
+    starts = plan.times[:-1]
+    l1, l2, _ = arm.lengths
+    branch = -1.0 if arm.elbow == "up" else 1.0
+    params = (*arm.lengths, *arm.masses, arm.g0)
+
+    def f(t):
+        k = len(starts) - 1
+        while k > 0 and t < starts[k]:
+            k -= 1
+        x, y, th, dx, dy, dth, ax, ay = flat_to_motion(*desired(t).tolist(), signs[k], plan.K, plan.g0)
+        # inverse kinematics of the 2R part (the arm's branch), then q3 from theta
+        c2 = min(1.0, max(-1.0, (x * x + y * y - l1 * l1 - l2 * l2) / (2 * l1 * l2)))
+        q2 = branch * math.acos(c2)
+        q1 = math.atan2(y, x) - math.atan2(l2 * math.sin(q2), l1 + l2 * math.cos(q2))
+        q3 = th - q1 - q2
+        # joint rates: (dx, dy) = J2 (dq1, dq2), dtheta = dq1 + dq2 + dq3
+        s1, c1, s12, c12 = math.sin(q1), math.cos(q1), math.sin(q1 + q2), math.cos(q1 + q2)
+        j00, j01, j10, j11 = -l1 * s1 - l2 * s12, -l2 * s12, l1 * c1 + l2 * c12, l2 * c12
+        det = j00 * j11 - j01 * j10
+        dq1 = (j11 * dx - j01 * dy) / det
+        dq2 = (-j10 * dx + j00 * dy) / det
+        return pfl(q1, q2, q3, dq1, dq2, dth - dq1 - dq2, ax, ay, *params)
+
+    return f
 
 
 @lru_cache(maxsize=None)
@@ -57,51 +202,9 @@ def _symbolic_closed_loop():
     sigma = [e.subs(on_state) for e in d.control]                      # (21)
     a = [e.subs(on_state).subs(S.sigma2, sigma[1]) for e in d.feedback]  # (15)
 
-    # Linear algebra on generic entry symbols (inverse, Schur complement, Cramer's
-    # rule stay small), the entries substituted afterwards: no expression swell.
-    def generic(name, rows, cols, symmetric=False):
-        m = sp.zeros(rows, cols)
-        for r in range(rows):
-            for k in range(cols):
-                m[r, k] = m[k, r] if symmetric and k < r else sp.Symbol(f"{name}_{r}{k}", real=True)
-        return m
+    tau = _pfl_torques(model, to_ctrl, Jc, a)
 
-    Mg, cg, gg, hg = generic("M", 3, 3, True), generic("c", 3, 1), generic("g", 3, 1), generic("h", 3, 1)
-    Jg = sp.Matrix([[sp.Symbol("J_00"), sp.Symbol("J_01"), 0], [sp.Symbol("J_10"), sp.Symbol("J_11"), 0],
-                    [1, 1, 1]])
-
-    def entries(generic_m, actual):
-        return {generic_m[r, k]: actual[r, k] for r in range(generic_m.rows) for k in range(generic_m.cols)
-                if isinstance(generic_m[r, k], sp.Symbol)}
-
-    # PFL (10) in the paper's coordinates: task-space model of the controller's arm,
-    # theta_dd eliminated from its last row (Schur complement), then tau = J^T F (8).
-    Jinv = Jg.inv()
-    B = Jinv.T * Mg * Jinv
-    cq = Jinv.T * (cg - Mg * Jinv * hg)
-    gq = Jinv.T * gg
-    b33 = B[2, 2]
-    F = []
-    for r in range(2):
-        Bhat = [B[r, 0] - B[r, 2] * B[2, 0] / b33, B[r, 1] - B[r, 2] * B[2, 1] / b33]
-        F.append(Bhat[0] * a[0] + Bhat[1] * a[1] + cq[r] - B[r, 2] * cq[2] / b33 + gq[r] - B[r, 2] * gq[2] / b33)
-    tau_generic = list(Jg[:2, :2].T * sp.Matrix(F))                      # (8)
-    ctrl_entries = {**entries(Mg, model.M.subs(to_ctrl)), **entries(cg, model.c.subs(to_ctrl)),
-                    **entries(gg, model.g.subs(to_ctrl)), **entries(hg, model.jdot_dq.subs(to_ctrl)),
-                    **{Jg[r, k]: Jc[r, k] for r in range(2) for k in range(2)}}
-    tau = [e.xreplace(ctrl_entries) for e in tau_generic]
-
-    # plant: M_p ddq = (tau1, tau2, 0) - c_p - g_p, by Cramer's rule on generic entries
-    rg = generic("r", 3, 1)
-    det = Mg.det(method="berkowitz")
-    ddq_generic = []
-    for j in range(3):
-        Mj = Mg.copy()
-        Mj[:, j] = rg
-        ddq_generic.append(Mj.det(method="berkowitz") / det)
-    plant_rhs = sp.Matrix([tau[0], tau[1], 0]) - model.c.subs(to_plant) - model.g.subs(to_plant)
-    plant_entries = {**entries(Mg, model.M.subs(to_plant)), **{rg[r, 0]: plant_rhs[r] for r in range(3)}}
-    ddq = [e.xreplace(plant_entries) for e in ddq_generic]
+    ddq = _forward_dynamics(model, to_plant, tau)
 
     rho = xi + ctrl[6] * sp.sin(fk[2])
     args = (*model.q, *model.dq, xi, eta, *[s for row in yd for s in row], *gains, K, *ctrl, *plant)

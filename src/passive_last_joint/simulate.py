@@ -25,7 +25,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from . import flat as F
-from .fused import closed_loop_function, desired_flat_function
+from .fused import closed_loop_function, desired_flat_function, nominal_torque_function, open_loop_functions
 from .tracking import tracking_gains
 
 __all__ = ["SimulationResult", "simulate_open_loop", "simulate_tracking", "initial_state_on_plan"]
@@ -214,12 +214,12 @@ def simulate_open_loop(arm, plan, q0=None, dq0=None, *, t_eval=None, rtol=1e-9, 
     q0 = qs if q0 is None else _as_vec("q0", q0, 3)
     dq0 = dqs if dq0 is None else _as_vec("dq0", dq0, 3)
 
-    def torque(t):
-        return arm.nominal_torques(plan, [min(max(t, 0.0), plan.T)])[0]
+    torque = nominal_torque_function(arm, plan)
+    _, _, forward = open_loop_functions()
+    params = (*arm.lengths, *arm.masses, arm.g0)
 
     def rhs(t, z):
-        q, dq = z[:3], z[3:]
-        return np.concatenate([dq, arm.forward_dynamics(q, dq, torque(t))])
+        return np.array([*z[3:].tolist(), *forward(*z.tolist(), *torque(t), *params)])
 
     # open loop: no controller to become singular, so only the elbow and blow-up events
     events = _events(None, 0.0, 1.0, blowup)[1:]
@@ -242,7 +242,7 @@ def simulate_open_loop(arm, plan, q0=None, dq0=None, *, t_eval=None, rtol=1e-9, 
 
 def simulate_tracking(arm, plan, q0, dq0=(0.0, 0.0, 0.0), *, xi0, eta0=0.0, poles=(-2, -2, -2, -2),
                       t_eval=None, rtol=1e-9, atol=1e-9, method="DOP853", rho_min=1e-6, blowup=1e6,
-                      max_nfev=50_000, plant=None):
+                      max_nfev=50_000, plant=None, torque_limit=None):
     """Closed-loop tracking of a plan by the linearizing controller with the law (26).
 
     Parameters
@@ -270,6 +270,10 @@ def simulate_tracking(arm, plan, q0, dq0=(0.0, 0.0, 0.0), *, xi0, eta0=0.0, pole
     plant : Arm3R, optional
         The arm that is actually driven, when it differs from the controller's
         model ``arm`` (model mismatch); defaults to ``arm``.
+    torque_limit : float or pair of float, optional
+        Actuator limits ``|tau_i| <= limit_i``: the commands are clipped, and
+        ``extra`` records ``tau_demanded``, ``saturated`` (N, 2) and
+        ``saturated_times`` (output times where a joint saturated).
 
     Returns
     -------
@@ -292,8 +296,22 @@ def simulate_tracking(arm, plan, q0, dq0=(0.0, 0.0, 0.0), *, xi0, eta0=0.0, pole
     desired = desired_flat_function(plan)
     fixed = (*gains.tolist(), K, *arm.lengths, *arm.masses, arm.g0, *plant.lengths, *plant.masses, plant.g0)
 
+    limit = None
+    if torque_limit is not None:
+        limit = np.broadcast_to(np.asarray(torque_limit, dtype=float), (2,)).copy()
+        if not np.all(np.isfinite(limit) & (limit > 0)):
+            raise ValueError(f"torque_limit must be positive and finite (one value or one per joint), "
+                             f"got {torque_limit!r}")
+    _, _, forward = open_loop_functions()
+    plant_params = (*plant.lengths, *plant.masses, plant.g0)
+
     def rhs(t, z):
-        return np.array(loop(*z.tolist(), *desired(t).tolist(), *fixed)[:8])
+        out = loop(*z.tolist(), *desired(t).tolist(), *fixed)
+        if limit is not None:
+            tau = np.clip(out[8:10], -limit, limit)
+            if tau[0] != out[8] or tau[1] != out[9]:   # saturated: the plant gets the clipped torques
+                return np.array([*out[:3], *forward(*z[:6].tolist(), *tau.tolist(), *plant_params), *out[6:8]])
+        return np.array(out[:8])
 
     def torques(t, z):
         return loop(*z.tolist(), *desired(t).tolist(), *fixed)[8:10]
@@ -311,10 +329,15 @@ def simulate_tracking(arm, plan, q0, dq0=(0.0, 0.0, 0.0), *, xi0, eta0=0.0, pole
     if status == "singular":
         message += f" (|rho| = {abs(rho_of(t[-1], z[-1])):.3g})"
     tau = np.array([torques(tk, zk) for tk, zk in zip(t, z)]).reshape(-1, 2)
+    extra = {"gains": gains}
+    if limit is not None:
+        saturated = np.abs(tau) > limit
+        extra.update(tau_demanded=tau, saturated=saturated,
+                     saturated_times=t[saturated.any(axis=1)])
+        tau = np.clip(tau, -limit, limit)
     q = z[:, :3]
     cp = _cp(arm, q)
     desired = plan.flat(np.clip(t, 0, plan.T), 0)[:, 0]
     return SimulationResult(
         t=t, q=q, dq=z[:, 3:6], xi=z[:, 6], eta=z[:, 7], rho=rho_of(t, z.T), tau=tau, cp=cp,
-        cp_error=desired - cp, status=status, message=message, t_stop=t_stop, nfev=nfev,
-        extra={"gains": gains})
+        cp_error=desired - cp, status=status, message=message, t_stop=t_stop, nfev=nfev, extra=extra)

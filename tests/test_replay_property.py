@@ -1,0 +1,42 @@
+"""Over random tasks: the planner either refuses (SingularPlanError) or its nominal torques,
+replayed open loop on the full joint-space dynamics, bring the arm to the goal."""
+
+import math
+
+import numpy as np
+from hypothesis import HealthCheck, assume, event, given, settings, strategies as st
+
+import passive_last_joint as plj
+from passive_last_joint import simulate as sim
+
+ARM = plj.Arm3R(lengths=(2.0, 2.0, 1.0), masses=(4.0, 2.0, 1.0), g0=0.0)
+
+
+def _reachable(plan, n=400):
+    s = plan.sample(np.linspace(0, plan.T, n))
+    r = np.hypot(s.x, s.y)
+    return bool(np.all((r > 0.6) & (r < 3.6)))
+
+
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.filter_too_much])
+@given(st.floats(0.5, 2.0), st.floats(0.5, 2.0), st.floats(-math.pi, math.pi),
+       st.floats(0.5, 2.0), st.floats(0.5, 2.0), st.floats(-math.pi, math.pi),
+       st.floats(4.0, 10.0), st.floats(-1.0, -0.05), st.floats(-1.0, -0.05))
+def test_plan_or_refuse_and_replay_reaches_the_goal(xs, ys, ths, xg, yg, thg, T, xis, xig):
+    start, goal = plj.LinkState(xs, ys, ths), plj.LinkState(xg, yg, thg)
+    try:
+        plan = plj.plan_transfer(start, goal, T, K=ARM.K, g0=0.0, xi=(xis, xig))
+    except plj.SingularPlanError:
+        event("planner refused: singular")
+        return
+    value, _ = plan.min_abs_rho()
+    assert value > 0
+    assume(_reachable(plan))                 # the planned base stays inside the 2R workspace
+    assume(value > 1e-3)                     # near-singular plans need huge torques: out of scope
+    event("regular plan replayed")
+    r = sim.simulate_open_loop(ARM, plan, t_eval=[0.0, T], rtol=1e-10, atol=1e-10)
+    assert r.ok, r.message
+    err = r.extra["goal_error"]
+    # position error within integration accuracy, relative to the motion's size
+    assert np.abs(err[:2]).max() < 1e-5, err
+    assert abs(math.remainder(err[2], 2 * math.pi)) < 1e-5, err
