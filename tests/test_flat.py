@@ -84,3 +84,20 @@ def test_bad_arguments(kw, match):
 def test_bad_flat_shape():
     with pytest.raises(ValueError, match="flat must have shape"):
         F.state_from_flat(np.ones((3, 2)), K=1.0, g0=0.0, sign=1)
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda: F.rho(np.nan, 1.0, g0=9.81), "theta must be finite"),
+    (lambda: F.rho(0.0, 1.0, g0=np.inf), "g0 must be finite"),
+    (lambda: F.decoupling_matrix(0.0, 1.0, K=0.0, g0=0.0), "K must be > 0"),
+    (lambda: F.drift(0.0, 0.0, np.inf, 0.0, K=1.0, g0=0.0), "xi must be finite"),
+    (lambda: F.linearizing_control(0.0, 0.0, 1.0, 0.0, [1.0, 2.0, 3.0], K=1.0, g0=0.0), "v must have shape"),
+    (lambda: F.linearizing_control(np.zeros(3), 0.0, 1.0, 0.0, np.zeros((4, 2)), K=1.0, g0=0.0), "broadcast"),
+    (lambda: F.base_accelerations(0.0, 0.0, 1.0, np.nan, K=1.0, g0=0.0), "sigma2 must be finite"),
+    (lambda: F.flat_from_state(0, 0, 0, 0, 0, 0, 1.0, 0.0, K=-1.0, g0=0.0), "K must be > 0"),
+    (lambda: F.flat_from_state(np.zeros(2), np.zeros(3), 0, 0, 0, 0, 1.0, 0.0, K=1.0, g0=0.0), "broadcast"),
+    (lambda: F.state_from_flat(np.full((4, 2), np.nan), K=1.0, g0=0.0, sign=1), "flat must be finite"),
+])
+def test_every_map_validates_its_input(call, match):
+    with pytest.raises(ValueError, match=match):
+        call()

@@ -73,6 +73,17 @@ def _finite(name, value):
     return a
 
 
+def _arrays(**named):
+    """Float arrays, finite, broadcastable against each other; ValueError naming the culprit."""
+    out = [_finite(name, v) for name, v in named.items()]
+    try:
+        np.broadcast_shapes(*(a.shape for a in out))
+    except ValueError:
+        shapes = ", ".join(f"{n} {a.shape}" for n, a in zip(named, out))
+        raise ValueError(f"arguments must broadcast against each other, got {shapes}") from None
+    return out
+
+
 def _check_K_g0(K, g0):
     K = float(_finite("K", K))
     g0 = float(_finite("g0", g0))
@@ -90,7 +101,8 @@ def flat_from_state(x, y, theta, dx, dy, dtheta, xi, eta, *, K, g0):
         ``flat[..., k, i]``: k-th derivative of output i.
     """
     K, g0 = _check_K_g0(K, g0)
-    out = _compiled()["flat"](x, y, theta, dx, dy, dtheta, xi, eta, K, g0)
+    args = _arrays(x=x, y=y, theta=theta, dx=dx, dy=dy, dtheta=dtheta, xi=xi, eta=eta)
+    out = _compiled()["flat"](*args, K, g0)
     return out.reshape(out.shape[:-1] + (4, 2))
 
 
@@ -133,6 +145,7 @@ def state_from_flat(flat, *, K, g0, sign):
     flat = np.asarray(flat, dtype=float)
     if flat.ndim < 2 or flat.shape[-1] != 2 or flat.shape[-2] < 4:
         raise ValueError(f"flat must have shape (..., 4, 2) or (..., 5, 2), got {flat.shape}")
+    _finite("flat", flat)
     sign = np.asarray(sign, dtype=float)
     if not np.all(np.abs(sign) == 1.0):
         raise ValueError(f"sign must be +1 or -1, got {sign!r}")
@@ -148,18 +161,21 @@ def state_from_flat(flat, *, K, g0, sign):
 
 def rho(theta, xi, *, g0):
     """Regularity index (20), ``rho = xi + g0 sin(theta)``."""
-    return _compiled()["rho"](theta, xi, float(g0))[..., 0]
+    g0 = float(_finite("g0", g0))
+    return _compiled()["rho"](*_arrays(theta=theta, xi=xi), g0)[..., 0]
 
 
 def decoupling_matrix(theta, xi, *, K, g0):
     """``A(theta, xi)`` of the fourth output derivative, shape (..., 2, 2)."""
-    out = _compiled()["A"](theta, xi, float(K), float(g0))
+    K, g0 = _check_K_g0(K, g0)
+    out = _compiled()["A"](*_arrays(theta=theta, xi=xi), K, g0)
     return out.reshape(out.shape[:-1] + (2, 2))
 
 
 def drift(theta, dtheta, xi, eta, *, K, g0):
     """``b(theta, dtheta, xi, eta)`` of the fourth output derivative, shape (..., 2)."""
-    return _compiled()["b"](theta, dtheta, xi, eta, float(K), float(g0))
+    K, g0 = _check_K_g0(K, g0)
+    return _compiled()["b"](*_arrays(theta=theta, dtheta=dtheta, xi=xi, eta=eta), K, g0)
 
 
 def linearizing_control(theta, dtheta, xi, eta, v, *, K, g0):
@@ -168,8 +184,13 @@ def linearizing_control(theta, dtheta, xi, eta, v, *, K, g0):
     ``v`` has shape (..., 2): the desired fourth derivatives of the output.
     Singular where rho = 0.
     """
-    v = np.asarray(v, dtype=float)
-    return _compiled()["control"](theta, dtheta, xi, eta, v[..., 0], v[..., 1], float(K), float(g0))
+    K, g0 = _check_K_g0(K, g0)
+    v = _finite("v", v)
+    if v.ndim < 1 or v.shape[-1] != 2:
+        raise ValueError(f"v must have shape (..., 2) (the two fourth derivatives), got {v.shape}")
+    th, dth, xi, eta, v1, v2 = _arrays(theta=theta, dtheta=dtheta, xi=xi, eta=eta, v1=v[..., 0], v2=v[..., 1])
+    with np.errstate(divide="ignore", invalid="ignore"):  # rho = 0: singular, inf / nan
+        return _compiled()["control"](th, dth, xi, eta, v1, v2, K, g0)
 
 
 def base_accelerations(theta, dtheta, xi, sigma2, *, K, g0):
@@ -181,4 +202,5 @@ def base_accelerations(theta, dtheta, xi, sigma2, *, K, g0):
         ``(ax, ay, ddtheta)``: ``(ax, ay) = R(theta) (xi + K dtheta^2, sigma2)``
         and ``ddtheta = -(sigma2 + g0 cos theta) / K`` from (12).
     """
-    return _compiled()["feedback"](theta, dtheta, xi, sigma2, float(K), float(g0))
+    K, g0 = _check_K_g0(K, g0)
+    return _compiled()["feedback"](*_arrays(theta=theta, dtheta=dtheta, xi=xi, sigma2=sigma2), K, g0)
