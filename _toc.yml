@@ -5,5 +5,7 @@ chapters:
   - file: book/01_model
   - file: book/02_linearization
   - file: book/03_planning
+  - file: book/06_inverted
+  - file: book/07_swing_up
   - file: book/errata
   - file: book/bibliography
