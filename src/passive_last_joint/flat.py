@@ -12,6 +12,7 @@ the centre of percussion (13).
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 from typing import NamedTuple
 
@@ -52,6 +53,7 @@ def _compiled():
     flat_exprs = [e for m in d.flat for e in m]
     return {
         "flat": _lambdify(_STATE + (S.K, S.g0), flat_exprs),
+        "flat_scalar": sp.lambdify(_STATE + (S.K, S.g0), flat_exprs, modules="math", cse=True),
         "rho": _lambdify((S.theta, S.xi, S.g0), [d.rho]),
         "A": _lambdify((S.theta, S.xi, S.K, S.g0), list(d.A)),
         "b": _lambdify((S.theta, S.dtheta, S.xi, S.eta, S.K, S.g0), list(d.b)),
@@ -67,6 +69,10 @@ def _compiled():
 
 
 def _finite(name, value):
+    if type(value) in (float, int):  # the common scalar case, without numpy overhead
+        if not math.isfinite(value):
+            raise ValueError(f"{name} must be finite, got {value!r}")
+        return np.float64(value)
     a = np.asarray(value, dtype=float)
     if not np.all(np.isfinite(a)):
         raise ValueError(f"{name} must be finite, got {value!r}")
@@ -104,6 +110,11 @@ def flat_from_state(x, y, theta, dx, dy, dtheta, xi, eta, *, K, g0):
     args = _arrays(x=x, y=y, theta=theta, dx=dx, dy=dy, dtheta=dtheta, xi=xi, eta=eta)
     out = _compiled()["flat"](*args, K, g0)
     return out.reshape(out.shape[:-1] + (4, 2))
+
+
+def flat_from_state_scalar(x, y, theta, dx, dy, dtheta, xi, eta, K, g0):
+    """:func:`flat_from_state` for one state of Python floats, unchecked: a fast path for planning."""
+    return np.array(_compiled()["flat_scalar"](x, y, theta, dx, dy, dtheta, xi, eta, K, g0)).reshape(4, 2)
 
 
 class FlatState(NamedTuple):

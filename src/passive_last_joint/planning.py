@@ -68,7 +68,9 @@ def boundary_conditions(state, xi, eta=0.0, *, K, g0):
     -------
     ndarray, shape (4, 2)
     """
-    return F.flat_from_state(*state.as_tuple(), xi, eta, K=K, g0=g0)
+    K, g0 = F._check_K_g0(K, g0)
+    xi, eta = float(F._finite("xi", xi)), float(F._finite("eta", eta))
+    return F.flat_from_state_scalar(*state.as_tuple(), xi, eta, K, g0)
 
 
 @dataclass(frozen=True)
@@ -105,9 +107,6 @@ class _Phase:
     T: float            # duration
     coeffs: np.ndarray  # (8, 2), in lambda = (t - t0) / T
     sign: float         # sign of rho on the phase
-    theta0: float       # unwrapped theta at the start of the phase
-    ref_t: np.ndarray   # reference grid (local time) for unwrapping theta
-    ref_theta: np.ndarray
 
     def flat(self, tau, order=4):
         return septic_derivatives(self.coeffs, self.T, tau, order)
@@ -125,15 +124,15 @@ def _wrapped_theta(phase, tau, K, g0):
     return F.state_from_flat(phase.flat(tau, 3), K=K, g0=g0, sign=phase.sign).theta
 
 
-def _reference_grid(phase_wo_ref, K, g0, max_step=0.5, n0=65, levels=40):
+def _reference_grid(phase, theta0, K, g0, max_step=0.5, n0=65, levels=40):
     """A grid on which theta can be unwrapped: adjacent wrapped values differ by < ``max_step``.
 
     Intervals with a larger step are bisected (only the new midpoints are
     evaluated), at most ``levels`` times: near a singularity theta jumps by pi
     and no grid resolves it, so refinement stops there.
     """
-    tau = np.linspace(0.0, phase_wo_ref.T, n0)
-    th = _wrapped_theta(phase_wo_ref, tau, K, g0)
+    tau = np.linspace(0.0, phase.T, n0)
+    th = _wrapped_theta(phase, tau, K, g0)
     for _ in range(levels):
         step = np.abs(np.angle(np.exp(1j * np.diff(th))))
         big = step > max_step
@@ -141,18 +140,19 @@ def _reference_grid(phase_wo_ref, K, g0, max_step=0.5, n0=65, levels=40):
             break
         mid = 0.5 * (tau[:-1][big] + tau[1:][big])
         tau = np.concatenate([tau, mid])
-        th = np.concatenate([th, _wrapped_theta(phase_wo_ref, mid, K, g0)])
+        th = np.concatenate([th, _wrapped_theta(phase, mid, K, g0)])
         order = np.argsort(tau, kind="stable")
         tau, th = tau[order], th[order]
     th = np.unwrap(th)
-    return tau, th + (phase_wo_ref.theta0 - th[0])
+    return tau, th + (theta0 - th[0])
 
 
-def _unwrap_to_reference(phase, tau, wrapped):
-    i = np.clip(np.searchsorted(phase.ref_t, tau), 0, phase.ref_t.size - 1)
-    j = np.clip(i - 1, 0, phase.ref_t.size - 1)
-    nearest = np.where(np.abs(phase.ref_t[j] - tau) < np.abs(phase.ref_t[i] - tau), j, i)
-    ref = phase.ref_theta[nearest]
+def _unwrap_to_reference(reference, tau, wrapped):
+    ref_t, ref_theta = reference
+    i = np.clip(np.searchsorted(ref_t, tau), 0, ref_t.size - 1)
+    j = np.clip(i - 1, 0, ref_t.size - 1)
+    nearest = np.where(np.abs(ref_t[j] - tau) < np.abs(ref_t[i] - tau), j, i)
+    ref = ref_theta[nearest]
     return wrapped + 2 * np.pi * np.round((ref - wrapped) / (2 * np.pi))
 
 
@@ -179,6 +179,21 @@ class Plan:
         self.eta = tuple(float(v) for v in eta)
         self.K = float(K)
         self.g0 = float(g0)
+        self._references = None
+
+    def _theta_references(self):
+        """Per phase, the grid on which theta is unwrapped, chained so theta is continuous.
+
+        Built on first use (sampling), not when planning: planning stays cheap.
+        """
+        if self._references is None:
+            refs, theta0 = [], self.states[0].theta
+            for ph in self._phases:
+                ref_t, ref_th = _reference_grid(ph, theta0, self.K, self.g0)
+                refs.append((ref_t, ref_th))
+                theta0 = float(ref_th[-1])
+            self._references = refs
+        return self._references
 
     @property
     def T(self):
@@ -252,10 +267,11 @@ class Plan:
         sign = np.array([p.sign for p in self._phases])[k]
         st = F.state_from_flat(flat, K=self.K, g0=self.g0, sign=sign)
         theta = np.empty_like(st.theta)
+        refs = self._theta_references()
         for i, ph in enumerate(self._phases):
             m = k == i
             if m.any():
-                theta[m] = _unwrap_to_reference(ph, t[m] - ph.t0, st.theta[m])
+                theta[m] = _unwrap_to_reference(refs[i], t[m] - ph.t0, st.theta[m])
         sigma = F.linearizing_control(theta, st.dtheta, st.xi, st.eta, flat[:, 4], K=self.K, g0=self.g0)
         acc = F.base_accelerations(theta, st.dtheta, st.xi, sigma[:, 1], K=self.K, g0=self.g0)
         return PlanSample(
@@ -269,12 +285,14 @@ class Plan:
         out = []
         for ph in self._phases:
             w1, w2 = ph.rho_vector_polys(self.g0)
-            rho2 = P.polyadd(P.polymul(w1, w1), P.polymul(w2, w2))     # degree 10
-            crit = P.polyroots(P.polyder(rho2)) if np.any(rho2[1:]) else np.array([])
+            rho2 = np.convolve(w1, w1) + np.convolve(w2, w2)           # degree 10, low order first
+            d = rho2[1:] * np.arange(1, rho2.size)                      # its derivative
+            nz = np.flatnonzero(np.abs(d) > 0)
+            crit = np.roots(d[: nz[-1] + 1][::-1]) if nz.size and nz[-1] > 0 else np.array([])
             # Real parts of all roots: extra candidates are harmless, none is missed.
             lam = np.concatenate([[0.0, 1.0], np.clip(np.real(crit), 0.0, 1.0)])
             # |rho| from the degree-5 factors, not from rho^2: no cancellation near zero.
-            vals = np.hypot(P.polyval(lam, w1), P.polyval(lam, w2))
+            vals = np.hypot(np.polyval(w1[::-1], lam), np.polyval(w2[::-1], lam))
             i = int(np.argmin(vals))
             out.append((float(vals[i]), ph.t0 + float(lam[i]) * ph.T, float(vals.max())))
         return out
@@ -353,7 +371,6 @@ def plan_via(states, times, *, K, g0, xi, eta=None, check=True):
     bc = [boundary_conditions(s, a, b, K=K, g0=g0) for s, a, b in zip(states, xi, eta)]
     rho_knots = [a + g0 * math.sin(s.theta) for s, a in zip(states, xi)]
     phases = []
-    theta0 = states[0].theta
     for i in range(n - 1):
         duration = float(times[i + 1] - times[i])
         coeffs = septic_coefficients(bc[i], bc[i + 1], duration)
@@ -368,11 +385,7 @@ def plan_via(states, times, *, K, g0, xi, eta=None, check=True):
                 f"rho changes sign on phase {i} [{times[i]:g}, {times[i + 1]:g}] s: "
                 f"rho = {r0:.4g} at the start and {r1:.4g} at the end; choose xi at the knots so "
                 f"that xi + g0 sin(theta) has one sign, or add a knot")
-        bare = _Phase(float(times[i]), duration, coeffs, sign, theta0, np.array([0.0]), np.array([theta0]))
-        ref_t, ref_th = _reference_grid(bare, K, g0)
-        ph = _Phase(float(times[i]), duration, coeffs, sign, theta0, ref_t, ref_th)
-        phases.append(ph)
-        theta0 = float(ref_th[-1])
+        phases.append(_Phase(float(times[i]), duration, coeffs, sign))
 
     plan = Plan(phases, states, times, xi, eta, K, g0)
     if check:
