@@ -156,6 +156,32 @@ def _unwrap_to_reference(reference, tau, wrapped):
     return wrapped + 2 * np.pi * np.round((ref - wrapped) / (2 * np.pi))
 
 
+def _stationary_points(w1, w2):
+    """Stationary points in [0, 1] of ``|w|^2 = w1^2 + w2^2`` (polynomials, low order first).
+
+    Roots of the derivative ``2 (w1 w1' + w2 w2')``: leading coefficients that
+    are round-off (straight-line tasks, vertical swing-ups) are trimmed, since a
+    tiny leading term throws ``np.roots`` off, and every root is polished by
+    Newton steps on the full polynomial.  The real parts of complex roots are
+    kept as candidates too: extra candidates are harmless, none is missed.
+    """
+    d = np.convolve(w1, w1[1:] * np.arange(1, w1.size)) + np.convolve(w2, w2[1:] * np.arange(1, w2.size))
+    scale = np.abs(d).max()
+    if scale == 0:
+        return np.array([])
+    keep = np.flatnonzero(np.abs(d) > 1e-13 * scale)
+    trimmed = d[: keep[-1] + 1]
+    if trimmed.size < 2:
+        return np.array([])
+    lam = np.clip(np.real(np.roots(trimmed[::-1])), 0.0, 1.0)
+    dd = d[1:] * np.arange(1, d.size)
+    for _ in range(3):
+        slope = np.polyval(dd[::-1], lam)
+        step = np.divide(np.polyval(d[::-1], lam), slope, out=np.zeros_like(lam), where=slope != 0)
+        lam = np.clip(lam - step, 0.0, 1.0)
+    return lam
+
+
 class Plan:
     """A planned motion of the last link (one or more phases). Make it with
     :func:`plan_transfer` or :func:`plan_via`.
@@ -285,12 +311,7 @@ class Plan:
         out = []
         for ph in self._phases:
             w1, w2 = ph.rho_vector_polys(self.g0)
-            rho2 = np.convolve(w1, w1) + np.convolve(w2, w2)           # degree 10, low order first
-            d = rho2[1:] * np.arange(1, rho2.size)                      # its derivative
-            nz = np.flatnonzero(np.abs(d) > 0)
-            crit = np.roots(d[: nz[-1] + 1][::-1]) if nz.size and nz[-1] > 0 else np.array([])
-            # Real parts of all roots: extra candidates are harmless, none is missed.
-            lam = np.concatenate([[0.0, 1.0], np.clip(np.real(crit), 0.0, 1.0)])
+            lam = np.concatenate([[0.0, 1.0], _stationary_points(w1, w2)])
             # |rho| from the degree-5 factors, not from rho^2: no cancellation near zero.
             vals = np.hypot(np.polyval(w1[::-1], lam), np.polyval(w2[::-1], lam))
             i = int(np.argmin(vals))
