@@ -162,14 +162,12 @@ def test_sample_outside_the_horizon():
 
 
 def test_min_abs_rho_with_round_off_leading_coefficients():
-    """No motion with xi_s = xi_g: ydd = xi n (q_s + q_g) has degree < 5 in exact arithmetic, so the
-    computed leading coefficients are round-off. rho vanishes where q_s + q_g does: the root in
-    (0, 1) of 1 - 20 l^2 + 40 l^3 - 20 l^4 (from septic_matrix: 140 l^3 ... by hand below)."""
+    """No motion with xi_s = xi_g: ydd = xi n (q_s + q_g) has degree 4, not 5, so the computed
+    leading coefficient is round-off (it threw np.roots off: min|rho| came out 1e-6, not 0)."""
     p = plj.plan_transfer(plj.LinkState(0, 0, 0), plj.LinkState(0, 0, 0), 1.0, K=2 / 3, g0=0.0,
                           xi=(-1.0, -1.0), check=False)
-    # q_s + q_g is the acceleration profile with unit end accelerations, zero displacement, velocity
-    # and jerk: (1 - 30 l^2 + 60 l^3 - 30 l^4), the 2nd derivative of l^2/2 - 5/2 l^4 + 3 l^5 - l^6;
-    # its root in (0, 1/2): solved independently with numpy on that quartic.
+    # By hand: y = l^2/2 - 5 l^4/2 + 3 l^5 - l^6 has y(0) = y(1) = 0, y' = y''' = 0 and y'' = 1 at
+    # both ends, so q_s + q_g = y'' = 1 - 30 l^2 + 60 l^3 - 30 l^4; rho vanishes at its root in (0, 1/2).
     roots = np.roots([-30.0, 60.0, -30.0, 0.0, 1.0])
     expected = min(r.real for r in roots if abs(r.imag) < 1e-12 and 0 < r.real < 0.5)
     value, when = p.min_abs_rho()
