@@ -8,4 +8,5 @@ chapters:
   - file: book/06_inverted
   - file: book/07_swing_up
   - file: book/errata
+  - file: book/report
   - file: book/bibliography
