@@ -5,6 +5,8 @@ chapters:
   - file: book/01_model
   - file: book/02_linearization
   - file: book/03_planning
+  - file: book/04_zero_gravity
+  - file: book/05_tracking
   - file: book/06_inverted
   - file: book/07_swing_up
   - file: book/errata
