@@ -72,7 +72,7 @@ def test_evaluation_budget_stops_with_a_status(zero_gravity):
     plan, arm = zero_gravity
     q0, dq0, xi0, eta0 = sim.initial_state_on_plan(arm, plan)
     r = sim.simulate_tracking(arm, plan, q0, dq0, xi0=xi0, eta0=eta0, max_nfev=100)
-    assert r.status == "stalled" and "100 right-hand-side evaluations" in r.message
+    assert r.status == "stalled" and "right-hand-side evaluations" in r.message
     assert 0 < r.t_stop < plan.T
 
 
@@ -111,3 +111,12 @@ def test_torque_limit_saturates_and_is_recorded(zero_gravity):
     assert np.abs(r.q - free.q[:n]).max() > 1e-6      # the limit acted on the plant
     with pytest.raises(ValueError, match="torque_limit"):
         sim.simulate_tracking(arm, plan, q0, xi0=-0.1, torque_limit=(-1.0, 2.0))
+
+
+def test_stalled_run_keeps_the_last_state(zero_gravity):
+    plan, arm = zero_gravity
+    q0, dq0, xi0, eta0 = sim.initial_state_on_plan(arm, plan)
+    r = sim.simulate_tracking(arm, plan, q0, dq0, xi0=xi0, eta0=eta0, max_nfev=40, t_eval=[0.0, 5.0])
+    assert r.status == "stalled"
+    assert r.t.size >= 2 and r.t[-1] == pytest.approx(r.t_stop)
+    assert np.all(np.isfinite(r.q[-1]))

@@ -39,3 +39,11 @@ def test_reduced_closed_loop_tracks_a_constant_fourth_derivative():
     f0 = F.flat_from_state(*z0, K=K, g0=g0)
     quartic = sum(np.outer(t**k, f0[k]) / [1, 1, 2, 6][k] for k in range(4)) + np.outer(t**4, v) / 24
     np.testing.assert_allclose(cp, quartic, atol=1e-8)
+
+
+def test_poles_conjugate_to_round_off_are_accepted():
+    # Butterworth pattern at radius 2 built with exp: pairs conjugate only to round-off
+    k = np.arange(4)
+    poles = 2 * np.exp(1j * np.pi * (2 * k + 5) / 8)
+    gains = tracking.tracking_gains(poles)
+    np.testing.assert_allclose(tracking.characteristic_polynomial(gains), np.real(np.poly(poles)), atol=1e-9)

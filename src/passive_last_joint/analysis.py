@@ -26,7 +26,7 @@ from math import radians
 import numpy as np
 
 from . import flat as F
-from .tracking import _chain_of_integrators, tracking_gains
+from .tracking import chain_of_integrators, tracking_gains
 
 __all__ = [
     "closed_loop_matrix", "closed_loop_polynomial", "error_system", "reference_system", "initial_error",
@@ -61,7 +61,7 @@ def closed_loop_matrix(gains):
     ndarray, shape (4, 4)
         ``A - B k`` on the state ``(e, e', e'', e''')``, with ``k = [f0, f1, f2, f3]``.
     """
-    A, B = _chain_of_integrators()
+    A, B = chain_of_integrators()
     return A - B @ _gains(gains)[::-1][None, :]
 
 
@@ -102,7 +102,7 @@ def error_system(gains, name="cp_error"):
     """
     import control as ct
 
-    _, B = _chain_of_integrators()
+    _, B = chain_of_integrators()
     C = np.array([[1.0, 0.0, 0.0, 0.0]])
     return ct.ss(closed_loop_matrix(gains), B, C, 0.0, name=name, states=list(STATE_NAMES), inputs=["d"],
                  outputs=["e"])
@@ -125,7 +125,7 @@ def reference_system(gains, name="cp_setpoint"):
     import control as ct
 
     g = _gains(gains)
-    _, B = _chain_of_integrators()
+    _, B = chain_of_integrators()
     C = np.array([[1.0, 0.0, 0.0, 0.0]])
     return ct.ss(closed_loop_matrix(g), g[3] * B, C, 0.0, name=name, states=["y", "dy", "ddy", "d3y"],
                  inputs=["y_d"], outputs=["y"])
@@ -375,7 +375,7 @@ def lqr_gains(Q, R=1.0):
     """
     import control as ct
 
-    A, B = _chain_of_integrators()
+    A, B = chain_of_integrators()
     k, _, poles = ct.lqr(A, B, np.asarray(Q, dtype=float), np.atleast_2d(float(R)))
     return np.asarray(k, dtype=float).ravel()[::-1].copy(), conjugate_pairs(poles)
 

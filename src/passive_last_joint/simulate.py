@@ -129,39 +129,39 @@ def _events(rho_of, rho_min, sign0, blowup):
     return [singular, elbow, diverged]
 
 
-class _Stalled(Exception):
-    pass
-
-
 def _integrate(rhs_raw, z0, plan, t_out, events, rtol, atol, method, max_nfev):
     """Integrate phase by phase; returns (t, z, status, message, t_stop, nfev)."""
     knots = np.asarray(plan.times)
-    ts, zs, nfev = [], [], 0
+    ts, zs = [], []
     z = np.asarray(z0, dtype=float)
-    count = [0, 0.0]
+    count = [0]
 
     def rhs(t, y):
         count[0] += 1
-        count[1] = t
-        if count[0] > max_nfev:
-            raise _Stalled
         return rhs_raw(t, y)
 
-    names = ("singular", "elbow singular", "diverged")
+    exceeded_at = []
+
+    def budget(t, y):
+        """Terminal event once the evaluation budget is spent: +1 before; after, a function of t
+        that crosses zero at the step end where it was first seen (root finding needs a sign
+        change in t). The run keeps every output up to there."""
+        if count[0] <= max_nfev:
+            return 1.0
+        if not exceeded_at:
+            exceeded_at.append(t)
+        return exceeded_at[0] - t - 1e-12 * (1.0 + abs(t))
+    budget.terminal, budget.direction = True, -1
+    events = list(events) + [budget]
+
+    names = ("singular", "elbow singular", "diverged", "stalled")
     for i in range(len(knots) - 1):
         a, b = knots[i], knots[i + 1]
         last = i == len(knots) - 2
         inside = t_out[(t_out >= a) & ((t_out <= b) if last else (t_out < b))]
         # b is always evaluated (the next phase starts from it) but kept only when asked for
-        try:
-            sol = solve_ivp(rhs, (a, b), z, method=method, t_eval=np.union1d(inside, [b]), events=events,
-                            rtol=rtol, atol=atol)
-        except _Stalled:
-            te = count[1]
-            return (np.concatenate(ts) if ts else np.zeros(0), np.concatenate(zs) if zs else np.zeros((0, z.size)),
-                    "stalled", f"stopped after {max_nfev} right-hand-side evaluations at t = {te:.6g} s "
-                    "(steps shrink near a singularity); raise max_nfev to go on", float(te), count[0] - 1)
-        nfev = count[0]
+        sol = solve_ivp(rhs, (a, b), z, method=method, t_eval=np.union1d(inside, [b]), events=events,
+                        rtol=rtol, atol=atol)
         keep = np.isin(sol.t, inside)
         ts.append(sol.t[keep])
         zs.append(sol.y.T[keep])
@@ -172,12 +172,14 @@ def _integrate(rhs_raw, z0, plan, t_out, events, rtol, atol, method, max_nfev):
             zs.append(ze[None, :])
             msgs = (f"|rho| fell below rho_min at t = {te:.6g} s: the linearizing controller is singular there",
                     f"the arm reached its elbow singularity (sin q2 = 0) at t = {te:.6g} s",
-                    f"the state exceeded {np.abs(ze).max():.3g} at t = {te:.6g} s: the motion diverged")
-            return np.concatenate(ts), np.concatenate(zs), names[k], msgs[k], float(te), nfev
+                    f"the state exceeded {np.abs(ze).max():.3g} at t = {te:.6g} s: the motion diverged",
+                    f"stopped after {count[0]} right-hand-side evaluations at t = {te:.6g} s (steps shrink "
+                    f"near a singularity); raise max_nfev to go on")
+            return np.concatenate(ts), np.concatenate(zs), names[k], msgs[k], float(te), count[0]
         if sol.status < 0:
             te = float(sol.t[-1]) if sol.t.size else float(a)
             return (np.concatenate(ts), np.concatenate(zs).reshape(-1, z.size), "diverged",
-                    f"the integrator failed at t = {te:.6g} s: {sol.message}", te, nfev)
+                    f"the integrator failed at t = {te:.6g} s: {sol.message}", te, count[0])
         z = sol.y[:, -1]   # the state is continuous across the knot
     return np.concatenate(ts), np.concatenate(zs), "completed", "reached the final time", float(plan.T), count[0]
 

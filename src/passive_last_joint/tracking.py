@@ -12,10 +12,11 @@ import numpy as np
 
 from . import flat as F
 
-__all__ = ["tracking_gains", "reduced_closed_loop_rhs", "characteristic_polynomial"]
+__all__ = ["tracking_gains", "reduced_closed_loop_rhs", "characteristic_polynomial", "chain_of_integrators"]
 
 
-def _chain_of_integrators(n=4):
+def chain_of_integrators(n=4):
+    """``(A, B)`` of the chain ``e^(n) = u`` in the state ``(e, e', ..., e^(n-1))``."""
     A = np.diag(np.ones(n - 1), 1)
     B = np.zeros((n, 1))
     B[-1, 0] = 1.0
@@ -48,9 +49,12 @@ def tracking_gains(poles=(-2.0, -2.0, -2.0, -2.0)):
         raise ValueError(f"poles must be finite, got {poles!r}")
     if np.any(p.real >= 0):
         raise ValueError(f"poles must have negative real parts for exponential tracking, got {poles!r}")
-    if not np.allclose(np.sort_complex(p), np.sort_complex(p.conj())):
+    # Real gains need a real characteristic polynomial: conjugate pairs, up to round-off
+    # (poles computed by LAPACK, e.g. of an LQR design, are conjugate only to ~1e-15).
+    coeffs = np.poly(p)
+    if np.abs(coeffs.imag).max() > 1e-9 * max(1.0, np.abs(coeffs).max()):
         raise ValueError(f"complex poles must come in conjugate pairs, got {poles!r}")
-    A, B = _chain_of_integrators()
+    A, B = chain_of_integrators()
     # acker returns [k0, k1, k2, k3] acting on (e, e', e'', e'''); 1-D in control 0.10.2.
     k = np.atleast_2d(ct.acker(A, B, p)).ravel().real
     return k[::-1].copy()
