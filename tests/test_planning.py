@@ -175,3 +175,14 @@ def test_min_abs_rho_with_round_off_leading_coefficients():
     assert when == pytest.approx(expected, abs=1e-9)
     with pytest.raises(plj.SingularPlanError):
         plj.plan_transfer(plj.LinkState(0, 0, 0), plj.LinkState(0, 0, 0), 1.0, K=2 / 3, g0=0.0, xi=(-1.0, -1.0))
+
+
+def test_to_csv_rate_and_values(tmp_path):
+    plan = paper.case_plan(paper.SWING_UP)
+    rows = plan.to_csv(tmp_path / "p.csv", 50)
+    data = np.loadtxt(tmp_path / "p.csv", delimiter=",", skiprows=1)
+    assert rows == data.shape[0] == 81 and data.shape[1] == 10
+    np.testing.assert_allclose(np.diff(data[:, 0]), 0.02, atol=1e-12)
+    np.testing.assert_allclose(data[:, 9], plan.sample(data[:, 0]).rho, rtol=1e-10)
+    with pytest.raises(ValueError, match="rate must be"):
+        plan.to_csv(tmp_path / "q.csv", "fast")

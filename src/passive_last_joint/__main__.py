@@ -2,8 +2,10 @@
 
 ``report [--json]``
     Run every claim of the paper and print the reproduction table.
-``plan --start X,Y,THETA_DEG --goal X,Y,THETA_DEG --T 10 --xi XS,XG [--eta ES,EG] [--g0 G] [--K K]``
-    Plan one rest-to-rest transfer; print min |rho| and its time.
+``plan --start X,Y,THETA_DEG --goal X,Y,THETA_DEG --T 10 --xi XS,XG [--eta ES,EG] [--g0 G] [--K K]
+[--csv FILE --rate HZ [--arm L1,L2,L3 --masses M1,M2,M3]]``
+    Plan one rest-to-rest transfer; print min |rho| and its time; optionally
+    write the sampled plan (and the arm's joint motion and torques) as CSV.
 
 Bad input gets one line on stderr and exit status 2, never a traceback.
 """
@@ -68,10 +70,26 @@ def _plan(args):
     value, when = plan.min_abs_rho()
     print(f"planned {args.T:g} s transfer, K = {K:g} m, g0 = {args.g0:g} m/s^2")
     print(f"min |rho| = {value:.6g} m/s^2 at t = {when:.6g} s")
+    if (args.csv is None) != (args.rate is None):
+        raise ValueError("--csv FILE and --rate HZ go together")
+    if args.csv is not None:
+        arm = None
+        if args.arm:
+            from .arm import Arm3R
+            lengths = _floats(args.arm, 3, "arm")
+            arm = Arm3R(lengths=lengths, masses=_floats(args.masses, 3, "masses"), g0=args.g0)
+            if abs(arm.K - K) > 1e-12 * K:
+                raise ValueError(f"--K {K:g} does not match the arm's last link (K = 2 l3 / 3 = {arm.K:g}); "
+                                 "pass --K or change --arm")
+        try:
+            rows = plan.to_csv(args.csv, args.rate, arm=arm)
+        except OSError as exc:
+            raise ValueError(f"cannot write --csv {args.csv}: {exc.strerror}") from None
+        print(f"wrote {rows} rows to {args.csv}")
     return 0
 
 
-_VALUED = ("--start", "--goal", "--xi", "--eta", "--T", "--g0", "--K")
+_VALUED = ("--start", "--goal", "--xi", "--eta", "--T", "--g0", "--K", "--csv", "--rate", "--arm", "--masses")
 
 
 def _join_values(argv):
@@ -101,6 +119,10 @@ def main(argv=None):
     pl.add_argument("--eta", default="0,0", help="ES,EG: compensator eta at start and goal [m/s^3]")
     pl.add_argument("--g0", type=float, default=0.0, help="gravity 9.81 cos(psi) [m/s^2] (default 0)")
     pl.add_argument("--K", type=float, default=2.0 / 3.0, help="distance of the CP [m] (default 2/3)")
+    pl.add_argument("--csv", help="write the sampled plan to this CSV file (with --rate)")
+    pl.add_argument("--rate", type=float, help="samples per second for --csv")
+    pl.add_argument("--arm", help="L1,L2,L3: also write joint positions, speeds and torques of this 3R arm")
+    pl.add_argument("--masses", default="10,5,1", help="M1,M2,M3 of the arm [kg] (default 10,5,1)")
     args = parser.parse_args(_join_values(sys.argv[1:] if argv is None else list(argv)))
     try:
         return _report(args) if args.command == "report" else _plan(args)

@@ -306,6 +306,49 @@ class Plan:
             flat=flat, sigma=sigma, phase=k,
         )
 
+    def to_csv(self, path, rate, *, arm=None):
+        """Write the plan sampled at ``rate`` Hz (from 0 to T inclusive) to a CSV file with a header.
+
+        Columns: ``t, x, y, theta, dx, dy, dtheta, xi, eta, rho``; with an ``arm``
+        also the joint positions ``q1..q3``, speeds ``dq1..dq3`` and the nominal
+        torques ``tau1, tau2``. SI units, radians.
+
+        Parameters
+        ----------
+        path : str or path-like
+        rate : float
+            Samples per second, > 0.
+        arm : Arm3R, optional
+
+        Returns
+        -------
+        int
+            Number of rows written.
+        """
+        try:
+            rate = float(rate)
+        except (TypeError, ValueError):
+            raise ValueError(f"rate must be a number of samples per second, got {rate!r}") from None
+        if not math.isfinite(rate) or rate <= 0:
+            raise ValueError(f"rate must be finite and > 0 (samples per second), got {rate}")
+        n = int(math.floor(self.T * rate + 1e-9)) + 1
+        if n > 10_000_000:
+            raise ValueError(f"rate {rate:g} Hz over T = {self.T:g} s gives {n} rows; choose a lower rate")
+        t = np.arange(n) / rate
+        if t[-1] < self.T - 1e-12:
+            t = np.append(t, self.T)
+        s = self.sample(t)
+        names = ["t", "x", "y", "theta", "dx", "dy", "dtheta", "xi", "eta", "rho"]
+        cols = [getattr(s, k) for k in names]
+        if arm is not None:
+            q, dq, _ = arm.joint_trajectory(self, t)
+            tau = arm.nominal_torques(self, t)
+            names += ["q1", "q2", "q3", "dq1", "dq2", "dq3", "tau1", "tau2"]
+            cols += [*q.T, *dq.T, *tau.T]
+        np.savetxt(path, np.column_stack(cols), delimiter=",", header=",".join(names), comments="",
+                   fmt="%.12g")
+        return t.size
+
     def _rho_extrema(self):
         """Per phase: (min |rho|, its time, max |rho|), from the exact stationary points of rho^2."""
         out = []
