@@ -79,7 +79,7 @@ def test_evaluation_budget_stops_with_a_status(zero_gravity):
 def test_bad_inputs(zero_gravity):
     plan, arm = zero_gravity
     q0, *_ = sim.initial_state_on_plan(arm, plan)
-    with pytest.raises(ValueError, match="q0 must have shape"):
+    with pytest.raises(ValueError, match="q0 must have 3 values"):
         sim.simulate_tracking(arm, plan, q0[:2], xi0=-0.1)
     with pytest.raises(ValueError, match="rtol"):
         sim.simulate_tracking(arm, plan, q0, xi0=-0.1, rtol=0)

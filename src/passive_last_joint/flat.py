@@ -79,6 +79,16 @@ def _finite(name, value):
     return a
 
 
+def _vector(name, value, n, what="values"):
+    """A finite float array of shape (n,); ValueError naming the argument otherwise."""
+    a = np.asarray(value, dtype=float)
+    if a.shape != (n,):
+        raise ValueError(f"{name} must have {n} {what}, got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return a
+
+
 def _arrays(**named):
     """Float arrays, finite, broadcastable against each other; ValueError naming the culprit."""
     out = [_finite(name, v) for name, v in named.items()]

@@ -387,12 +387,7 @@ def _as_states(states):
 
 
 def _vector(name, values, n):
-    a = np.asarray(values, dtype=float)
-    if a.shape != (n,):
-        raise ValueError(f"{name} must have {n} values (one per knot), got shape {a.shape}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} must be finite, got {values!r}")
-    return a
+    return F._vector(name, values, n, "values (one per knot)")
 
 
 def plan_via(states, times, *, K, g0, xi, eta=None, check=True):

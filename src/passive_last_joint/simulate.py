@@ -77,12 +77,7 @@ class SimulationResult:
 
 
 def _as_vec(name, value, n):
-    a = np.asarray(value, dtype=float)
-    if a.shape != (n,):
-        raise ValueError(f"{name} must have shape ({n},), got {a.shape}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    return a
+    return F._vector(name, value, n, f"values (shape ({n},))")
 
 
 def _check_tolerances(rtol, atol):
