@@ -1,12 +1,15 @@
 # Build and test the book and the library from the pinned environment in .venv.
 #
-#   make book    set up .venv if needed, build the book (every chapter executed, -W -n)
-#   make test    unit/property tests, every chapter under nbmake, then the -W book build
+#   make book    set up .venv and node_modules if needed, build the book (every chapter executed, -W -n)
+#   make test    unit/property tests, every chapter under nbmake, the -W book build,
+#                then the built book in headless Chromium (tests/test_browser.py)
+#   make check-reproducible   build the book twice, compare every page
 #   make lab     JupyterLab on book/, the MyST .md chapters open as notebooks
 #   make clean   remove _build and .nbmake
 #
-# Needs only Python 3.11 and make (and the package registry for the first set-up).
-# `make -k test` runs all three parts of the test even when one fails.
+# Needs Python 3.11, make and npm (and the package registries for the first set-up);
+# the browser test needs Chromium (Debian: apt-get install chromium).
+# `make -k test` runs every part of the test even when one fails.
 
 SHELL := /bin/bash
 .SHELLFLAGS := -eu -o pipefail -c
@@ -16,11 +19,15 @@ VENV      := .venv
 PY        := $(VENV)/bin/python
 PIP       := $(PY) -m pip
 STAMP     := $(VENV)/.stamp
+# npm ci installs MathJax (package-lock.json) into node_modules/; the book
+# serves it from its own static files (book/_ext/offline_assets.py).
+NPM_STAMP := node_modules/.stamp
 LAB_STAMP := $(VENV)/.stamp-lab
 BUILD     := _build
 # nbmake ignores every notebook with `_build` in its path: so not under $(BUILD).
 NBDIR     := .nbmake
 REPORTS   := $(BUILD)/test-reports
+JB_BUILD  := $(VENV)/bin/jupyter-book build --all -W -n --keep-going
 
 # Parallel workers for pytest (pytest-xdist); `make test XDIST=` runs serially.
 XDIST        ?= -n 2
@@ -28,16 +35,18 @@ PYTEST_ARGS  ?=
 NB_TIMEOUT   ?= 300
 LAB_ARGS     ?=
 
-# Headless plotting in tests; silence the debugger's frozen-modules notice in kernels.
-export MPLBACKEND := Agg
+# No MPLBACKEND here: under Agg, glued figures lose their PNG in the book. Silence the
+# debugger's frozen-modules notice in kernels.
 export PYDEVD_DISABLE_FILE_VALIDATION := 1
 
-.PHONY: help venv book test test-unit test-notebooks lab clean
+.PHONY: help venv book test test-unit test-notebooks test-browser check-reproducible lab clean
 
 help:
 	@echo "make book   build the book into $(BUILD)/html (sets up $(VENV) first)"
-	@echo "make test   unit + property tests, every chapter under nbmake, -W book build"
+	@echo "make test   unit + property tests, every chapter under nbmake, -W book build, browser test"
+	@echo "make check-reproducible   two clean builds of the book, every page compared"
 	@echo "make lab    JupyterLab on book/ (chapters open as notebooks)"
+	@echo "make bench  timing benchmarks -> benchmarks/results.json (BENCH_ARGS=\"--book --test\" adds the slow ones)"
 	@echo "make clean  remove $(BUILD) and $(NBDIR)"
 
 # ---------------------------------------------------------------- environment
@@ -62,10 +71,17 @@ $(STAMP): requirements.txt pyproject.toml
 	$(PIP) install --quiet -e . --no-deps
 	@touch $@
 
+# MathJax, pinned by package-lock.json; `npm ci` takes about a second.
+$(NPM_STAMP): package.json package-lock.json
+	@command -v npm >/dev/null 2>&1 || { \
+	  echo "error: npm is needed to install MathJax (Debian: apt-get install npm)" >&2; exit 1; }
+	npm ci --no-audit --no-fund --loglevel=error
+	@touch $@
+
 # ---------------------------------------------------------------- book
 
-book: $(STAMP)
-	$(VENV)/bin/jupyter-book build --all -W -n --keep-going .
+book: $(STAMP) $(NPM_STAMP)
+	$(JB_BUILD) .
 	@echo
 	@echo "The book is at: $(CURDIR)/$(BUILD)/html/index.html"
 
@@ -78,15 +94,16 @@ define run_pytest
 	exit $$rc
 endef
 
-test: test-unit test-notebooks book
+# In this order: the browser test reads the book that `book` has just built.
+test: test-unit test-notebooks test-browser
 
-test-unit: $(STAMP)
+test-unit: $(STAMP) $(NPM_STAMP)
 	@mkdir -p $(REPORTS)
-	@$(call run_pytest,$(VENV)/bin/pytest tests $(XDIST) --junitxml=$(REPORTS)/unit.xml $(PYTEST_ARGS),tests/)
+	@$(call run_pytest,$(VENV)/bin/pytest tests -m "not browser" $(XDIST) --junitxml=$(REPORTS)/unit.xml $(PYTEST_ARGS),tests/)
 
 # nbmake collects only .ipynb: convert each chapter that is a jupytext notebook
 # into $(NBDIR), keeping its place relative to the root, and run them all.
-test-notebooks: $(STAMP)
+test-notebooks: $(STAMP) $(NPM_STAMP)
 	@rm -rf $(NBDIR); mkdir -p $(NBDIR) $(REPORTS); n=0; \
 	for md in book/*.md; do \
 	  if head -n 20 "$$md" | grep -q '^jupytext:'; then \
@@ -96,6 +113,18 @@ test-notebooks: $(STAMP)
 	done; \
 	echo "converted $$n chapter(s) to $(NBDIR)"
 	@$(call run_pytest,$(VENV)/bin/pytest --nbmake --nbmake-timeout=$(NB_TIMEOUT) $(XDIST) --junitxml=$(REPORTS)/notebooks.xml $(PYTEST_ARGS) $(NBDIR),$(NBDIR))
+
+# Every page of the fresh build in headless Chromium, offline, from disk;
+# screenshots in $(BUILD)/screenshots. Fails (never skips) without Chromium.
+test-browser: book
+	@mkdir -p $(REPORTS)
+	@$(call run_pytest,BROWSER_TESTS_REQUIRED=1 $(VENV)/bin/pytest tests/test_browser.py -m browser -p no:xdist --junitxml=$(REPORTS)/browser.xml $(PYTEST_ARGS),tests/test_browser.py)
+
+# Two clean builds of a snapshot of the sources, side by side, into
+# $(BUILD)/repro/{1,2}; every page compared after stripping what may change
+# between builds (image hashes, animation ids, timings: tests/compare_builds.py).
+check-reproducible: $(STAMP) $(NPM_STAMP)
+	$(PY) tests/compare_builds.py --build $(BUILD)/repro
 
 # ---------------------------------------------------------------- lab
 
@@ -110,6 +139,15 @@ $(LAB_STAMP): requirements-lab.txt jupyterlab/overrides.json $(STAMP)
 
 lab: $(LAB_STAMP)
 	$(VENV)/bin/jupyter lab $$( [ "$$(id -u)" = 0 ] && echo --allow-root ) $(LAB_ARGS) book/
+
+# ---------------------------------------------------------------- benchmarks
+
+# Medians over repeats and ratios measured in one run (benchmarks/run.py --help);
+# BENCH_ARGS="--book --test" also times `make book` and `make test` in a scratch copy.
+BENCH_ARGS ?=
+.PHONY: bench
+bench: $(STAMP)
+	$(PY) benchmarks/run.py $(BENCH_ARGS)
 
 # ---------------------------------------------------------------- clean
 

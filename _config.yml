@@ -18,6 +18,7 @@ exclude_patterns:
   - "src"
   - "tests"
   - "benchmarks"
+  - "book/_ext"   # the local Sphinx extension below, not a page
 
 # Every chapter is executed on every build; a failing cell fails the build.
 execute:
@@ -52,8 +53,24 @@ launch_buttons:
   thebe: false
 
 sphinx:
+  # book/_ext/offline_assets.py: MathJax from the book's own static files (npm
+  # package pinned in package.json), no FontAwesome CDN link in animations, and
+  # a warning (so, with -W, a failed build) for any asset a page loads from the web.
+  local_extensions:
+    offline_assets: book/_ext
   config:
     numfig: true
     math_numfig: true
+    # Markdown displayed from code cells (the tables of the chapters and of the
+    # report) is MyST, not CommonMark, which has no tables.
+    nb_render_markdown_format: myst
     # "De Luca and Oriolo (2002)" / "(Isidori, 1995)", as the paper cites.
     bibtex_reference_style: author_year
+    # The search page would fetch() each result page for a snippet, which
+    # browsers refuse for a book opened from disk (file://): a JavaScript
+    # error per result. Results are listed by title.
+    html_show_search_summary: false
+    # Markdown outputs of cells (IPython.display.Markdown) are read as MyST,
+    # like the pages: tables and $math$ in them render (commonmark, the
+    # default, leaves pipe tables and raw TeX on the page).
+    nb_render_markdown_format: myst

@@ -11,4 +11,5 @@ chapters:
   - file: book/07_swing_up
   - file: book/errata
   - file: book/report
+  - file: book/environment
   - file: book/bibliography

@@ -32,7 +32,10 @@ def test_plan_or_refuse_and_replay_reaches_the_goal(xs, ys, ths, xg, yg, thg, T,
     value, _ = plan.min_abs_rho()
     assert value > 0
     assume(_reachable(plan))                 # the planned base stays inside the 2R workspace
-    assume(value > 1e-3)                     # near-singular plans need huge torques: out of scope
+    # Regular plans close to rho = 0 spin the arm at hundreds of rad/s; there the replay error
+    # is rtol times a huge amplification (see the convergence test below), not a wrong torque.
+    _, dq, _ = ARM.joint_trajectory(plan, np.linspace(0, T, 401))
+    assume(np.abs(dq).max() < 20.0)
     event("regular plan replayed")
     r = sim.simulate_open_loop(ARM, plan, t_eval=[0.0, T], rtol=1e-10, atol=1e-10)
     assert r.ok, r.message
@@ -40,3 +43,12 @@ def test_plan_or_refuse_and_replay_reaches_the_goal(xs, ys, ths, xg, yg, thg, T,
     # position error within integration accuracy, relative to the motion's size
     assert np.abs(err[:2]).max() < 1e-5, err
     assert abs(math.remainder(err[2], 2 * math.pi)) < 1e-5, err
+
+
+def test_replay_error_of_an_extreme_plan_is_integration_error():
+    """A regular plan with joint speeds above 1000 rad/s: the final error falls with the tolerance."""
+    plan = plj.plan_transfer(plj.LinkState(1.5, 1.0, -1.625), plj.LinkState(1.5, 1.0, 1.5), 4.0,
+                             K=ARM.K, g0=0.0, xi=(-1.0, -1.0))
+    errors = [np.abs(sim.simulate_open_loop(ARM, plan, t_eval=[0.0, 4.0], rtol=tol, atol=tol)
+                     .extra["goal_error"]).max() for tol in (1e-9, 1e-11)]
+    assert errors[1] < errors[0] / 20

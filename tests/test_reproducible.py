@@ -1,0 +1,49 @@
+"""Two runs give the same numbers: the reproduction report is deterministic.
+
+``python -m passive_last_joint report --json`` runs every claim of the paper
+and prints what was measured and the verdicts; the book glues the same
+numbers. Two fresh processes must print exactly the same bytes. They run
+with different ``PYTHONHASHSEED`` values, so that a result depending on the
+iteration order of a set or of a dict built from one shows up here.
+
+(Whole builds of the book are compared page by page by
+``make check-reproducible``, see tests/compare_builds.py.)
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+TIMEOUT = 900  # seconds for one report
+
+
+def _start(hash_seed: str) -> subprocess.Popen:
+    env = dict(os.environ, PYTHONHASHSEED=hash_seed, MPLBACKEND="Agg")
+    return subprocess.Popen(
+        [sys.executable, "-m", "passive_last_joint", "report", "--json"],
+        cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+    )
+
+
+def test_report_json_is_identical_in_two_fresh_processes():
+    runs = [_start("1"), _start("2")]  # side by side: the machine has two cores
+    outputs = []
+    for proc in runs:
+        out, err = proc.communicate(timeout=TIMEOUT)
+        assert proc.returncode == 0, f"report --json failed ({proc.returncode}):\n{err.decode()[-3000:]}"
+        outputs.append(out)
+    first, second = outputs
+    claims = json.loads(first)
+    assert claims, "report --json printed no claim"
+    if first != second:
+        a, b = json.loads(first), json.loads(second)
+        detail = "the JSON differs"
+        if isinstance(a, list) and isinstance(b, list) and len(a) == len(b):
+            diffs = [(x, y) for x, y in zip(a, b) if x != y]
+            detail = f"{len(diffs)} claim(s) differ, first: {diffs[0][0]!r}\n  vs {diffs[0][1]!r}"
+        raise AssertionError(f"two runs of `report --json` differ: {detail}")
