@@ -11,5 +11,6 @@ chapters:
   - file: book/07_swing_up
   - file: book/errata
   - file: book/report
+  - file: book/performance
   - file: book/environment
   - file: book/bibliography

@@ -1,0 +1,785 @@
+#!/usr/bin/env python
+"""Benchmarks of passive_last_joint, measured side by side in one run.
+
+    make bench                                # the default set, well under a minute
+    make bench BENCH_ARGS="--book --test"     # plus a clean `make book` and a `make test`
+    .venv/bin/python benchmarks/run.py --help
+
+The default set:
+
+- ``plan_transfer`` for the zero-gravity case of section 5.1.1 (with and
+  without the exact regularity check);
+- the same rest-to-rest problem solved by ``control.flatsys.point_to_point``
+  (``PolyFamily(8, T)``): its coefficients must agree with ours to 1e-9, and
+  the time ratio is printed;
+- ``Plan.sample`` and ``Arm3R.nominal_torques`` on 10^5 times, separately and
+  together, and how their cost grows with the number of samples;
+- ``simulate_tracking`` over the 10 s case at rtol = atol = 1e-9 from the
+  off-path start (the first call, which derives and lambdifies the closed
+  loop, is measured separately in fresh processes), and how its cost grows
+  with the simulated horizon;
+- ``import passive_last_joint`` in a fresh process, with its peak memory.
+
+Opt-in (slow, run once each): ``--book`` times ``make book`` from clean and
+``--test`` times ``make test`` after set-up, with peak memory. Both run in a
+scratch copy of the working tree (``.venv`` and ``node_modules`` linked in), so
+that the repository's own ``_build/`` is left alone.
+
+Each fast benchmark is run ``--repeat`` times after a warm-up call; a repeat
+times enough calls to last about 50 ms. The table gives the median per call,
+the minimum and the spread (interquartile range / median): the machine is
+shared, so medians and ratios measured in the same run are what to compare.
+Results go to ``benchmarks/results.json`` (machine info without host names);
+book and test results from an earlier run are kept, with their own date,
+when those flags are not given. The book's "Performance" page reads that file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import gc
+import json
+import math
+import os
+import platform
+import re
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "benchmarks" / "results.json"
+SCHEMA = 1
+
+# Targets of the performance issue, in seconds.
+TARGETS = {
+    "plan_transfer": 100e-6,
+    "sample_and_torques": 50e-3,
+    "simulate_tracking": 0.12,
+    "import": 1.0,
+    "book": 120.0,
+    "test": 180.0,
+}
+
+# The zero-gravity case of section 5.1.1.
+CASE = dict(start=(0.5, 1.0, 0.0), goal=(1.5, 2.0, 45.0), T=10.0, K=2.0 / 3.0, g0=0.0, xi=(-0.1, -0.1),
+            eta=(0.0, 0.0))
+N_SAMPLES = 100_000
+SAMPLE_SIZES = (100, 1_000, 10_000, 100_000)
+HORIZONS = (1.0, 2.5, 5.0, 7.5, 10.0)
+OUTPUT_RATE = 100.0      # Hz: simulate_tracking's default t_eval (1001 points on 10 s)
+
+
+# ---------------------------------------------------------------- timing helpers
+
+def _stats(per_call):
+    xs = sorted(per_call)
+    q1, _, q3 = statistics.quantiles(xs, n=4, method="inclusive") if len(xs) > 1 else (xs[0],) * 3
+    med = statistics.median(xs)
+    return {"median_s": med, "min_s": xs[0], "q1_s": q1, "q3_s": q3, "spread": (q3 - q1) / med if med else 0.0,
+            "repeats": len(xs)}
+
+
+def time_calls(fn, repeat, min_time=0.05):
+    """Per-call times of ``fn()``: one warm-up call, then ``repeat`` repeats of ``number`` calls."""
+    fn()
+    number, t = 1, 0.0
+    while True:
+        t0 = time.perf_counter()
+        for _ in range(number):
+            fn()
+        t = time.perf_counter() - t0
+        if t >= min_time or number >= 1 << 20:
+            break
+        number = max(number * 2, int(number * min_time / max(t, 1e-9) * 1.2))
+    per_call = []
+    for _ in range(repeat):
+        gc.collect()
+        t0 = time.perf_counter()
+        for _ in range(number):
+            fn()
+        per_call.append((time.perf_counter() - t0) / number)
+    out = _stats(per_call)
+    out["number"] = number
+    return out
+
+
+def time_fresh(setup, fn, repeat, warm=True):
+    """Times of ``fn(setup())``, one call per repeat, each on fresh arguments (set-up not timed)."""
+    if warm:
+        fn(setup())
+    per_call = []
+    for _ in range(repeat):
+        arg = setup()
+        gc.collect()
+        t0 = time.perf_counter()
+        fn(arg)
+        per_call.append(time.perf_counter() - t0)
+    out = _stats(per_call)
+    out["number"] = 1
+    return out
+
+
+def fmt_time(s):
+    if s is None or not math.isfinite(s):
+        return "-"
+    for unit, scale in (("s", 1.0), ("ms", 1e-3), ("us", 1e-6), ("ns", 1e-9)):
+        if abs(s) >= scale or unit == "ns":
+            v = s / scale
+            return f"{v:.3g} {unit}" if v < 100 else f"{v:.0f} {unit}"
+    return f"{s:g} s"
+
+
+# ---------------------------------------------------------------- child processes
+
+_TIME_V = "/usr/bin/time"
+
+
+class _TreeRSS(threading.Thread):
+    """Samples the summed RSS of a process and all its descendants (Linux /proc), every ``dt`` s."""
+
+    def __init__(self, pid, dt=0.25):
+        super().__init__(daemon=True)
+        self.pid, self.dt, self.peak_kb, self._halt = pid, dt, 0, threading.Event()
+
+    @staticmethod
+    def _table():
+        parent, rss = {}, {}
+        for entry in os.scandir("/proc"):
+            if not entry.name.isdigit():
+                continue
+            try:
+                with open(f"/proc/{entry.name}/stat") as f:
+                    stat = f.read()
+                fields = stat[stat.rindex(")") + 2:].split()
+                parent[int(entry.name)] = int(fields[1])
+                rss[int(entry.name)] = int(fields[21]) * (os.sysconf("SC_PAGE_SIZE") // 1024)
+            except (OSError, ValueError, IndexError):
+                continue
+        return parent, rss
+
+    def run(self):
+        if not Path("/proc/self/stat").exists():
+            return
+        while not self._halt.is_set():
+            parent, rss = self._table()
+            tree, grew = {self.pid}, True
+            while grew:
+                new = {p for p, pp in parent.items() if pp in tree and p not in tree}
+                tree |= new
+                grew = bool(new)
+            self.peak_kb = max(self.peak_kb, sum(rss.get(p, 0) for p in tree))
+            self._halt.wait(self.dt)
+
+    def stop(self):
+        self._halt.set()
+        self.join()
+
+
+def run_child(cmd, *, cwd=ROOT, env=None, log=None, tree=False):
+    """Run ``cmd``; return wall time, exit status, peak RSS of its largest process (MB) and,
+    with ``tree``, the peak summed RSS of its process tree (MB, sampled)."""
+    out = open(log, "w") if log else subprocess.DEVNULL
+    try:
+        with tempfile.NamedTemporaryFile("r", suffix=".time") as tf:
+            use_time = os.access(_TIME_V, os.X_OK)
+            full = [_TIME_V, "-v", "-o", tf.name, *cmd] if use_time else list(cmd)
+            t0 = time.perf_counter()
+            p = subprocess.Popen(full, cwd=cwd, env=env, stdout=out, stderr=subprocess.STDOUT)
+            sampler = _TreeRSS(p.pid) if tree else None
+            if sampler:
+                sampler.start()
+            _, status, usage = os.wait4(p.pid, 0)
+            wall = time.perf_counter() - t0
+            p.returncode = os.waitstatus_to_exitcode(status)
+            if sampler:
+                sampler.stop()
+            maxrss_kb = usage.ru_maxrss
+            if use_time:
+                m = re.search(r"Maximum resident set size \(kbytes\): (\d+)", tf.read())
+                if m:
+                    maxrss_kb = int(m.group(1))
+    finally:
+        if log:
+            out.close()
+    res = {"wall_s": wall, "returncode": p.returncode, "peak_rss_mb": maxrss_kb / 1024,
+           "memory_method": "/usr/bin/time -v (largest single process)" if use_time
+           else "os.wait4 ru_maxrss (largest single process)"}
+    if sampler:
+        res["peak_tree_rss_mb"] = sampler.peak_kb / 1024
+    return res
+
+
+# ---------------------------------------------------------------- the case
+
+def _case():
+    import passive_last_joint as plj
+    from passive_last_joint import paper
+
+    start = plj.LinkState(CASE["start"][0], CASE["start"][1], math.radians(CASE["start"][2]))
+    goal = plj.LinkState(CASE["goal"][0], CASE["goal"][1], math.radians(CASE["goal"][2]))
+    arm = paper.case_arm(paper.ZERO_GRAVITY)
+    return plj, paper, start, goal, arm
+
+
+def _plan(plj, start, goal, check=True):
+    return plj.plan_transfer(start, goal, CASE["T"], K=CASE["K"], g0=CASE["g0"], xi=CASE["xi"],
+                             eta=CASE["eta"], check=check)
+
+
+# ---------------------------------------------------------------- benchmarks
+
+def bench_planning(repeat):
+    plj, _, start, goal, _ = _case()
+    return {
+        "plan": time_calls(lambda: _plan(plj, start, goal), repeat),
+        "plan_nocheck": time_calls(lambda: _plan(plj, start, goal, check=False), repeat),
+    }
+
+
+def bench_flatsys(repeat):
+    """The rest-to-rest problem of 5.1.1 by control.flatsys.point_to_point, PolyFamily(8, T).
+
+    point_to_point imposes the state *and* the input of its FlatSystem at both
+    ends and requires ncoefs >= 2 (nstates + ninputs); the paper's (25) imposes
+    derivatives 0..3 of each CP coordinate (8 numbers per end, the
+    robot + compensator state) and leaves the 4th free. Three formulations:
+
+    chain   the CP's own chain of three integrators, state (y, y', y'') and
+            input y''' (nstates + ninputs = 6 + 2): a genuine control system
+            whose (state, input) is the 4-derivative flag; the robot enters
+            through flat.flat_from_state (boundary values) and
+            flat.state_from_flat (the trajectory's ends mapped back).
+    robot   the robot state (x, y, theta, dx, dy, dtheta) as "state" and the
+            compensator (xi, eta) as "input", forward = flat_from_state,
+            reverse = state_from_flat: the same 16 numbers, but bookkeeping,
+            since eta = xi' and no ODE x' = f(x, (xi, eta)) exists.
+    full    the extended system as it is, 8 states (robot + compensator),
+            inputs (sigma1, sigma2), flag up to y'''' (= v of (22)): honest,
+            but point_to_point refuses PolyFamily(8) (16 < 20 coefficients);
+            PolyFamily(10) solves a different problem (v imposed at the ends,
+            9th degree).
+    """
+    import control
+    import control.flatsys as fs
+
+    from passive_last_joint import flat as F
+
+    plj, _, start, goal, _ = _case()
+    K, g0, T = CASE["K"], CASE["g0"], CASE["T"]
+    xi, eta = CASE["xi"], CASE["eta"]
+    plan = _plan(plj, start, goal)
+    ours = plan.coefficients[0]
+    sign = plan.rho_signs[0]
+
+    def strict_p2p(sys, x0, u0, xf, uf, n):
+        # "basis too small" only warns and returns a least-squares answer: make it an error
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            return fs.point_to_point(sys, [0.0, T], x0, u0, xf, uf, basis=fs.PolyFamily(n, T))
+
+    # -- chain of three integrators of the CP
+    def chain_forward(x, u, params=None):
+        return [np.array([x[0], x[2], x[4], u[0]]), np.array([x[1], x[3], x[5], u[1]])]
+
+    def chain_reverse(zflag, params=None):
+        z1, z2 = zflag
+        return np.array([z1[0], z2[0], z1[1], z2[1], z1[2], z2[2]]), np.array([z1[3], z2[3]])
+
+    def chain_update(t, x, u, params=None):
+        return np.array([x[2], x[3], x[4], x[5], u[0], u[1]])
+
+    chain = fs.FlatSystem(chain_forward, chain_reverse, updfcn=chain_update, inputs=2, states=6,
+                          name="cp_triple_integrator")
+
+    def chain_point(state, xi_k, eta_k):
+        Y = F.flat_from_state(*state.as_tuple(), xi_k, eta_k, K=K, g0=g0)      # (4, 2)
+        return Y[:3].ravel(), Y[3].copy()
+
+    def solve_chain():
+        x0, u0 = chain_point(start, xi[0], eta[0])
+        xf, uf = chain_point(goal, xi[1], eta[1])
+        return strict_p2p(chain, x0, u0, xf, uf, 8)
+
+    # -- robot coordinates, compensator as "input"
+    def robot_forward(x, u, params=None):
+        Y = F.flat_from_state(*x, *u, K=K, g0=g0)
+        return [Y[:, 0].copy(), Y[:, 1].copy()]
+
+    def robot_reverse(zflag, params=None):
+        s = F.state_from_flat(np.stack(zflag, axis=-1), K=K, g0=g0, sign=sign)
+        return (np.array([s.x, s.y, s.theta, s.dx, s.dy, s.dtheta], dtype=float),
+                np.array([s.xi, s.eta], dtype=float))
+
+    robot = fs.FlatSystem(robot_forward, robot_reverse, inputs=2, states=6, name="robot_compensator_as_input")
+
+    def solve_robot():
+        return strict_p2p(robot, np.array(start.as_tuple()), np.array([xi[0], eta[0]]),
+                          np.array(goal.as_tuple()), np.array([xi[1], eta[1]]), 8)
+
+    # -- the full extended system: 8 states, inputs sigma; flag up to v = R (A sigma + b)
+    def full_forward(x, u, params=None):
+        Y = F.flat_from_state(*x, K=K, g0=g0)
+        th = x[2]
+        A = F.decoupling_matrix(th, x[6], K=K, g0=g0)
+        b = F.drift(th, x[5], x[6], x[7], K=K, g0=g0)
+        R = np.array([[math.cos(th), -math.sin(th)], [math.sin(th), math.cos(th)]])
+        v = R @ (A @ np.asarray(u, dtype=float) + b)
+        return [np.append(Y[:, 0], v[0]), np.append(Y[:, 1], v[1])]
+
+    def full_reverse(zflag, params=None):
+        Z = np.stack(zflag, axis=-1)
+        s = F.state_from_flat(Z[:4], K=K, g0=g0, sign=sign)
+        x = np.array([s.x, s.y, s.theta, s.dx, s.dy, s.dtheta, s.xi, s.eta], dtype=float)
+        return x, F.linearizing_control(s.theta, s.dtheta, s.xi, s.eta, Z[4], K=K, g0=g0)
+
+    full = fs.FlatSystem(full_forward, full_reverse, inputs=2, states=8, name="robot_plus_compensator")
+
+    def rest_input(state, xi_k, eta_k):
+        # the sigma that keeps the compensated robot at rest: v = 0 (its flat outputs stand still)
+        return F.linearizing_control(state.theta, state.dtheta, xi_k, eta_k, np.zeros(2), K=K, g0=g0)
+
+    out = {"python_control": control.__version__, "basis": "PolyFamily(8, T=10): phi_k = (t/T)^k",
+           "formulations": {}}
+
+    # time and check the two formulations that point_to_point accepts with PolyFamily(8)
+    for name, solve, sys in (("chain", solve_chain, chain), ("robot", solve_robot, robot)):
+        traj = solve()
+        theirs = np.array(traj.coeffs, dtype=float).T                 # (8, 2), in lambda = t / T
+        diff = float(np.abs(theirs - ours).max())
+        # the trajectory's ends through the system's reverse map, then as robot + compensator states
+        xs, us = traj.eval([0.0, T])
+        ends = []
+        for k, (state, xi_k, eta_k) in enumerate(((start, xi[0], eta[0]), (goal, xi[1], eta[1]))):
+            if name == "chain":   # (y, y', y'') and y''' of both outputs -> (23)
+                Z = np.vstack([xs[:, k].reshape(3, 2), us[:, k]])
+                s = F.state_from_flat(Z, K=K, g0=g0, sign=sign)
+                got = np.array([s.x, s.y, s.theta, s.dx, s.dy, s.dtheta, s.xi, s.eta], dtype=float)
+            else:                 # reverse is state_from_flat already
+                got = np.concatenate([xs[:, k], us[:, k]])
+            ends.append(float(np.abs(got - np.array([*state.as_tuple(), xi_k, eta_k])).max()))
+        timing = time_calls(solve, repeat)
+        out["formulations"][name] = {
+            "system": sys.name, "nstates": sys.nstates, "ninputs": sys.ninputs,
+            "max_abs_coefficient_difference": diff, "agrees_1e-9": diff <= 1e-9,
+            "max_abs_end_state_error": max(ends), **timing,
+        }
+
+    # the full extended system: refused with PolyFamily(8); PolyFamily(10) is another problem
+    x0 = np.array([*start.as_tuple(), xi[0], eta[0]])
+    xf = np.array([*goal.as_tuple(), xi[1], eta[1]])
+    u0, uf = rest_input(start, xi[0], eta[0]), rest_input(goal, xi[1], eta[1])
+    try:
+        strict_p2p(full, x0, u0, xf, uf, 8)
+        refusal = None
+    except (ValueError, UserWarning) as e:
+        refusal = f"{type(e).__name__}: {e}"
+    traj10 = strict_p2p(full, x0, u0, xf, uf, 10)
+    t = np.linspace(0.0, T, 2001)
+    c10 = np.array(traj10.coeffs, dtype=float).T                  # (10, 2)
+    lam = t / T
+    cp10 = (lam[:, None] ** np.arange(10)) @ c10
+    cp8 = plan.flat(t, 0)[:, 0]
+    out["formulations"]["full"] = {
+        "system": full.name, "nstates": full.nstates, "ninputs": full.ninputs,
+        "polyfamily_8": refusal or "accepted (unexpected)",
+        "polyfamily_10_max_cp_path_difference_m": float(np.abs(cp10 - cp8).max()),
+    }
+    return out
+
+
+def bench_sampling(repeat, sizes=SAMPLE_SIZES, n_main=N_SAMPLES):
+    plj, _, start, goal, arm = _case()
+    make = lambda: _plan(plj, start, goal)        # a fresh plan per repeat: as a user would sample it
+
+    def rows(n, reps):
+        t = np.linspace(0.0, CASE["T"], n)
+        if n >= 10_000:    # the lambdified functions are warm (see below)
+            s = time_fresh(make, lambda p: p.sample(t), reps, warm=False)
+            tq = time_fresh(make, lambda p: arm.nominal_torques(p, t), reps, warm=False)
+            both = time_fresh(make, lambda p: (p.sample(t), arm.nominal_torques(p, t)), reps, warm=False)
+        else:   # short calls: many per repeat on one plan (its theta references are built once)
+            p = make()
+            s = time_calls(lambda: p.sample(t), reps)
+            tq = time_calls(lambda: arm.nominal_torques(p, t), reps)
+            both = time_calls(lambda: (p.sample(t), arm.nominal_torques(p, t)), reps)
+        return s, tq, both
+
+    arm.nominal_torques(make(), np.linspace(0.0, CASE["T"], 11))    # one-time: lambdify the arm and maps
+    main = rows(n_main, repeat)
+    scaling = {"n": [], "sample_s": [], "torques_s": [], "together_s": []}
+    for n in sizes:
+        s, tq, both = main if n == n_main else rows(n, max(3, repeat // 2))
+        scaling["n"].append(n)
+        scaling["sample_s"].append(s["median_s"])
+        scaling["torques_s"].append(tq["median_s"])
+        scaling["together_s"].append(both["median_s"])
+    # The same Plan.sample in a fresh process limited to one BLAS thread: its small (N, 8) x (8, 2)
+    # products go through OpenBLAS, whose threads contend with other processes on a shared machine.
+    env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
+    probe = subprocess.run([sys.executable, "-c", _SAMPLE_PROBE, str(repeat), str(n_main)], cwd=ROOT, env=env,
+                           capture_output=True, text=True, check=True)
+    return {"sample": main[0], "torques": main[1], "together": main[2], "scaling": scaling,
+            "sample_one_blas_thread": json.loads(probe.stdout)}
+
+
+_SAMPLE_PROBE = r"""
+import json, sys
+sys.path.insert(0, "benchmarks")
+import numpy as np
+import run
+plj, _, start, goal, _ = run._case()
+t = np.linspace(0.0, run.CASE["T"], int(sys.argv[2]))
+json.dump(run.time_fresh(lambda: run._plan(plj, start, goal), lambda p: p.sample(t), int(sys.argv[1])), sys.stdout)
+"""
+
+
+def _tracking_setup():
+    plj, paper, start, goal, arm = _case()
+    x0, y0, th0 = paper.TRACKING_START
+    q0 = arm.inverse_kinematics(x0, y0, math.radians(th0))
+    return plj, arm, q0
+
+
+_FIRST_CALL = r"""
+import json, math, sys, time
+t0 = time.perf_counter()
+import passive_last_joint as plj
+from passive_last_joint import paper
+from passive_last_joint.simulate import simulate_tracking
+t1 = time.perf_counter()
+arm = paper.case_arm(paper.ZERO_GRAVITY)
+plan = plj.plan_transfer(plj.LinkState(0.5, 1.0, 0.0), plj.LinkState(1.5, 2.0, math.radians(45.0)), 10.0,
+                         K=2 / 3, g0=0.0, xi=(-0.1, -0.1))
+x0, y0, th0 = paper.TRACKING_START
+q0 = arm.inverse_kinematics(x0, y0, math.radians(th0))
+t2 = time.perf_counter()
+r = simulate_tracking(arm, plan, q0, xi0=-0.1, rtol=1e-9, atol=1e-9)
+t3 = time.perf_counter()
+r2 = simulate_tracking(arm, plan, q0, xi0=-0.1, rtol=1e-9, atol=1e-9)
+t4 = time.perf_counter()
+json.dump({"import_s": t1 - t0, "setup_s": t2 - t1, "first_s": t3 - t2, "second_s": t4 - t3,
+           "status": r.status, "nfev": r.nfev}, sys.stdout)
+"""
+
+
+def bench_tracking(repeat, first_repeat, horizons=HORIZONS):
+    from passive_last_joint.analysis import plan_window
+    from passive_last_joint.simulate import simulate_tracking
+
+    plj, arm, q0 = _tracking_setup()
+    plan = _plan(plj, *_case()[2:4])
+    kw = dict(xi0=CASE["xi"][0], rtol=1e-9, atol=1e-9)
+    info = {}
+
+    def run(p=plan, t_eval=None):
+        r = simulate_tracking(arm, p, q0, t_eval=t_eval, **kw)
+        info.update(status=r.status, nfev=r.nfev)
+        return r
+
+    steady = time_fresh(lambda: None, lambda _: run(), repeat)
+    steady.update(nfev=info["nfev"], status=info["status"], simulated_s=CASE["T"],
+                  rhs_per_s=info["nfev"] / steady["median_s"], real_time_factor=CASE["T"] / steady["median_s"])
+
+    first = []
+    for _ in range(first_repeat):
+        p = subprocess.run([sys.executable, "-c", _FIRST_CALL], cwd=ROOT, capture_output=True, text=True,
+                           check=True)
+        first.append(json.loads(p.stdout))
+    first_stats = _stats([f["first_s"] for f in first])
+    first_stats.update(number=1, second_call_median_s=statistics.median(f["second_s"] for f in first),
+                       setup_median_s=statistics.median(f["setup_s"] for f in first),
+                       status=first[0]["status"], nfev=first[0]["nfev"])
+
+    scaling = {"t_end": [], "wall_s": [], "nfev": [], "n_out": []}
+    reps = max(3, repeat // 2)
+    for t_end in horizons:
+        p = plan if t_end == plan.T else plan_window(plan, t_end)
+        t_eval = np.linspace(0.0, t_end, int(round(t_end * OUTPUT_RATE)) + 1)
+        if t_end == plan.T:
+            wall = steady["median_s"]
+        else:
+            wall = time_fresh(lambda: None, lambda _: run(p, t_eval), reps)["median_s"]
+        run(p, t_eval)
+        scaling["t_end"].append(t_end)
+        scaling["wall_s"].append(wall)
+        scaling["nfev"].append(info["nfev"])
+        scaling["n_out"].append(t_eval.size)
+    return {"steady": steady, "first": first_stats, "scaling": scaling}
+
+
+def bench_import(repeat):
+    cmd = [sys.executable, "-c", "import passive_last_joint"]
+    base = [sys.executable, "-c", "pass"]
+    run_child(cmd)      # warm the file cache
+    runs = [run_child(cmd) for _ in range(repeat)]
+    bases = [run_child(base)["wall_s"] for _ in range(repeat)]
+    out = _stats([r["wall_s"] for r in runs])
+    out.update(number=1, peak_rss_mb=max(r["peak_rss_mb"] for r in runs), memory_method=runs[0]["memory_method"],
+               interpreter_start_median_s=statistics.median(bases))
+    return out
+
+
+# ---------------------------------------------------------------- book and test (opt-in)
+
+_SKIP_COPY = shutil.ignore_patterns(".git", ".venv", "node_modules", "_build", ".nbmake", ".hypothesis",
+                                    ".pytest_cache", "__pycache__", ".ipynb_checkpoints", "*.egg-info")
+
+
+def scratch_copy():
+    """The working tree copied to a temporary folder, with the set-up (.venv, node_modules) linked in."""
+    where = Path(tempfile.mkdtemp(prefix="plj-bench-")) / "repo"
+    shutil.copytree(ROOT, where, ignore=_SKIP_COPY, symlinks=True)   # copy2: mtimes kept, stamps stay valid
+    for name in (".venv", "node_modules"):
+        if (ROOT / name).exists():
+            (where / name).symlink_to(ROOT / name)
+    return where
+
+
+def bench_make(target, log_dir):
+    """``make <target>`` in a scratch copy from clean (no _build); wall time, status, peak memory."""
+    repo = scratch_copy()
+    log = Path(log_dir) / f"make-{target}.log"
+    load = os.getloadavg()
+    res = run_child(["make", target], cwd=repo, log=log, tree=True)
+    res.update(measured_at=_now(), loadavg_start=list(load), loadavg_end=list(os.getloadavg()),
+               command=f"make {target}", where="scratch copy of the working tree, no _build (clean)")
+    print(f" (log: {log})", end="", file=sys.stderr)
+    if res["returncode"] != 0:
+        res["log_tail"] = log.read_text(errors="replace").splitlines()[-25:]
+    shutil.rmtree(repo.parent, ignore_errors=True)
+    return res
+
+
+# ---------------------------------------------------------------- report
+
+def _now():
+    return _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat()
+
+
+def machine_info():
+    import control
+    import scipy
+    import sympy
+
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {
+        "cpu_count": os.cpu_count(),
+        "cpu_affinity": len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None,
+        "cpu_model": cpu,
+        "machine": platform.machine(),
+        "system": platform.system(),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "sympy": sympy.__version__,
+        "control": control.__version__,
+        "blas_threads_env": {k: os.environ[k] for k in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+                             if k in os.environ},
+    }
+
+
+def _row(rid, label, stats, target_key=None, notes="", failed=False):
+    target = TARGETS.get(target_key) if target_key else None
+    med = stats.get("median_s", stats.get("wall_s"))
+    if failed:
+        verdict = "failed"
+    elif target is None:
+        verdict = "-"
+    else:
+        verdict = "within target" if med <= target else "over"
+    row = {"id": rid, "label": label, "median_s": med, "min_s": stats.get("min_s"),
+           "spread": stats.get("spread"), "repeats": stats.get("repeats", 1), "number": stats.get("number", 1),
+           "target_s": target, "verdict": verdict, "notes": notes}
+    for k in ("peak_rss_mb", "peak_tree_rss_mb", "returncode", "measured_at", "loadavg_start"):
+        if k in stats:
+            row[k] = stats[k]
+    return row
+
+
+def build_report(r):
+    rows, ratios = [], []
+    p = r["planning"]
+    rows.append(_row("plan_transfer", "plan_transfer, section 5.1.1 (check=True)", p["plan"], "plan_transfer",
+                     "exact min|rho| check included"))
+    rows.append(_row("plan_transfer_nocheck", "plan_transfer, check=False", p["plan_nocheck"],
+                     notes="no regularity check"))
+    fsr = r["flatsys"]["formulations"]
+    for name, label in (("chain", "flatsys.point_to_point, CP triple integrator"),
+                        ("robot", "flatsys.point_to_point, robot state + (xi, eta) as input")):
+        f = fsr[name]
+        ok = f["agrees_1e-9"]
+        rows.append(_row(f"point_to_point_{name}", label, f, failed=not ok,
+                         notes=f"coefficients differ by {f['max_abs_coefficient_difference']:.1e} "
+                               f"({'<=' if ok else '>'} 1e-9)"))
+        ratios.append({"id": f"point_to_point_{name}_over_plan_transfer",
+                       "label": f"point_to_point ({name}) / plan_transfer",
+                       "value": f["median_s"] / p["plan"]["median_s"]})
+    ratios.append({"id": "plan_check_over_nocheck", "label": "plan_transfer check=True / check=False",
+                   "value": p["plan"]["median_s"] / p["plan_nocheck"]["median_s"]})
+    s = r["sampling"]
+    n = f"{N_SAMPLES:.0e}".replace("e+0", "e")
+    rows.append(_row("sample", f"Plan.sample, {n} times", s["sample"], notes="fresh plan per repeat"))
+    rows.append(_row("sample_one_blas_thread", f"Plan.sample, {n} times, OPENBLAS_NUM_THREADS=1",
+                     s["sample_one_blas_thread"], notes="fresh process with one BLAS thread"))
+    ratios.append({"id": "sample_default_over_one_blas_thread",
+                   "label": "Plan.sample default BLAS threads / one thread",
+                   "value": s["sample"]["median_s"] / s["sample_one_blas_thread"]["median_s"]})
+    rows.append(_row("nominal_torques", f"Arm3R.nominal_torques, {n} times", s["torques"],
+                     notes="samples the plan itself"))
+    rows.append(_row("sample_and_torques", f"sample + nominal_torques, {n} times", s["together"],
+                     "sample_and_torques", "both calls, as a user needing states and torques"))
+    ratios.append({"id": "torques_over_sample", "label": "nominal_torques / Plan.sample",
+                   "value": s["torques"]["median_s"] / s["sample"]["median_s"]})
+    tr = r["tracking"]
+    st = tr["steady"]
+    rows.append(_row("simulate_tracking", "simulate_tracking, 10 s, rtol=atol=1e-9", st, "simulate_tracking",
+                     f"{st['nfev']} RHS evaluations, {st['rhs_per_s']:.3g} per s, real-time factor "
+                     f"{st['real_time_factor']:.3g}; status {st['status']}"))
+    rows.append(_row("simulate_tracking_first", "simulate_tracking, first call (fresh process)", tr["first"],
+                     notes="derives and lambdifies the closed loop"))
+    ratios.append({"id": "first_over_steady", "label": "simulate_tracking first call / later call",
+                   "value": tr["first"]["median_s"] / tr["first"]["second_call_median_s"]})
+    im = r["import"]
+    rows.append(_row("import", "import passive_last_joint (fresh process)", im, "import",
+                     f"interpreter start alone {fmt_time(im['interpreter_start_median_s'])}"))
+    for key, label in (("book", "make book from clean"), ("test", "make test after set-up")):
+        b = r.get("slow", {}).get(key)
+        if b:
+            note = f"exit status {b['returncode']}; measured {b['measured_at']}"
+            if b.get("peak_tree_rss_mb") is not None:
+                note += f"; all its processes together peaked at {b['peak_tree_rss_mb']:.0f} MB (sampled)"
+            if b.get("carried_over"):
+                note += " (earlier run)"
+            rows.append(_row(key, label, b, key, note, failed=b["returncode"] != 0))
+    return rows, ratios
+
+
+def print_report(doc):
+    m = doc["machine"]
+    print(f"\npassive_last_joint benchmarks, {doc['measured_at']}")
+    print(f"{m['cpu_count']} CPUs ({m['cpu_model']}), Python {m['python']}, numpy {m['numpy']}, "
+          f"scipy {m['scipy']}, control {m['control']}; load average at start "
+          f"{' '.join(f'{x:.2f}' for x in doc['loadavg_start'])}, at end "
+          f"{' '.join(f'{x:.2f}' for x in doc['loadavg_end'])}\n")
+    head = f"{'benchmark':<58} {'median':>9} {'min':>9} {'spread':>7} {'peak MB':>8} {'target':>8}  verdict"
+    print(head)
+    print("-" * len(head))
+    for row in doc["rows"]:
+        spread = f"{100 * row['spread']:.0f}%" if row.get("spread") is not None else "-"
+        mem = row.get("peak_rss_mb")
+        print(f"{row['label']:<58} {fmt_time(row['median_s']):>9} {fmt_time(row['min_s']):>9} {spread:>7} "
+              f"{(f'{mem:.0f}' if mem is not None else '-'):>8} {fmt_time(row['target_s']):>8}  {row['verdict']}")
+    print("\nnotes:")
+    for row in doc["rows"]:
+        if row["notes"]:
+            print(f"  {row['label']}: {row['notes']}")
+    print("\nratios (same run):")
+    for q in doc["ratios"]:
+        print(f"  {q['label']:<52} {q['value']:8.3g}")
+    f = doc["flatsys"]["formulations"]
+    print("\ncontrol.flatsys.point_to_point, PolyFamily(8, T) (coefficients of (t/T)^k, as ours):")
+    for name in ("chain", "robot"):
+        g = f[name]
+        print(f"  {name:<6} {g['system']} (nstates {g['nstates']} + ninputs {g['ninputs']}): coefficients "
+              f"differ by {g['max_abs_coefficient_difference']:.1e}; ends mapped back by state_from_flat "
+              f"differ by {g['max_abs_end_state_error']:.1e}")
+    g = f["full"]
+    print(f"  full   {g['system']} (nstates {g['nstates']} + ninputs {g['ninputs']}): PolyFamily(8) -> "
+          f"{g['polyfamily_8']}; PolyFamily(10) imposes v at the ends too (a 9th-degree plan, another problem): "
+          f"its CP path differs from (25) by up to {g['polyfamily_10_max_cp_path_difference_m']:.3g} m")
+    print("  The honest formulation is 'chain': the CP's chain of three integrators (state y, y', y''; input "
+          "y''') is a\n  genuine control system whose (state, input) are the 16 boundary values of (25); "
+          "'robot' gets the same\n  numbers by calling (xi, eta) an input, which it is not (eta = xi'); 'full' "
+          "is the true state but\n  point_to_point then also imposes the input, so it cannot pose the paper's "
+          "problem.")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--book", action="store_true", help="also time `make book` from clean (minutes)")
+    ap.add_argument("--test", action="store_true", help="also time `make test` after set-up (minutes)")
+    ap.add_argument("--no-default", action="store_true",
+                    help="skip the default set (keep its results from results.json); with --book/--test")
+    ap.add_argument("--repeat", type=int, default=5, help="repeats of each fast benchmark (default 5)")
+    ap.add_argument("--first-call-repeat", type=int, default=3,
+                    help="fresh processes for the first simulate_tracking call (default 3)")
+    ap.add_argument("--output", type=Path, default=RESULTS, help=f"results file (default {RESULTS.relative_to(ROOT)})")
+    ap.add_argument("--no-save", action="store_true", help="print only, do not write the results file")
+    args = ap.parse_args(argv)
+    if args.repeat < 3:
+        ap.error("--repeat must be at least 3")
+
+    previous = {}
+    if args.output.is_file():
+        try:
+            previous = json.loads(args.output.read_text())
+        except ValueError:
+            previous = {}
+    if args.no_default and not previous.get("raw"):
+        ap.error(f"--no-default needs an earlier {args.output} with the default set")
+
+    load0 = os.getloadavg()
+    t_start = time.perf_counter()
+    if args.no_default:
+        raw = previous["raw"]
+        doc_head = {k: previous[k] for k in ("measured_at", "loadavg_start", "loadavg_end", "machine", "command",
+                                              "duration_s")}
+    else:
+        raw = {}
+        steps = (("planning", lambda: bench_planning(args.repeat)),
+                 ("flatsys", lambda: bench_flatsys(args.repeat)),
+                 ("sampling", lambda: bench_sampling(args.repeat)),
+                 ("tracking", lambda: bench_tracking(args.repeat, args.first_call_repeat)),
+                 ("import", lambda: bench_import(args.repeat)))
+        for name, step in steps:
+            t0 = time.perf_counter()
+            print(f"  {name} ...", end="", flush=True, file=sys.stderr)
+            raw[name] = step()
+            print(f" {time.perf_counter() - t0:.1f} s", file=sys.stderr)
+        doc_head = {"measured_at": _now(), "loadavg_start": list(load0), "loadavg_end": list(os.getloadavg()),
+                    "machine": machine_info(), "command": "benchmarks/run.py " + " ".join(argv or sys.argv[1:]),
+                    "duration_s": time.perf_counter() - t_start}
+
+    slow = {}
+    for key in ("book", "test"):
+        if getattr(args, key):
+            print(f"  make {key} (scratch copy) ...", end="", flush=True, file=sys.stderr)
+            slow[key] = bench_make(key, tempfile.gettempdir())
+            print(f" {slow[key]['wall_s']:.0f} s, exit status {slow[key]['returncode']}", file=sys.stderr)
+        elif key in previous.get("raw", {}).get("slow", {}):
+            slow[key] = dict(previous["raw"]["slow"][key], carried_over=True)
+    raw["slow"] = slow
+
+    rows, ratios = build_report(raw)
+    doc = {"schema": SCHEMA, **doc_head, "targets_s": TARGETS, "case": CASE, "rows": rows, "ratios": ratios,
+           "flatsys": raw["flatsys"], "scaling": {"samples": raw["sampling"]["scaling"],
+                                                  "horizon": raw["tracking"]["scaling"]},
+           "raw": raw}
+    print_report(doc)
+    if not args.no_save:
+        args.output.write_text(json.dumps(doc, indent=1, sort_keys=False, default=float) + "\n")
+        print(f"\nwritten: {args.output}")
+    fs_ok = all(raw["flatsys"]["formulations"][k]["agrees_1e-9"] for k in ("chain", "robot"))
+    return 0 if fs_ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
