@@ -113,3 +113,13 @@ def test_every_cited_key_is_in_the_bibliography():
         for group in re.findall(r"\{cite(?::\w+)?\}`([^`]*)`", page.read_text(encoding="utf-8")):
             cited.update(k.strip() for k in group.split(","))
     assert not cited - keys, f"cited but not in references.bib: {sorted(cited - keys)}"
+
+
+def test_public_api_of_the_design_card():
+    """The names DESIGN.md promises exist at the package level (simulations load lazily)."""
+    import passive_last_joint as plj
+
+    for name in ("LinkState", "plan_transfer", "plan_via", "SingularPlanError", "Arm3R", "tracking_gains",
+                 "simulate_tracking", "simulate_open_loop"):
+        assert callable(getattr(plj, name)), name
+    assert issubclass(plj.SingularPlanError, ValueError)

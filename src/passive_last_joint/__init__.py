@@ -7,13 +7,24 @@ dynamic feedback, so planning reduces to interpolating it.
 
 Public API (see the book and DESIGN.md)::
 
-    LinkState, plan_transfer, plan_via, Plan, PlanSample, SingularPlanError, Arm3R, tracking_gains
+    LinkState, plan_transfer, plan_via, Plan, PlanSample, SingularPlanError, Arm3R, tracking_gains,
+    simulate_tracking, simulate_open_loop, SimulationResult
 """
 
 from .arm import Arm3R
 from .planning import LinkState, Plan, PlanSample, SingularPlanError, plan_transfer, plan_via
 from .tracking import tracking_gains
 
-__all__ = ["Arm3R", "LinkState", "Plan", "PlanSample", "SingularPlanError", "plan_transfer", "plan_via",
-           "tracking_gains"]
+_LAZY = {"SimulationResult", "simulate_open_loop", "simulate_tracking"}
+
+
+def __getattr__(name):
+    # The simulations pull in scipy.integrate: load them on first use, keep `import` light.
+    if name in _LAZY:
+        from . import simulate
+        return getattr(simulate, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+__all__ = ["Arm3R", "LinkState", "Plan", "PlanSample", "SimulationResult", "SingularPlanError", "plan_transfer",
+           "plan_via", "simulate_open_loop", "simulate_tracking", "tracking_gains"]
 __version__ = "0.1.0"
