@@ -6,15 +6,17 @@ import sympy as sp
 from hypothesis import given, settings, strategies as st
 
 from passive_last_joint import paper
-from passive_last_joint.septic import septic_coefficients, septic_derivatives, septic_matrix
+from passive_last_joint.septic import septic_coefficients, septic_derivatives, symbolic_coefficients
+
+
+def _derived(s):
+    return symbolic_coefficients([s[k] for k in ("ys", "dys", "ddys", "d3ys")],
+                                 [s[k] for k in ("yg", "dyg", "ddyg", "d3yg")], s["T"])
 
 
 def test_derived_coefficients_equal_printed():
     printed, v, s = paper.printed_septic()
-    T = s["T"]
-    b = sp.Matrix([s["ys"], s["dys"] * T, s["ddys"] * T**2, s["d3ys"] * T**3,
-                   s["yg"], s["dyg"] * T, s["ddyg"] * T**2, s["d3yg"] * T**3])
-    derived = septic_matrix() * b
+    derived = _derived(s)
     for j in range(8):
         assert sp.expand(derived[j] - printed[j]) == 0, f"a{j}"
 
@@ -29,9 +31,7 @@ def test_printed_nominal_input_is_the_fourth_derivative():
 def test_a_wrong_coefficient_is_detected():
     printed, _, s = paper.printed_septic()
     T = s["T"]
-    b = sp.Matrix([s["ys"], s["dys"] * T, s["ddys"] * T**2, s["d3ys"] * T**3,
-                   s["yg"], s["dyg"] * T, s["ddyg"] * T**2, s["d3yg"] * T**3])
-    derived = septic_matrix() * b
+    derived = _derived(s)
     assert sp.expand(derived[5] - (printed[5] + s["dyg"] * T)) != 0
 
 

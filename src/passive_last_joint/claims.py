@@ -122,12 +122,10 @@ def _eq24():
 def _septic_coefficients():
     import sympy as sp
     from . import paper
-    from .septic import septic_matrix
+    from .septic import symbolic_coefficients
     a, _, s = paper.printed_septic()
-    T = s["T"]
-    b = sp.Matrix([s["ys"], s["dys"] * T, s["ddys"] * T**2, s["d3ys"] * T**3,
-                   s["yg"], s["dyg"] * T, s["ddyg"] * T**2, s["d3yg"] * T**3])
-    derived = septic_matrix() * b
+    derived = symbolic_coefficients([s[k] for k in ("ys", "dys", "ddys", "d3ys")],
+                                    [s[k] for k in ("yg", "dyg", "ddyg", "d3yg")], s["T"])
     return all(sp.expand(derived[j] - a[j]) == 0 for j in range(8))
 
 

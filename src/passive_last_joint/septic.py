@@ -16,7 +16,7 @@ from math import factorial
 import numpy as np
 import sympy as sp
 
-__all__ = ["septic_matrix", "septic_coefficients", "septic_derivatives", "DEGREE"]
+__all__ = ["septic_matrix", "symbolic_coefficients", "septic_coefficients", "septic_derivatives", "DEGREE"]
 
 DEGREE = 7
 _N = DEGREE + 1
@@ -40,6 +40,23 @@ def septic_matrix() -> sp.Matrix:
     rows = [[sp.diff(p, lam, k).subs(lam, end) for p in basis]
             for end in (0, 1) for k in range(_ORDERS)]
     return sp.Matrix(rows).inv()
+
+
+def symbolic_coefficients(start, goal, T):
+    """The coefficients a0..a7 of (25) as SymPy expressions of symbolic boundary values.
+
+    Parameters
+    ----------
+    start, goal : sequences of 4 SymPy expressions
+        Derivatives 0..3 at ``t = 0`` and ``t = T``.
+    T : SymPy expression
+
+    Returns
+    -------
+    list of 8 expressions, ``septic_matrix()`` times the scaled boundary values.
+    """
+    b = sp.Matrix([v * T**k for k, v in enumerate(start)] + [v * T**k for k, v in enumerate(goal)])
+    return list(septic_matrix() * b)
 
 
 @lru_cache(maxsize=None)
