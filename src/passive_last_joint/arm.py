@@ -632,7 +632,7 @@ class Arm3R:
         q = np.stack([q1, q[:, 1], np.asarray(s.theta, dtype=float) - q1 - q[:, 1]], axis=-1)
         return q, dq, ddq
 
-    def nominal_torques(self, plan, t):
+    def nominal_torques(self, plan, t, *, sample=None):
         """Active torques along a plan, by the paper's route (10) then (8).
 
         The plan is sampled at ``t``; the arm's inverse kinematics gives
@@ -645,6 +645,8 @@ class Arm3R:
             Has ``K``, ``g0`` and ``sample(t)`` returning arrays ``x, y, theta,
             dx, dy, dtheta, ddx, ddy`` of shape ``(N,)``.
         t : array_like, shape (N,)
+        sample : PlanSample, optional
+            ``plan.sample(t)`` when the caller has it already (it is not recomputed).
 
         Returns
         -------
@@ -653,10 +655,33 @@ class Arm3R:
         Raises
         ------
         ValueError
-            When ``plan.K`` or ``plan.g0`` differ from the arm's (relative 1e-12).
+            When ``plan.K`` or ``plan.g0`` differ from the arm's (relative 1e-12), or
+            ``sample`` is not at the times ``t``.
         """
+        from ._arrays import evaluate_blocked
+        from .fused import pfl_torque_arrays
+
         self._check_plan(plan)
-        s = plan.sample(np.atleast_1d(np.asarray(t, dtype=float)))
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        if sample is None:
+            s = plan.sample(t)
+        elif np.shape(sample.t) == t.shape and np.array_equal(sample.t, t):
+            s = sample
+        else:
+            raise ValueError("sample must be plan.sample(t) at the same times t")
         q = self.inverse_kinematics(s.x, s.y, s.theta)
-        F = self.pfl_forces(s.x, s.y, s.theta, s.dx, s.dy, s.dtheta, s.ddx, s.ddy)
-        return self.joint_torques(q[..., :2], F)
+        q1, q2, q3 = q[:, 0], q[:, 1], q[:, 2]
+        if np.any(np.abs(np.sin(q2)) < 1e-12):
+            self._regular_jacobian(q)           # raises, with the explanation
+        # joint rates from (dx, dy) = J2 (dq1, dq2) in closed form, dtheta = dq1 + dq2 + dq3
+        l1, l2, _ = self.lengths
+        s1, c1, s12, c12 = np.sin(q1), np.cos(q1), np.sin(q1 + q2), np.cos(q1 + q2)
+        j00, j01, j10, j11 = -l1 * s1 - l2 * s12, -l2 * s12, l1 * c1 + l2 * c12, l2 * c12
+        det = j00 * j11 - j01 * j10
+        dq1 = (j11 * s.dx - j01 * s.dy) / det
+        dq2 = (-j10 * s.dx + j00 * s.dy) / det
+        # (10) then (8), one generated call (fused.pfl_torque_arrays); pfl_forces and
+        # joint_torques are the same route step by step.
+        tau = evaluate_blocked(pfl_torque_arrays(), (q1, q2, q3, dq1, dq2, s.dtheta - dq1 - dq2, s.ddx, s.ddy),
+                               self._params)
+        return np.ascontiguousarray(tau.T)

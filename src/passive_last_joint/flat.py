@@ -20,6 +20,7 @@ import numpy as np
 import sympy as sp
 
 from . import symbolic as S
+from ._arrays import evaluate_blocked
 
 __all__ = [
     "flat_from_state", "state_from_flat", "FlatState", "rho", "decoupling_matrix", "drift",
@@ -65,11 +66,31 @@ def _compiled():
         "xi_dtheta": _lambdify((S.theta,) + _FLAT + (S.g0,), [inv[S.xi], inv[S.dtheta]]),
         "rest": _lambdify((S.theta, S.dtheta) + _FLAT + (S.K, S.g0),
                           [inv[S.eta], inv[S.x], inv[S.y], inv[S.dx], inv[S.dy]]),
+        "motion": sp.lambdify((S.theta,) + _FLAT + (S.v1, S.v2, S.K, S.g0), _motion_exprs(d),
+                              modules="numpy", cse=True),
     }
 
 
+def _motion_exprs(d):
+    """(23) given theta, then (21) with ``v`` and (15), composed into one list of expressions.
+
+    Order: ``xi, dtheta, eta, x, y, dx, dy, sigma1, sigma2, ax, ay, ddtheta, rho``.  Composed
+    symbolically so that one lambdified call with shared subexpressions does the work of
+    :func:`state_from_flat`, :func:`linearizing_control` and :func:`base_accelerations`
+    (about 6x faster on 10^5 points); only ``sin``/``cos`` of ``theta`` occur, so a
+    wrapped ``theta`` gives the same values.
+    """
+    inv = d.inverse
+    on = {S.xi: inv[S.xi], S.dtheta: inv[S.dtheta]}
+    on[S.eta] = inv[S.eta].xreplace(on)
+    state = [on[S.xi], on[S.dtheta], on[S.eta]] + [inv[k].xreplace(on) for k in (S.x, S.y, S.dx, S.dy)]
+    sigma = [e.xreplace(on) for e in d.control]
+    acc = [e.xreplace({S.sigma2: sigma[1]}).xreplace(on) for e in [*d.feedback, d.ddtheta]]
+    return state + sigma + acc + [d.rho.xreplace(on)]
+
+
 def _finite(name, value):
-    if type(value) in (float, int):  # the common scalar case, without numpy overhead
+    if isinstance(value, float) or type(value) is int:  # scalars (np.float64 too), without numpy overhead
         if not math.isfinite(value):
             raise ValueError(f"{name} must be finite, got {value!r}")
         return np.float64(value)
@@ -81,6 +102,12 @@ def _finite(name, value):
 
 def _vector(name, value, n, what="values"):
     """A finite float array of shape (n,); ValueError naming the argument otherwise."""
+    if type(value) in (tuple, list) and len(value) == n and all(isinstance(v, float) or type(v) is int
+                                                                for v in value):
+        # short sequences of numbers (the planner's knots): plain Python checks are cheaper
+        if all(map(math.isfinite, value)):
+            return np.array(value, dtype=float)
+        raise ValueError(f"{name} must be finite, got {value!r}")
     a = np.asarray(value, dtype=float)
     if a.shape != (n,):
         raise ValueError(f"{name} must have {n} {what}, got shape {a.shape}")
@@ -178,6 +205,23 @@ def state_from_flat(flat, *, K, g0, sign):
         xi, dth = xi_dth[..., 0], xi_dth[..., 1]
         eta, x, y, dx, dy = np.moveaxis(c["rest"](th, dth, *f, K, g0), -1, 0)
     return FlatState(x, y, th, dx, dy, dth, xi, eta, rho(th, xi, g0=g0))
+
+
+def _motion_from_flat(theta, flat, K, g0):
+    """Everything :meth:`planning.Plan.sample` needs from ``flat`` (N, 5, 2) and theta (N,), unchecked.
+
+    Returns the 13 arrays of :func:`_motion_exprs`, in its order.
+    """
+    f = [flat[:, k, i] for k in range(5) for i in range(2)]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = evaluate_blocked(_compiled()["motion"], (theta, *f), (K, g0))
+    return list(out)
+
+
+def _theta_from_flat(flat, sign, g0):
+    """Wrapped theta of (23) from ``flat`` (N, >=4, 2) and the sign of rho, unchecked."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return _compiled()["theta"](*[flat[:, k, i] for k in range(4) for i in range(2)], sign, g0)[..., 0]
 
 
 def rho(theta, xi, *, g0):

@@ -18,7 +18,8 @@ from functools import lru_cache
 
 import numpy as np
 
-__all__ = ["closed_loop_function", "open_loop_functions", "nominal_torque_function", "desired_flat_function"]
+__all__ = ["closed_loop_function", "open_loop_functions", "nominal_torque_function", "desired_flat_function",
+           "pfl_torque_arrays"]
 
 
 def _generic(name, rows, cols, symmetric=False):
@@ -85,6 +86,36 @@ def _forward_dynamics(model, params, tau):
 
 
 @lru_cache(maxsize=None)
+def _pfl_symbolic():
+    """``(args, [tau1, tau2])`` of (10) then (8) for the arm of :func:`arm.derive_arm_model`.
+
+    ``args = (q1, q2, q3, dq1, dq2, dq3, ax, ay, l1, l2, l3, m1, m2, m3, g0)``.
+    """
+    import sympy as sp
+
+    from .arm import derive_arm_model
+
+    model = derive_arm_model()
+    ax, ay = sp.symbols("a_x a_y", real=True)
+    identity = dict(zip(model.params, model.params))
+    tau = _pfl_torques(model, identity, model.jacobian, (ax, ay))
+    return (*model.q, *model.dq, ax, ay, *model.params), tau
+
+
+@lru_cache(maxsize=None)
+def pfl_torque_arrays():
+    """(10) then (8) lambdified for arrays: ``f(q1, ..., dq3, ax, ay, l1, ..., g0) -> [tau1, tau2]``.
+
+    The vectorised twin of the scalar ``pfl_torques`` of :func:`open_loop_functions`, from the
+    same expressions; :meth:`arm.Arm3R.nominal_torques` uses it (one generated call instead of
+    batched 3x3 inverses and solves, which dominated the cost on 10^5 samples).
+    """
+    import sympy as sp
+
+    return sp.lambdify(*_pfl_symbolic(), modules="numpy", cse=True)
+
+
+@lru_cache(maxsize=None)
 def open_loop_functions():
     """Generated scalar functions for replaying a plan's nominal torques.
 
@@ -116,11 +147,9 @@ def open_loop_functions():
     flat_to_motion = sp.lambdify((*[s for row in yd for s in row], S.sgn, S.K, S.g0), motion,
                                  modules="math", cse=True)
 
-    ax, ay = sp.symbols("a_x a_y", real=True)
-    identity = dict(zip(model.params, model.params))
-    tau = _pfl_torques(model, identity, model.jacobian, (ax, ay))
-    pfl = sp.lambdify((*model.q, *model.dq, ax, ay, *model.params), tau, modules="math", cse=True)
+    pfl = sp.lambdify(*_pfl_symbolic(), modules="math", cse=True)
 
+    identity = dict(zip(model.params, model.params))
     tau_sym = sp.symbols("tau_1:3", real=True)
     ddq = _forward_dynamics(model, identity, tau_sym)
     fd = sp.lambdify((*model.q, *model.dq, *tau_sym, *model.params), ddq, modules="math", cse=True)

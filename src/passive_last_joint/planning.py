@@ -20,7 +20,7 @@ import numpy as np
 from numpy.polynomial import polynomial as P
 
 from . import flat as F
-from .septic import septic_coefficients, septic_derivatives
+from .septic import _solve as _septic_solve, septic_derivatives
 
 __all__ = [
     "LinkState", "SingularPlanError", "Plan", "PlanSample", "plan_transfer", "plan_via",
@@ -182,6 +182,34 @@ def _stationary_points(w1, w2):
     return lam
 
 
+_TO_BERNSTEIN = np.array([[math.comb(j, i) / math.comb(5, i) if i <= j else 0.0 for i in range(6)]
+                          for j in range(6)])
+# A coarse grid proves most regular plans; the fine one those that pass close to rho = 0.
+_GRIDS = tuple(np.vander(np.linspace(0.0, 1.0, n), 6, increasing=True) for n in (257, 4097))
+
+
+def _certainly_regular(w1, w2, rtol=RHO_RTOL):
+    """A cheap sufficient test that ``|w| = |rho|`` stays above ``rtol * max(max |w|, 1)`` on [0, 1].
+
+    ``w(lambda) = (w1, w2)`` is a planar curve of degree 5 (low order first).  The speed
+    ``|w'|`` is at most ``L``, the largest of its Bernstein control points (convex hull), so
+    between grid points ``h`` apart ``|w|`` cannot fall more than ``L h / 2`` below the
+    nearest grid value.  ``True`` proves regularity (the exact test of
+    :meth:`Plan._rho_extrema` would pass); ``False`` proves nothing: run the exact test.
+    """
+    w = np.stack([w1, w2], axis=-1)                                       # (6, 2)
+    ctrl = _TO_BERNSTEIN @ w
+    step = ctrl[1:] - ctrl[:-1]
+    speed = 5.0 * float(np.hypot(step[:, 0], step[:, 1]).max())
+    threshold = rtol * max(float(np.hypot(ctrl[:, 0], ctrl[:, 1]).max()), 1.0)   # top >= max |w|
+    for grid in _GRIDS:
+        values = grid @ w
+        low = float(np.hypot(values[:, 0], values[:, 1]).min()) - 0.5 * speed / (grid.shape[0] - 1)
+        if low > threshold:
+            return True
+    return False
+
+
 class Plan:
     """A planned motion of the last link (one or more phases). Make it with
     :func:`plan_transfer` or :func:`plan_via`.
@@ -255,6 +283,8 @@ class Plan:
     def flat(self, t, order=4):
         """Flat coordinates at ``t``: shape (N, order + 1, 2)."""
         t, k = self._locate(t)
+        if self.n_phases == 1:
+            return self._phases[0].flat(t, order)
         out = np.empty((t.size, order + 1, 2))
         for i, ph in enumerate(self._phases):
             m = k == i
@@ -291,19 +321,19 @@ class Plan:
         t, k = self._locate(t)
         flat = self.flat(t, 4)
         sign = np.array([p.sign for p in self._phases])[k]
-        st = F.state_from_flat(flat, K=self.K, g0=self.g0, sign=sign)
-        theta = np.empty_like(st.theta)
+        wrapped = F._theta_from_flat(flat, sign, self.g0)
+        theta = np.empty_like(wrapped)
         refs = self._theta_references()
         for i, ph in enumerate(self._phases):
             m = k == i
             if m.any():
-                theta[m] = _unwrap_to_reference(refs[i], t[m] - ph.t0, st.theta[m])
-        sigma = F.linearizing_control(theta, st.dtheta, st.xi, st.eta, flat[:, 4], K=self.K, g0=self.g0)
-        acc = F.base_accelerations(theta, st.dtheta, st.xi, sigma[:, 1], K=self.K, g0=self.g0)
+                theta[m] = _unwrap_to_reference(refs[i], t[m] - ph.t0, wrapped[m])
+        # (23), (21), (15) in one generated call (flat._motion_exprs)
+        xi, dtheta, eta, x, y, dx, dy, s1, s2, ax, ay, ddtheta, rho = F._motion_from_flat(
+            wrapped, flat, self.K, self.g0)
         return PlanSample(
-            t=t, x=st.x, y=st.y, theta=theta, dx=st.dx, dy=st.dy, dtheta=st.dtheta,
-            ddx=acc[:, 0], ddy=acc[:, 1], ddtheta=acc[:, 2], xi=st.xi, eta=st.eta, rho=st.rho,
-            flat=flat, sigma=sigma, phase=k,
+            t=t, x=x, y=y, theta=theta, dx=dx, dy=dy, dtheta=dtheta, ddx=ax, ddy=ay, ddtheta=ddtheta,
+            xi=xi, eta=eta, rho=rho, flat=flat, sigma=np.stack([s1, s2], axis=-1), phase=k,
         )
 
     def to_csv(self, path, rate, *, arm=None):
@@ -342,7 +372,7 @@ class Plan:
         cols = [getattr(s, k) for k in names]
         if arm is not None:
             q, dq, _ = arm.joint_trajectory(self, t)
-            tau = arm.nominal_torques(self, t)
+            tau = arm.nominal_torques(self, t, sample=s)
             names += ["q1", "q2", "q3", "dq1", "dq2", "dq3", "tau1", "tau2"]
             cols += [*q.T, *dq.T, *tau.T]
         np.savetxt(path, np.column_stack(cols), delimiter=",", header=",".join(names), comments="",
@@ -423,16 +453,18 @@ def plan_via(states, times, *, K, g0, xi, eta=None, check=True):
         raise ValueError(f"times[0] must be 0, got {times[0]:g}")
     if not np.all(np.diff(times) > 0):
         raise ValueError(f"times must be strictly increasing, got {times.tolist()}")
-    xi = _vector("xi", xi, n)
-    eta = np.zeros(n) if eta is None else _vector("eta", eta, n)
+    xi = _vector("xi", xi, n).tolist()
+    eta = [0.0] * n if eta is None else _vector("eta", eta, n).tolist()
     K, g0 = F._check_K_g0(K, g0)
+    times = times.tolist()
 
-    bc = [boundary_conditions(s, a, b, K=K, g0=g0) for s, a, b in zip(states, xi, eta)]
+    # arguments are checked: the unchecked fast paths of boundary_conditions and (25)
+    bc = [F.flat_from_state_scalar(*s.as_tuple(), a, b, K, g0) for s, a, b in zip(states, xi, eta)]
     rho_knots = [a + g0 * math.sin(s.theta) for s, a in zip(states, xi)]
     phases = []
     for i in range(n - 1):
-        duration = float(times[i + 1] - times[i])
-        coeffs = septic_coefficients(bc[i], bc[i + 1], duration)
+        duration = times[i + 1] - times[i]
+        coeffs = _septic_solve(bc[i], bc[i + 1], duration)
         r0, r1 = rho_knots[i], rho_knots[i + 1]
         sign = math.copysign(1.0, r0 if r0 != 0 else r1)
         if check and (r0 == 0 or r1 == 0):
@@ -447,7 +479,9 @@ def plan_via(states, times, *, K, g0, xi, eta=None, check=True):
         phases.append(_Phase(float(times[i]), duration, coeffs, sign))
 
     plan = Plan(phases, states, times, xi, eta, K, g0)
-    if check:
+    # The exact test (roots of a degree-9 polynomial per phase) only when the cheap
+    # certificate cannot prove regularity: it does on regular plans, in ~20 us.
+    if check and not all(_certainly_regular(*ph.rho_vector_polys(g0)) for ph in phases):
         for i, (value, when, top) in enumerate(plan._rho_extrema()):
             if value <= RHO_RTOL * max(top, 1.0):
                 raise SingularPlanError(

@@ -91,9 +91,14 @@ def septic_coefficients(start, goal, T):
     goal = np.asarray(goal, dtype=float)
     if start.shape[:1] != (4,) or goal.shape != start.shape:
         raise ValueError(f"start and goal must both have shape (4, ...), got {start.shape} and {goal.shape}")
-    scale = (T ** np.arange(4)).reshape((4,) + (1,) * (start.ndim - 1))
+    return _solve(start, goal, T)
+
+
+def _solve(start, goal, T):
+    """:func:`septic_coefficients` without the checks (arrays of shape (4, ...), T > 0)."""
+    scale = (T ** np.arange(4.0)).reshape((4,) + (1,) * (start.ndim - 1))
     b = np.concatenate([start * scale, goal * scale])
-    return np.tensordot(_numeric_matrix(), b, axes=1)
+    return (_numeric_matrix() @ b.reshape(8, -1)).reshape(b.shape)
 
 
 def septic_derivatives(a, T, t, order=4):
@@ -115,9 +120,18 @@ def septic_derivatives(a, T, t, order=4):
     """
     a = np.asarray(a, dtype=float)
     lam = np.atleast_1d(np.asarray(t, dtype=float)) / T
-    powers = lam[:, None] ** np.arange(_N)                                     # (N, 8)
-    out = []
+    trailing = a.shape[1:]
+    flat_a = a.reshape(_N, -1)
+    out = np.empty((lam.size, order + 1, flat_a.shape[1]))
+    # Horner's rule per derivative and output, in plain ufuncs: a matrix product with the
+    # powers of lambda goes through multithreaded BLAS, which on a shared 2-core machine
+    # was up to 8x slower on 10^5 times than this.
     for k in range(order + 1):
-        ck = (_FALLING[k, k:] / T**k).reshape((-1,) + (1,) * (a.ndim - 1)) * a[k:]
-        out.append(np.tensordot(powers[:, : _N - k], ck, axes=1))
-    return np.stack(out, axis=1)
+        ck = (_FALLING[k, k:] / T**k)[:, None] * flat_a[k:]
+        for i in range(ck.shape[1]):
+            acc = np.full(lam.shape, ck[-1, i])
+            for c in ck[-2::-1, i]:
+                acc *= lam
+                acc += c
+            out[:, k, i] = acc
+    return out.reshape((lam.size, order + 1) + trailing)
