@@ -1,8 +1,8 @@
 # Build and test the book and the library from the pinned environment in .venv.
 #
 #   make book    set up .venv and node_modules if needed, build the book (every chapter executed, -W -n)
-#   make test    unit/property tests, every chapter under nbmake, the -W book build,
-#                then the built book in headless Chromium (tests/test_browser.py)
+#   make test    unit/property tests, every chapter under nbmake, the -W book build (from
+#                the nbmake executions), then the built book in headless Chromium (tests/test_browser.py)
 #   make check-reproducible   build the book twice, compare every page
 #   make lab     JupyterLab on book/, the MyST .md chapters open as notebooks
 #   make clean   remove _build and .nbmake
@@ -35,11 +35,16 @@ PYTEST_ARGS  ?=
 NB_TIMEOUT   ?= 300
 LAB_ARGS     ?=
 
+# Expensive deterministic studies (Monte Carlo, optimisation) are computed once and shared by
+# the tests, the chapters and the report, keyed by a hash of the library's sources
+# (src/passive_last_joint/_cache.py). `make clean` removes it; unset it to recompute always.
+export PASSIVE_LAST_JOINT_CACHE ?= $(CURDIR)/$(BUILD)/results-cache
+
 # No MPLBACKEND here: under Agg, glued figures lose their PNG in the book. Silence the
 # debugger's frozen-modules notice in kernels.
 export PYDEVD_DISABLE_FILE_VALIDATION := 1
 
-.PHONY: help venv book test test-unit test-notebooks test-browser check-reproducible lab clean
+.PHONY: help venv book test test-unit test-notebooks test-book test-browser check-reproducible lab clean
 
 help:
 	@echo "make book   build the book into $(BUILD)/html (sets up $(VENV) first)"
@@ -94,7 +99,7 @@ define run_pytest
 	exit $$rc
 endef
 
-# In this order: the browser test reads the book that `book` has just built.
+# In this order: the build reuses the nbmake executions, the browser test reads that build.
 test: test-unit test-notebooks test-browser
 
 test-unit: $(STAMP) $(NPM_STAMP)
@@ -102,21 +107,23 @@ test-unit: $(STAMP) $(NPM_STAMP)
 	@$(call run_pytest,$(VENV)/bin/pytest tests -m "not browser" $(XDIST) --junitxml=$(REPORTS)/unit.xml $(PYTEST_ARGS),tests/)
 
 # nbmake collects only .ipynb: convert each chapter that is a jupytext notebook
-# into $(NBDIR), keeping its place relative to the root, and run them all.
+# into $(NBDIR), keeping its place relative to the root (and record the sources it runs on).
 test-notebooks: $(STAMP) $(NPM_STAMP)
-	@rm -rf $(NBDIR); mkdir -p $(NBDIR) $(REPORTS); n=0; \
-	for md in book/*.md; do \
-	  if head -n 20 "$$md" | grep -q '^jupytext:'; then \
-	    out="$(NBDIR)/$${md%.md}.ipynb"; mkdir -p "$$(dirname "$$out")"; \
-	    $(VENV)/bin/jupytext --quiet --to ipynb --output "$$out" "$$md"; n=$$((n+1)); \
-	  fi; \
-	done; \
-	echo "converted $$n chapter(s) to $(NBDIR)"
-	@$(call run_pytest,$(VENV)/bin/pytest --nbmake --nbmake-timeout=$(NB_TIMEOUT) $(XDIST) --junitxml=$(REPORTS)/notebooks.xml $(PYTEST_ARGS) $(NBDIR),$(NBDIR))
+	@rm -rf $(NBDIR); mkdir -p $(NBDIR) $(REPORTS)
+	@$(PY) tests/book_cache.py convert --out $(NBDIR)
+	@$(call run_pytest,$(VENV)/bin/pytest --nbmake --overwrite --nbmake-timeout=$(NB_TIMEOUT) $(XDIST) --junitxml=$(REPORTS)/notebooks.xml $(PYTEST_ARGS) $(NBDIR),$(NBDIR))
+
+# The -W build of `make test` takes each chapter's outputs from the nbmake run above
+# (written back by --overwrite) instead of executing it a second time: tests/book_cache.py
+# caches a chapter only if its code is the one nbmake ran and no source changed since;
+# anything else the build executes itself. `make book` always executes every chapter.
+test-book: $(STAMP) $(NPM_STAMP)
+	@$(PY) tests/book_cache.py prime --executed $(NBDIR) --cache $(BUILD)/.jupyter_cache --config $(BUILD)/_config.test.yml
+	$(JB_BUILD) --config $(BUILD)/_config.test.yml .
 
 # Every page of the fresh build in headless Chromium, offline, from disk;
 # screenshots in $(BUILD)/screenshots. Fails (never skips) without Chromium.
-test-browser: book
+test-browser: test-book
 	@mkdir -p $(REPORTS)
 	@$(call run_pytest,BROWSER_TESTS_REQUIRED=1 $(VENV)/bin/pytest tests/test_browser.py -m browser -p no:xdist --junitxml=$(REPORTS)/browser.xml $(PYTEST_ARGS),tests/test_browser.py)
 

@@ -61,8 +61,9 @@ sphinx:
   config:
     numfig: true
     math_numfig: true
-    # Markdown displayed from code cells (the tables of the chapters and of the
-    # report) is MyST, not CommonMark, which has no tables.
+    # Markdown displayed from code cells (IPython.display.Markdown: the tables of
+    # the chapters and of the report) is MyST, like the pages: tables and $math$
+    # render (CommonMark, the default, leaves pipe tables and raw TeX on the page).
     nb_render_markdown_format: myst
     # "De Luca and Oriolo (2002)" / "(Isidori, 1995)", as the paper cites.
     bibtex_reference_style: author_year
@@ -70,7 +71,3 @@ sphinx:
     # browsers refuse for a book opened from disk (file://): a JavaScript
     # error per result. Results are listed by title.
     html_show_search_summary: false
-    # Markdown outputs of cells (IPython.display.Markdown) are read as MyST,
-    # like the pages: tables and $math$ in them render (commonmark, the
-    # default, leaves pipe tables and raw TeX on the page).
-    nb_render_markdown_format: myst

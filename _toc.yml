@@ -9,6 +9,10 @@ chapters:
   - file: book/05_tracking
   - file: book/06_inverted
   - file: book/07_swing_up
+  - file: book/08_flatness
+  - file: book/09_free_parameters
+  - file: book/10_robustness
+  - file: book/11_other_robots
   - file: book/errata
   - file: book/report
   - file: book/performance

@@ -157,6 +157,8 @@ def build_twice(workdir: Path) -> tuple[Path, Path]:
     # editable install of the work tree.
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(
         [str(src / "src"), *filter(None, [os.environ.get("PYTHONPATH")])]))
+    # each build computes everything itself: a shared results cache would hide nondeterminism
+    env.pop("PASSIVE_LAST_JOINT_CACHE", None)
     runs = []
     for n in (1, 2):
         log = open(workdir / f"build-{n}.log", "wb")

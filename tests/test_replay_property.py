@@ -34,6 +34,10 @@ def test_plan_or_refuse_and_replay_reaches_the_goal(xs, ys, ths, xg, yg, thg, T,
     assume(_reachable(plan))                 # the planned base stays inside the 2R workspace
     # Regular plans close to rho = 0 spin the arm at hundreds of rad/s; there the replay error
     # is rtol times a huge amplification (see the convergence test below), not a wrong torque.
+    # dtheta = (R^T y^(3))_2 / rho peaks where |rho| is least, often between grid points: with
+    # min |rho| = 7e-6 (start = goal = (1, 1), xi = -1) the link turns at 1.8e5 rad/s there
+    # while a 401-point grid shows 4 rad/s. Hence the exact minimum first, then the grid.
+    assume(value > 1e-3)
     _, dq, _ = ARM.joint_trajectory(plan, np.linspace(0, T, 401))
     assume(np.abs(dq).max() < 20.0)
     event("regular plan replayed")

@@ -4,7 +4,10 @@
 and prints what was measured and the verdicts; the book glues the same
 numbers. Two fresh processes must print exactly the same bytes. They run
 with different ``PYTHONHASHSEED`` values, so that a result depending on the
-iteration order of a set or of a dict built from one shows up here.
+iteration order of a set or of a dict built from one shows up here. The second
+process ignores the results cache (``PASSIVE_LAST_JOINT_CACHE``) and computes
+every study itself, so that a study whose result differs between processes
+shows up too.
 
 (Whole builds of the book are compared page by page by
 ``make check-reproducible``, see tests/compare_builds.py.)
@@ -22,8 +25,10 @@ ROOT = Path(__file__).resolve().parents[1]
 TIMEOUT = 900  # seconds for one report
 
 
-def _start(hash_seed: str) -> subprocess.Popen:
+def _start(hash_seed: str, use_cache: bool = True) -> subprocess.Popen:
     env = dict(os.environ, PYTHONHASHSEED=hash_seed, MPLBACKEND="Agg")
+    if not use_cache:
+        env.pop("PASSIVE_LAST_JOINT_CACHE", None)
     return subprocess.Popen(
         [sys.executable, "-m", "passive_last_joint", "report", "--json"],
         cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
@@ -31,7 +36,7 @@ def _start(hash_seed: str) -> subprocess.Popen:
 
 
 def test_report_json_is_identical_in_two_fresh_processes():
-    runs = [_start("1"), _start("2")]  # side by side: the machine has two cores
+    runs = [_start("1"), _start("2", use_cache=False)]  # side by side: the machine has two cores
     outputs = []
     for proc in runs:
         out, err = proc.communicate(timeout=TIMEOUT)

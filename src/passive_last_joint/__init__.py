@@ -9,9 +9,14 @@ Public API (see the book and DESIGN.md)::
 
     LinkState, plan_transfer, plan_via, Plan, PlanSample, SingularPlanError, Arm3R, tracking_gains,
     simulate_tracking, simulate_open_loop, SimulationResult
+
+and for other robots with a passive last joint (``robots``)::
+
+    PassiveLastJointArm, PlanarChain, RestToRest, g0_tilted
 """
 
 from .arm import Arm3R
+from .robots import PassiveLastJointArm, PlanarChain, RestToRest, g0_tilted
 from .planning import LinkState, Plan, PlanSample, SingularPlanError, plan_transfer, plan_via
 from .tracking import tracking_gains
 
@@ -25,6 +30,7 @@ def __getattr__(name):
         return getattr(simulate, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
-__all__ = ["Arm3R", "LinkState", "Plan", "PlanSample", "SimulationResult", "SingularPlanError", "plan_transfer",
-           "plan_via", "simulate_open_loop", "simulate_tracking", "tracking_gains"]
+__all__ = ["Arm3R", "LinkState", "PassiveLastJointArm", "Plan", "PlanSample", "PlanarChain", "RestToRest",
+           "SimulationResult", "SingularPlanError", "g0_tilted", "plan_transfer", "plan_via", "simulate_open_loop",
+           "simulate_tracking", "tracking_gains"]
 __version__ = "0.1.0"

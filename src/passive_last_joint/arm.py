@@ -26,6 +26,8 @@ from functools import lru_cache
 
 import numpy as np
 
+from .robots import PassiveLastJointArm
+
 __all__ = ["Arm3R", "ArmModel", "derive_arm_model"]
 
 _ELBOWS = ("up", "down")
@@ -195,22 +197,24 @@ def derive_arm_model() -> ArmModel:
 @lru_cache(maxsize=None)
 def _numeric():
     """Lambdify the model once: every function takes ``(q1, q2, q3, dq1, dq2, dq3, l1..l3, m1..m3, g0)``."""
-    import sympy as sp
+    from ._cache import lambdified
 
-    model = derive_arm_model()
-    args = (*model.q, *model.dq, *model.params)
+    def make(name, shape):
+        # the derivation runs on first need only (the generated code may be on disk)
+        def build():
+            model = derive_arm_model()
+            matrix = getattr(model, name) if name != "E" else [model.kinetic + model.potential]
+            return (*model.q, *model.dq, *model.params), list(matrix)
 
-    def make(matrix):
-        entries = list(matrix)
-        return sp.lambdify(args, entries, modules="numpy", cse=True), matrix.shape
+        return lambdified(f"arm3r.{name}", build, modules="numpy"), shape
 
     return {
-        "M": make(model.M),
-        "c": make(model.c),
-        "g": make(model.g),
-        "J": make(model.jacobian),
-        "h": make(model.jdot_dq),
-        "E": make(sp.Matrix([model.kinetic + model.potential])),
+        "M": make("M", (3, 3)),
+        "c": make("c", (3, 1)),
+        "g": make("g", (3, 1)),
+        "J": make("jacobian", (3, 3)),
+        "h": make("jdot_dq", (3, 1)),
+        "E": make("E", (1, 1)),
     }
 
 
@@ -280,7 +284,7 @@ def _close(a, b):
 # ---------------------------------------------------------------------------
 
 @dataclass(frozen=True)
-class Arm3R:
+class Arm3R(PassiveLastJointArm):
     """Planar 3R arm whose third (last) joint is passive.
 
     Parameters
@@ -349,6 +353,16 @@ class Arm3R:
     @property
     def _params(self):
         return (*self.lengths, *self.masses, self.g0)
+
+    @property
+    def n_joints(self):
+        """Number of joints, 3 (:class:`robots.PassiveLastJointArm`)."""
+        return 3
+
+    def jdot_dq(self, q, dq):
+        """``d/dt(jacobian) dq``, shape ``(..., 3)`` (:class:`robots.PassiveLastJointArm`)."""
+        q, dq = _vector(q, "q"), _vector(dq, "dq")
+        return _evaluate("h", q, dq, self._params)
 
     # -- joint-space model --------------------------------------------------
 
@@ -663,12 +677,7 @@ class Arm3R:
 
         self._check_plan(plan)
         t = np.atleast_1d(np.asarray(t, dtype=float))
-        if sample is None:
-            s = plan.sample(t)
-        elif np.shape(sample.t) == t.shape and np.array_equal(sample.t, t):
-            s = sample
-        else:
-            raise ValueError("sample must be plan.sample(t) at the same times t")
+        s = self._sample_at(plan, t, sample)
         q = self.inverse_kinematics(s.x, s.y, s.theta)
         q1, q2, q3 = q[:, 0], q[:, 1], q[:, 2]
         if np.any(np.abs(np.sin(q2)) < 1e-12):

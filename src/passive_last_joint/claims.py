@@ -22,6 +22,8 @@ from typing import Callable
 
 import numpy as np
 
+from ._cache import disk_cached
+
 __all__ = ["Claim", "ClaimResult", "CORE_CLAIMS", "all_claims", "evaluate", "report_rows", "REPRODUCED", "PARTLY",
            "NOT_REPRODUCED", "symbolic_identity", "within"]
 
@@ -273,7 +275,8 @@ CORE_CLAIMS = (
 
 
 #: Modules that contribute claims, each defining a tuple ``CLAIMS`` (imported on first use).
-SECTIONS = ("claims_regularity", "claims_zero_gravity", "claims_gravity")
+SECTIONS = ("claims_regularity", "claims_zero_gravity", "claims_gravity", "claims_flatness",
+            "claims_free_parameters", "claims_robustness", "claims_robots")
 
 
 @lru_cache(maxsize=None)
@@ -295,6 +298,10 @@ def all_claims():
 def evaluate(ids=None):
     """Run the claims (all, or those with the given ids, in registry order).
 
+    Cached per process, and across processes when ``PASSIVE_LAST_JOINT_CACHE`` is set
+    (:mod:`_cache`: the tests, the chapters and the report of one ``make test`` share one
+    evaluation of the same sources).
+
     Parameters
     ----------
     ids : tuple of str, optional
@@ -303,6 +310,11 @@ def evaluate(ids=None):
     -------
     tuple of ClaimResult
     """
+    return _evaluate(ids)
+
+
+@disk_cached
+def _evaluate(ids):
     registry = all_claims()
     if ids is not None:
         unknown = set(ids) - {c.id for c in registry}

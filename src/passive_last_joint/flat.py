@@ -21,6 +21,7 @@ import sympy as sp
 
 from . import symbolic as S
 from ._arrays import evaluate_blocked
+from ._cache import lambdified
 
 __all__ = [
     "flat_from_state", "state_from_flat", "FlatState", "rho", "decoupling_matrix", "drift",
@@ -31,14 +32,15 @@ _STATE = (S.x, S.y, S.theta, S.dx, S.dy, S.dtheta, S.xi, S.eta)
 _FLAT = tuple(S.Y[k][i] for k in range(4) for i in range(2))
 
 
-def _lambdify(args, exprs):
-    """Lambdify a tuple of expressions into one function returning a broadcast stack.
+def _lambdify(name, build):
+    """Lambdify ``build() = (args, exprs)`` into one function returning a broadcast stack.
 
     Constant entries (e.g. the zero of A) come back from lambdify as Python
     scalars; broadcasting them against the array entries gives every output
-    the common shape.  Common subexpressions are shared (``cse=True``).
+    the common shape.  Common subexpressions are shared (``cse=True``).  The
+    generated code may come from the opt-in disk cache (:func:`_cache.lambdified`).
     """
-    f = sp.lambdify(args, list(exprs), modules="numpy", cse=True)
+    f = lambdified(f"flat.{name}", build, modules="numpy")
 
     def call(*values):
         out = np.broadcast_arrays(*[np.asarray(v, dtype=float) for v in f(*values)])
@@ -49,25 +51,33 @@ def _lambdify(args, exprs):
 
 @lru_cache(maxsize=None)
 def _compiled():
-    d = S.derivation()
-    inv = d.inverse
-    flat_exprs = [e for m in d.flat for e in m]
+    # The derivation runs on first need only: a process that finds every map in the disk
+    # cache never derives.
+    d = S.derivation
+
+    def inv(key):
+        return d().inverse[key]
+
+    def flat_exprs():
+        return [e for m in d().flat for e in m]
+
     return {
-        "flat": _lambdify(_STATE + (S.K, S.g0), flat_exprs),
-        "flat_scalar": sp.lambdify(_STATE + (S.K, S.g0), flat_exprs, modules="math", cse=True),
-        "rho": _lambdify((S.theta, S.xi, S.g0), [d.rho]),
-        "A": _lambdify((S.theta, S.xi, S.K, S.g0), list(d.A)),
-        "b": _lambdify((S.theta, S.dtheta, S.xi, S.eta, S.K, S.g0), list(d.b)),
-        "control": _lambdify((S.theta, S.dtheta, S.xi, S.eta, S.v1, S.v2, S.K, S.g0), list(d.control)),
-        "feedback": _lambdify((S.theta, S.dtheta, S.xi, S.sigma2, S.K, S.g0),
-                              list(d.feedback) + [d.ddtheta]),
+        "flat": _lambdify("flat", lambda: (_STATE + (S.K, S.g0), flat_exprs())),
+        "flat_scalar": lambdified("flat.flat_scalar", lambda: (_STATE + (S.K, S.g0), flat_exprs()), modules="math"),
+        "rho": _lambdify("rho", lambda: ((S.theta, S.xi, S.g0), [d().rho])),
+        "A": _lambdify("A", lambda: ((S.theta, S.xi, S.K, S.g0), list(d().A))),
+        "b": _lambdify("b", lambda: ((S.theta, S.dtheta, S.xi, S.eta, S.K, S.g0), list(d().b))),
+        "control": _lambdify("control", lambda: ((S.theta, S.dtheta, S.xi, S.eta, S.v1, S.v2, S.K, S.g0),
+                                                 list(d().control))),
+        "feedback": _lambdify("feedback", lambda: ((S.theta, S.dtheta, S.xi, S.sigma2, S.K, S.g0),
+                                                   list(d().feedback) + [d().ddtheta])),
         # (23) in stages: theta first (atan2 with the branch sign), then the rest given theta.
-        "theta": _lambdify(_FLAT + (S.sgn, S.g0), [inv[S.theta]]),
-        "xi_dtheta": _lambdify((S.theta,) + _FLAT + (S.g0,), [inv[S.xi], inv[S.dtheta]]),
-        "rest": _lambdify((S.theta, S.dtheta) + _FLAT + (S.K, S.g0),
-                          [inv[S.eta], inv[S.x], inv[S.y], inv[S.dx], inv[S.dy]]),
-        "motion": sp.lambdify((S.theta,) + _FLAT + (S.v1, S.v2, S.K, S.g0), _motion_exprs(d),
-                              modules="numpy", cse=True),
+        "theta": _lambdify("theta", lambda: (_FLAT + (S.sgn, S.g0), [inv(S.theta)])),
+        "xi_dtheta": _lambdify("xi_dtheta", lambda: ((S.theta,) + _FLAT + (S.g0,), [inv(S.xi), inv(S.dtheta)])),
+        "rest": _lambdify("rest", lambda: ((S.theta, S.dtheta) + _FLAT + (S.K, S.g0),
+                                           [inv(S.eta), inv(S.x), inv(S.y), inv(S.dx), inv(S.dy)])),
+        "motion": lambdified("flat.motion", lambda: ((S.theta,) + _FLAT + (S.v1, S.v2, S.K, S.g0),
+                                                     _motion_exprs(d())), modules="numpy"),
     }
 
 

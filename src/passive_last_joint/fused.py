@@ -18,6 +18,8 @@ from functools import lru_cache
 
 import numpy as np
 
+from ._cache import lambdified
+
 __all__ = ["closed_loop_function", "open_loop_functions", "nominal_torque_function", "desired_flat_function",
            "pfl_torque_arrays"]
 
@@ -110,9 +112,7 @@ def pfl_torque_arrays():
     same expressions; :meth:`arm.Arm3R.nominal_torques` uses it (one generated call instead of
     batched 3x3 inverses and solves, which dominated the cost on 10^5 samples).
     """
-    import sympy as sp
-
-    return sp.lambdify(*_pfl_symbolic(), modules="numpy", cse=True)
+    return lambdified("fused.pfl_arrays", _pfl_symbolic, modules="numpy")
 
 
 @lru_cache(maxsize=None)
@@ -128,12 +128,17 @@ def open_loop_functions():
         (10) then (8);
         ``forward_dynamics(q1, q2, q3, dq1, dq2, dq3, tau1, tau2, l1, ..., g0) -> [ddq1, ddq2, ddq3]``.
     """
+    flat_to_motion = lambdified("fused.flat_to_motion", _flat_to_motion_symbolic, modules="math")
+    pfl = lambdified("fused.pfl", _pfl_symbolic, modules="math")
+    fd = lambdified("fused.forward_dynamics", _forward_dynamics_symbolic, modules="math")
+    return flat_to_motion, pfl, fd
+
+
+def _flat_to_motion_symbolic():
     import sympy as sp
 
     from . import symbolic as S
-    from .arm import derive_arm_model
 
-    model = derive_arm_model()
     d = S.derivation()
     yd = [[sp.Symbol(f"yd_{k}{i}", real=True) for i in range(2)] for k in range(5)]
     flat_sub = {S.Y[k][i]: yd[k][i] for k in range(4) for i in range(2)}
@@ -144,16 +149,19 @@ def open_loop_functions():
     sigma = [e.xreplace(on) for e in d.control]                                     # (21)
     a = [e.xreplace(on).xreplace({S.sigma2: sigma[1]}) for e in d.feedback]         # (15)
     motion = [st[S.x], st[S.y], st[S.theta], st[S.dx], st[S.dy], st[S.dtheta], a[0], a[1]]
-    flat_to_motion = sp.lambdify((*[s for row in yd for s in row], S.sgn, S.K, S.g0), motion,
-                                 modules="math", cse=True)
+    return (*[s for row in yd for s in row], S.sgn, S.K, S.g0), motion
 
-    pfl = sp.lambdify(*_pfl_symbolic(), modules="math", cse=True)
 
+def _forward_dynamics_symbolic():
+    import sympy as sp
+
+    from .arm import derive_arm_model
+
+    model = derive_arm_model()
     identity = dict(zip(model.params, model.params))
     tau_sym = sp.symbols("tau_1:3", real=True)
     ddq = _forward_dynamics(model, identity, tau_sym)
-    fd = sp.lambdify((*model.q, *model.dq, *tau_sym, *model.params), ddq, modules="math", cse=True)
-    return flat_to_motion, pfl, fd
+    return (*model.q, *model.dq, *tau_sym, *model.params), ddq
 
 
 def nominal_torque_function(arm, plan):
@@ -253,10 +261,7 @@ def closed_loop_function():
         returning ``[dq1, dq2, dq3, ddq1, ddq2, ddq3, eta, sigma1, tau1, tau2, rho]``
         (scalars), where ``yd_ki`` is the k-th derivative of the desired output i.
     """
-    import sympy as sp
-
-    args, outputs = _symbolic_closed_loop()
-    return sp.lambdify(args, outputs, modules="math", cse=True)
+    return lambdified("fused.closed_loop", _symbolic_closed_loop, modules="math")
 
 
 def desired_flat_function(plan):

@@ -340,15 +340,15 @@ class Plan:
         """Write the plan sampled at ``rate`` Hz (from 0 to T inclusive) to a CSV file with a header.
 
         Columns: ``t, x, y, theta, dx, dy, dtheta, xi, eta, rho``; with an ``arm``
-        also the joint positions ``q1..q3``, speeds ``dq1..dq3`` and the nominal
-        torques ``tau1, tau2``. SI units, radians.
+        also its joint positions ``q1..qn``, speeds ``dq1..dqn`` and the nominal
+        torques of its active joints ``tau1..tau(n-1)``. SI units, radians.
 
         Parameters
         ----------
         path : str or path-like
         rate : float
             Samples per second, > 0.
-        arm : Arm3R, optional
+        arm : Arm3R or robots.PassiveLastJointArm, optional
 
         Returns
         -------
@@ -373,7 +373,9 @@ class Plan:
         if arm is not None:
             q, dq, _ = arm.joint_trajectory(self, t)
             tau = arm.nominal_torques(self, t, sample=s)
-            names += ["q1", "q2", "q3", "dq1", "dq2", "dq3", "tau1", "tau2"]
+            n = q.shape[1]
+            names += [f"q{i}" for i in range(1, n + 1)] + [f"dq{i}" for i in range(1, n + 1)]
+            names += [f"tau{i}" for i in range(1, tau.shape[1] + 1)]
             cols += [*q.T, *dq.T, *tau.T]
         np.savetxt(path, np.column_stack(cols), delimiter=",", header=",".join(names), comments="",
                    fmt="%.12g")

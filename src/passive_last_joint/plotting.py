@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["controller_diagram", "link_stroboscope", "time_histories", "arm_snapshots", "animate_arm"]
+__all__ = ["controller_diagram", "link_stroboscope", "time_histories", "arm_snapshots", "animate_arm",
+           "robot_snapshots"]
 
 
 def _box(ax, xy, w, h, text, color="#e8eef7"):
@@ -209,3 +210,50 @@ def animate_arm(arm, t, q, *, cp=None, frames=50, interval=None, size=(3.8, 3.8)
     anim = FuncAnimation(fig, draw, frames=len(idx), interval=interval, blit=True)
     plt.close(fig)  # otherwise the last frame also shows as a static figure
     return anim.to_jshtml(default_mode="loop")
+
+
+def robot_snapshots(arm, q, *, n=12, ax=None, cp=None, title=None):
+    """Stroboscopic view of any arm with a passive last joint (active links grey, passive link blue).
+
+    Like :func:`arm_snapshots`, for a :class:`robots.PlanarChain` (prismatic
+    joints drawn as squares, the x rail of a base prismatic joint as a thin
+    line) or an :class:`arm.Arm3R`.
+
+    Parameters
+    ----------
+    arm : PlanarChain or Arm3R
+    q : array_like, shape (N, n)
+    n : int
+        Number of snapshots (first and last drawn darker).
+    cp : array_like, shape (N, 2), optional
+        Centre-of-percussion path to overlay.
+    """
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(5.5, 5))
+    q = np.asarray(q, dtype=float)
+    pts = arm.joint_points(q) if hasattr(arm, "joint_points") else _arm_points(arm, q)
+    types = getattr(arm, "types", "R" * q.shape[-1])
+    k = len(types)                      # pts[:, k - 1] is the passive joint, pts[:, k] the tip
+    idx = np.linspace(0, len(pts) - 1, n).round().astype(int)
+    if types[0] == "P":
+        ax.axhline(0.0, color="0.75", lw=1.0, zorder=0)
+    for j, i in enumerate(idx):
+        alpha = 1.0 if j in (0, len(idx) - 1) else 0.3
+        ax.plot(pts[i, :k, 0], pts[i, :k, 1], "-", color="0.45", lw=1.6, alpha=alpha)
+        for m, kind in enumerate(types[:-1]):
+            ax.plot(pts[i, m + 1, 0], pts[i, m + 1, 1], "s" if kind == "P" else "o", color="0.45", ms=3.5,
+                    alpha=alpha)
+        ax.plot(pts[i, k - 1:, 0], pts[i, k - 1:, 1], "-", color="C0", lw=2.0, alpha=alpha)
+    if cp is not None:
+        cp = np.asarray(cp)
+        ax.plot(cp[:, 0], cp[:, 1], "--", color="C3", lw=1.1, label="centre of percussion")
+        ax.legend(fontsize=8, loc="best")
+    ax.plot(0, 0, "ks", ms=7)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    if title:
+        ax.set_title(title, fontsize=10)
+    return ax.figure

@@ -124,7 +124,7 @@ def _events(rho_of, rho_min, sign0, blowup):
     return [singular, elbow, diverged]
 
 
-def _integrate(rhs_raw, z0, plan, t_out, events, rtol, atol, method, max_nfev):
+def _integrate(rhs_raw, z0, plan, t_out, events, rtol, atol, method, max_nfev, max_step=np.inf):
     """Integrate phase by phase; returns (t, z, status, message, t_stop, nfev)."""
     knots = np.asarray(plan.times)
     ts, zs = [], []
@@ -156,7 +156,7 @@ def _integrate(rhs_raw, z0, plan, t_out, events, rtol, atol, method, max_nfev):
         inside = t_out[(t_out >= a) & ((t_out <= b) if last else (t_out < b))]
         # b is always evaluated (the next phase starts from it) but kept only when asked for
         sol = solve_ivp(rhs, (a, b), z, method=method, t_eval=np.union1d(inside, [b]), events=events,
-                        rtol=rtol, atol=atol)
+                        rtol=rtol, atol=atol, max_step=max_step)
         keep = np.isin(sol.t, inside)
         ts.append(sol.t[keep])
         zs.append(sol.y.T[keep])
@@ -237,18 +237,22 @@ def simulate_open_loop(arm, plan, q0=None, dq0=None, *, t_eval=None, rtol=1e-9, 
         cp_error=s.flat[:, 0] - cp, status=status, message=message, t_stop=t_stop, nfev=nfev, extra=extra)
 
 
-def simulate_tracking(arm, plan, q0, dq0=(0.0, 0.0, 0.0), *, xi0, eta0=0.0, poles=(-2, -2, -2, -2),
+def simulate_tracking(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=(-2, -2, -2, -2),
                       t_eval=None, rtol=1e-9, atol=1e-9, method="DOP853", rho_min=1e-6, blowup=1e6,
-                      max_nfev=50_000, plant=None, torque_limit=None):
+                      max_nfev=50_000, plant=None, torque_limit=None, measurement_noise=None):
     """Closed-loop tracking of a plan by the linearizing controller with the law (26).
 
     Parameters
     ----------
-    arm : Arm3R
-        Its ``K`` and ``g0`` must be the plan's.
+    arm : Arm3R or robots.PassiveLastJointArm
+        Its ``K`` and ``g0`` must be the plan's.  An :class:`arm.Arm3R` runs the
+        generated closed loop of :mod:`fused`; any other arm (a PPR gantry, a 4R
+        arm, ...) the generic loop :func:`robots.simulate_tracking_arm`, with the
+        same arguments and result (``q0``, ``dq0`` and the noise then have the
+        arm's number of joints).
     plan : Plan
     q0, dq0 : array_like, shape (3,)
-        Initial joint state of the arm (measured).
+        Initial joint state of the arm (measured); ``dq0`` defaults to rest.
     xi0, eta0 : float
         Initial compensator state.
     poles : 4 numbers
@@ -271,16 +275,41 @@ def simulate_tracking(arm, plan, q0, dq0=(0.0, 0.0, 0.0), *, xi0, eta0=0.0, pole
         Actuator limits ``|tau_i| <= limit_i``: the commands are clipped, and
         ``extra`` records ``tau_demanded``, ``saturated`` (N, 2) and
         ``saturated_times`` (output times where a joint saturated).
+    measurement_noise : callable, optional
+        ``noise(t) -> (6,) array`` added to the measured joint state
+        ``(q, dq)`` that the controller sees; the plant is integrated on the
+        true state, driven by the torques computed from the noisy reading
+        (forward dynamics of ``plant``), and the compensator ``(xi, eta)`` is
+        the controller's own state (not measured, no noise).  ``noise`` must
+        be a deterministic function of ``t`` (the solver evaluates it at
+        trial times, rejects steps and repeats them); use a band-limited or
+        piecewise-constant (zero-order-hold) signal such as
+        :class:`robustness.SensorNoise`.  When the callable has an attribute
+        ``period`` (its hold time), the solver's step is capped at it, so
+        that no sample of the sequence is stepped over.  The outputs ``q``,
+        ``dq``, ``cp``, ``cp_error`` and ``rho`` are of the true state (the
+        singularity event too: rho of the true theta, in zero gravity the
+        controller's own ``xi``); ``tau`` are the torques commanded from the
+        noisy readings at the output times.  ``None`` (default) is the
+        noise-free loop, bit for bit.
 
     Returns
     -------
     SimulationResult
     """
+    from .arm import Arm3R
+
+    if not isinstance(arm, Arm3R):
+        from .robots import simulate_tracking_arm
+
+        return simulate_tracking_arm(arm, plan, q0, dq0, xi0=xi0, eta0=eta0, poles=poles, t_eval=t_eval, rtol=rtol,
+                                     atol=atol, method=method, rho_min=rho_min, blowup=blowup, max_nfev=max_nfev,
+                                     plant=plant, torque_limit=torque_limit, measurement_noise=measurement_noise)
     _check_tolerances(rtol, atol)
     arm._check_plan(plan)
     t_out = _output_times(plan, t_eval)
     q0 = _as_vec("q0", q0, 3)
-    dq0 = _as_vec("dq0", dq0, 3)
+    dq0 = _as_vec("dq0", (0.0, 0.0, 0.0) if dq0 is None else dq0, 3)
     xi0, eta0 = (float(_as_vec(n, [v], 1)[0]) for n, v in (("xi0", xi0), ("eta0", eta0)))
     if not (np.isfinite(rho_min) and rho_min > 0):
         raise ValueError(f"rho_min must be finite and > 0, got {rho_min!r}")
@@ -301,8 +330,34 @@ def simulate_tracking(arm, plan, q0, dq0=(0.0, 0.0, 0.0), *, xi0, eta0=0.0, pole
                              f"got {torque_limit!r}")
     _, _, forward = open_loop_functions()
     plant_params = (*plant.lengths, *plant.masses, plant.g0)
+    noise = measurement_noise
+    max_step = np.inf
+    if noise is not None:
+        if not callable(noise):
+            raise ValueError(f"measurement_noise must be a callable noise(t) -> (6,) array, got {noise!r}")
+        n0 = np.asarray(noise(0.0), dtype=float)
+        if n0.shape != (6,):
+            raise ValueError(f"measurement_noise(t) must return shape (6,) (noise on q and dq), got {n0.shape}")
+        period = getattr(noise, "period", None)
+        if period is not None:
+            if not (np.isfinite(period) and period > 0):
+                raise ValueError(f"measurement_noise.period must be finite and > 0, got {period!r}")
+            max_step = float(period)
+
+    def measured(t, z):
+        if noise is None:
+            return z
+        m = np.array(z, dtype=float)
+        m[:6] += noise(t)
+        return m
 
     def rhs(t, z):
+        if noise is not None:
+            # the controller sees the noisy reading; the plant moves on its true state
+            out = loop(*measured(t, z).tolist(), *desired(t).tolist(), *fixed)
+            tau = out[8:10] if limit is None else np.clip(out[8:10], -limit, limit)
+            return np.array([*z[3:6], *forward(*z[:6].tolist(), *np.asarray(tau).tolist(), *plant_params),
+                             *out[6:8]])
         out = loop(*z.tolist(), *desired(t).tolist(), *fixed)
         if limit is not None:
             tau = np.clip(out[8:10], -limit, limit)
@@ -311,7 +366,7 @@ def simulate_tracking(arm, plan, q0, dq0=(0.0, 0.0, 0.0), *, xi0, eta0=0.0, pole
         return np.array(out[:8])
 
     def torques(t, z):
-        return loop(*z.tolist(), *desired(t).tolist(), *fixed)[8:10]
+        return loop(*measured(t, z).tolist(), *desired(t).tolist(), *fixed)[8:10]
 
     def rho_of(t, z):
         return z[6] + g0 * np.sin(z[0] + z[1] + z[2])
@@ -322,7 +377,8 @@ def simulate_tracking(arm, plan, q0, dq0=(0.0, 0.0, 0.0), *, xi0, eta0=0.0, pole
         raise ValueError(f"xi0 gives rho = xi0 + g0 sin(theta0) = {rho0:.3g} at t = 0: the controller is "
                          "singular there; choose xi0 with |rho| > rho_min")
     events = _events(rho_of, rho_min, np.sign(rho0), blowup)
-    t, z, status, message, t_stop, nfev = _integrate(rhs, z0, plan, t_out, events, rtol, atol, method, max_nfev)
+    t, z, status, message, t_stop, nfev = _integrate(rhs, z0, plan, t_out, events, rtol, atol, method, max_nfev,
+                                                     max_step)
     if status == "singular":
         message += f" (|rho| = {abs(rho_of(t[-1], z[-1])):.3g})"
     tau = np.array([torques(tk, zk) for tk, zk in zip(t, z)]).reshape(-1, 2)

@@ -1,0 +1,219 @@
+"""Free parameters (chapter 9): the optimiser, the time-scaled planner, the via-point fix.
+
+Expected values come from independent routes: a grid search done here, the
+planner's own boundary conditions, joint-space inverse dynamics on joint
+motion differentiated numerically, and the septic planner.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+import passive_last_joint as plj
+from passive_last_joint import optimize as O, paper
+from passive_last_joint.planning import boundary_conditions
+from passive_last_joint.time_scaling import chain_rule, plan_time_scaled
+
+ZG = paper.ZERO_GRAVITY
+START, GOAL = plj.LinkState(0.5, 1.0, 0.0), plj.LinkState(1.5, 2.0, math.pi / 4)
+
+
+@pytest.fixture(scope="module")
+def zg():
+    return paper.case_plan(ZG), paper.case_arm(ZG)
+
+
+@pytest.fixture(scope="module")
+def xi_only(zg):
+    plan, arm = zg
+    return O.optimize_plan(plan, arm, free=("xi",), n_grid=101, maxiter=60)
+
+
+def _grid_objective(plan, arm, n=101):
+    t = np.linspace(0.0, plan.T, n)
+    return float(np.abs(arm.nominal_torques(plan, t)).max())
+
+
+def test_optimum_beats_start_and_a_grid_search(zg, xi_only):
+    plan, arm = zg
+    r = xi_only
+    assert r.value <= r.start_value
+    assert abs(r.start_value - _grid_objective(plan, arm)) < 1e-9 * r.start_value
+    best = math.inf
+    for a in np.linspace(-0.6, -0.03, 9):
+        for b in np.linspace(-0.6, -0.03, 9):
+            p = plj.plan_transfer(START, GOAL, ZG.T, K=ZG.K, g0=0.0, xi=(a, b), check=False)
+            if p.min_abs_rho()[0] < r.rho_margin:
+                continue
+            best = min(best, _grid_objective(p, arm))
+    assert best < r.start_value            # the grid search itself improves on the paper's choice
+    assert r.value <= best * (1 + 1e-6)
+    # the reported value is the grid peak of the returned plan, recomputed by the public route
+    assert abs(r.value - _grid_objective(r.plan, arm)) < 1e-9 * r.value
+
+
+def test_constraints_hold_at_the_optimum(zg):
+    _, arm = zg
+    r = O.case_optimum("zero", "peak")
+    p = r.plan
+    value, _ = p.min_abs_rho()
+    assert value >= r.rho_margin * (1 - 1e-8)
+    # independent fine grid: |rho| from (24) and |sin q2| from the arm's inverse kinematics
+    t = np.linspace(0.0, p.T, 20001)
+    f = p.flat(t, 2)
+    assert np.hypot(f[:, 2, 0], f[:, 2, 1] + p.g0).min() >= value * (1 - 1e-9)
+    s = p.sample(t)
+    q = arm.inverse_kinematics(s.x, s.y, s.theta)
+    assert np.abs(np.sin(q[:, 1])).min() >= r.sin_q2_min
+    plj.plan_via(p.states, p.times, K=p.K, g0=p.g0, xi=p.xi, eta=p.eta)   # check=True: regular
+    tau = arm.nominal_torques(p, t)
+    assert np.abs(tau).max() <= r.metrics.peak * 1.01       # fine-grid verification is not fooled
+    assert r.metrics.peak < 0.5 * r.start_metrics.peak
+    assert set(r.parameters) == {"xi[0]", "xi[1]", "eta[0]", "eta[1]"}
+    assert r.start_parameters["xi[0]"] == -0.1
+
+
+def test_squared_objective_is_no_worse_than_start(zg):
+    plan, arm = zg
+    r = O.case_optimum("zero", "squared")
+    t = np.linspace(0.0, plan.T, 201)
+    sq = lambda p: float(np.trapezoid((arm.nominal_torques(p, t) ** 2).sum(axis=1), t))  # noqa: E731
+    assert sq(r.plan) <= sq(plan)
+    assert abs(r.value - sq(r.plan)) < 1e-9 * r.value
+
+
+def test_deterministic(zg, xi_only):
+    plan, arm = zg
+    again = O.optimize_plan(plan, arm, free=("xi",), n_grid=101, maxiter=60)
+    assert again.parameters == xi_only.parameters and again.nfev == xi_only.nfev
+
+
+def test_multiphase_times_are_reported_as_times():
+    c = paper.SWING_UP
+    r = O.optimize_plan(paper.case_plan(c), paper.case_arm(c), free=("times",), n_grid=61, maxiter=5)
+    assert r.start_parameters["t[1]"] == pytest.approx(1.0)
+    assert 0.0 < r.parameters["t[1]"] < c.T
+    assert r.plan.times[1] == pytest.approx(r.parameters["t[1]"])
+    assert r.value <= r.start_value
+
+
+# ------------------------------------------------------------------ time scaling
+
+def test_chain_rule_matches_sympy():
+    import sympy as sp
+    d, p, s = chain_rule()
+    assert sp.expand(d[1] - (p[2] * s[1] ** 2 + p[1] * s[2])) == 0
+    assert sp.expand(d[3] - (p[4] * s[1] ** 4 + 6 * p[3] * s[1] ** 2 * s[2] + p[2] * (3 * s[2] ** 2 + 4 * s[1] * s[3])
+                             + p[1] * s[4])) == 0
+
+
+@pytest.mark.parametrize("xi, eta", [((-0.1, -0.1), (0.0, 0.0)), ((0.3, 0.2), (0.05, -0.02))])
+def test_time_scaled_meets_boundary_states(xi, eta):
+    p = plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=0.0, xi=xi, eta=eta)
+    f = p.flat([0.0, 10.0], 3)
+    for k, (st, a, b) in enumerate(zip((START, GOAL), xi, eta)):
+        assert np.abs(f[k] - boundary_conditions(st, a, b, K=ZG.K, g0=0.0)).max() < 1e-12
+    s = p.sample([0.0, 10.0])
+    for k, st in enumerate((START, GOAL)):
+        got = np.array([s.x[k], s.y[k], math.remainder(s.theta[k] - st.theta, 2 * math.pi) + st.theta,
+                        s.dx[k], s.dy[k], s.dtheta[k], s.xi[k], s.eta[k]])
+        assert np.abs(got - np.array([*st.as_tuple(), xi[k], eta[k]])).max() < 1e-10
+    # the CP trajectory is the composition p(s(t)): compare with numpy polynomial composition
+    P = np.polynomial.Polynomial
+    s_l = P(p.timing_coefficients)
+    for i in range(2):
+        y = sum(c * s_l**j for j, c in enumerate(p.path_coefficients[:, i]))
+        lam = np.linspace(0, 1, 11)
+        for k in range(5):
+            ref = y.deriv(k)(lam) / p.T**k if k else y(lam)
+            # the power-basis composition (degree 21) is the less accurate side: up to ~1e-7 near lambda = 1
+            assert np.abs(p.flat(lam * p.T, 4)[:, k, i] - ref).max() < 1e-6 * (1 + np.abs(ref).max())
+
+
+def test_time_scaled_torques_equal_joint_space_inverse_dynamics(zg):
+    _, arm = zg
+    p = plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=0.0, xi=(-0.1, -0.1))
+    t = np.linspace(0.0, p.T, 20001)
+    s = p.sample(t)
+    q = arm.inverse_kinematics(s.x, s.y, s.theta)
+    q[:, 0] = np.unwrap(q[:, 0])
+    q[:, 2] = np.asarray(s.theta) - q[:, 0] - q[:, 1]
+    dq = np.gradient(q, t, axis=0, edge_order=2)
+    ddq = np.gradient(dq, t, axis=0, edge_order=2)
+    tau = arm.inverse_dynamics(q, dq, ddq)[5:-5]
+    nominal = arm.nominal_torques(p, t)[5:-5]
+    scale = np.abs(nominal).max()
+    assert np.abs(tau[:, :2] - nominal).max() < 1e-4 * scale
+    assert np.abs(tau[:, 2]).max() < 1e-4 * scale          # the passive joint needs no torque
+
+
+def test_time_scaled_min_rho_is_exact():
+    p = plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=0.0, xi=(-0.1, -0.1))
+    v, when = p.min_abs_rho()
+    t = np.linspace(0, p.T, 200001)
+    grid = np.abs(p.sample(t).rho)
+    assert grid.min() >= v * (1 - 1e-9) and grid.min() - v < 1e-6
+    assert abs(t[np.argmin(grid)] - when) < 1e-3
+
+
+def test_inverted_transfer_septic_is_time_scaled_straight_line():
+    c = paper.INVERTED_FAST
+    sep = paper.case_plan(c)
+    ts = plan_time_scaled(*sep.states, c.T, K=c.K, g0=c.g0, xi=c.xi, eta=c.eta)
+    t = np.linspace(0, c.T, 301)
+    assert np.abs(sep.flat(t, 4) - ts.flat(t, 4)).max() < 1e-9
+    assert np.ptp(ts.path(np.linspace(0, 1, 11), 0)[:, 0, 1]) < 1e-12     # horizontal straight CP path
+
+
+def test_straight_line_needs_a_via_point():
+    s = O.straight_line_study()
+    (a, b, T) = O.STRAIGHT_LINE
+    with pytest.raises(plj.SingularPlanError):
+        plj.plan_transfer(plj.LinkState(*a), plj.LinkState(*b), T, K=ZG.K, g0=0.0, xi=(-0.1, -0.1))
+    v, _ = s["via"].min_abs_rho()
+    t = np.linspace(0, T, 20001)
+    assert np.abs(s["via"].sample(t).rho).min() >= v * (1 - 1e-9) > 1e-3
+
+
+# ------------------------------------------------------------------ bad input
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"objective": "max"}, "objective"),
+    ({"free": ("foo",)}, "free"),
+    ({"free": ()}, "free"),
+    ({"free": ("times",)}, "intermediate"),
+    ({"free": ("via",)}, "intermediate"),
+    ({"rho_margin": -1.0}, "rho_margin"),
+    ({"rho_margin": float("nan")}, "rho_margin"),
+    ({"sin_q2_min": 1.5}, "sin_q2_min"),
+    ({"n_grid": 3}, "n_grid"),
+    ({"maxiter": 0}, "maxiter"),
+])
+def test_optimize_plan_bad_input(zg, kwargs, match):
+    plan, arm = zg
+    with pytest.raises(ValueError, match=match):
+        O.optimize_plan(plan, arm, **kwargs)
+
+
+def test_optimize_plan_bad_objects(zg):
+    plan, arm = zg
+    with pytest.raises(ValueError, match="Plan"):
+        O.optimize_plan("plan", arm)
+    with pytest.raises(ValueError, match="g0"):
+        O.optimize_plan(plan, plj.Arm3R(g0=9.81))
+    with pytest.raises(ValueError, match="Arm3R"):
+        O.plan_metrics(plan, object())
+
+
+def test_plan_time_scaled_bad_input():
+    with pytest.raises(ValueError, match="rest state"):
+        plan_time_scaled(plj.LinkState(0.5, 1.0, 0.0, dx=0.1), GOAL, 10.0, K=ZG.K, g0=0.0, xi=(-0.1, -0.1))
+    with pytest.raises(ValueError, match="tangents"):
+        plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=0.0, xi=(-0.1, -0.1), tangents=(1.0, 0.0))
+    with pytest.raises(ValueError, match="T must"):
+        plan_time_scaled(START, GOAL, -1.0, K=ZG.K, g0=0.0, xi=(-0.1, -0.1))
+    with pytest.raises(ValueError, match="parallel"):   # gravity, horizontal link: eta must be 0
+        plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=9.81, xi=(-12.0, -12.0), eta=(1.0, 0.0))
+    with pytest.raises(plj.SingularPlanError):
+        plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=0.0, xi=(-0.1, 0.1))
