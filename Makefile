@@ -1,8 +1,9 @@
 # Build and test the book and the library from the pinned environment in .venv.
 #
-#   make book    set up .venv and node_modules if needed, build the book (every chapter executed, -W -n)
-#   make test    unit/property tests, every chapter under nbmake, the -W book build (from
-#                the nbmake executions), then the built book in headless Chromium (tests/test_browser.py)
+#   make book    set up .venv and node_modules if needed, execute every chapter (nbmake, two at
+#                a time) and build the book from those executions (-W -n)
+#   make test    unit/property tests, then `make book` (its nbmake run is the notebook test),
+#                then the built book in headless Chromium (tests/test_browser.py)
 #   make check-reproducible   build the book twice, compare every page
 #   make lab     JupyterLab on book/, the MyST .md chapters open as notebooks
 #   make clean   remove _build and .nbmake
@@ -44,7 +45,7 @@ export PASSIVE_LAST_JOINT_CACHE ?= $(CURDIR)/$(BUILD)/results-cache
 # debugger's frozen-modules notice in kernels.
 export PYDEVD_DISABLE_FILE_VALIDATION := 1
 
-.PHONY: help venv book test test-unit test-notebooks test-book test-browser check-reproducible lab clean
+.PHONY: help venv book test test-unit test-notebooks test-browser check-reproducible lab clean
 
 help:
 	@echo "make book   build the book into $(BUILD)/html (sets up $(VENV) first)"
@@ -85,10 +86,19 @@ $(NPM_STAMP): package.json package-lock.json
 
 # ---------------------------------------------------------------- book
 
+# Every chapter is executed, two at a time, by nbmake (the notebook test, test-notebooks);
+# the -W build then takes each chapter's outputs from that run instead of executing it a
+# second time, serially: tests/book_cache.py hands over a chapter only if its code is the
+# one nbmake ran and no source changed since, anything else the build executes itself.
+# A chapter that fails under nbmake is executed again by the build, which fails on it.
+# (`jupyter-book build --all -W -n --keep-going .` alone builds the same book, serially.)
 book: $(STAMP) $(NPM_STAMP)
-	$(JB_BUILD) .
-	@echo
-	@echo "The book is at: $(CURDIR)/$(BUILD)/html/index.html"
+	@rc=0; $(MAKE) --no-print-directory test-notebooks || rc=$$?; \
+	$(PY) tests/book_cache.py prime --executed $(NBDIR) --cache $(BUILD)/.jupyter_cache \
+	  --config $(BUILD)/_config.cached.yml; \
+	$(JB_BUILD) --config $(BUILD)/_config.cached.yml . || rc=$$?; \
+	if [ $$rc -eq 0 ]; then echo; echo "The book is at: $(CURDIR)/$(BUILD)/html/index.html"; fi; \
+	exit $$rc
 
 # ---------------------------------------------------------------- tests
 
@@ -99,8 +109,9 @@ define run_pytest
 	exit $$rc
 endef
 
-# In this order: the build reuses the nbmake executions, the browser test reads that build.
-test: test-unit test-notebooks test-browser
+# In this order: unit tests, every chapter under nbmake and the -W build from those
+# executions (book), then the browser test on that build.
+test: test-unit book test-browser
 
 test-unit: $(STAMP) $(NPM_STAMP)
 	@mkdir -p $(REPORTS)
@@ -113,17 +124,9 @@ test-notebooks: $(STAMP) $(NPM_STAMP)
 	@$(PY) tests/book_cache.py convert --out $(NBDIR)
 	@$(call run_pytest,$(VENV)/bin/pytest --nbmake --overwrite --nbmake-timeout=$(NB_TIMEOUT) $(XDIST) --junitxml=$(REPORTS)/notebooks.xml $(PYTEST_ARGS) $(NBDIR),$(NBDIR))
 
-# The -W build of `make test` takes each chapter's outputs from the nbmake run above
-# (written back by --overwrite) instead of executing it a second time: tests/book_cache.py
-# caches a chapter only if its code is the one nbmake ran and no source changed since;
-# anything else the build executes itself. `make book` always executes every chapter.
-test-book: $(STAMP) $(NPM_STAMP)
-	@$(PY) tests/book_cache.py prime --executed $(NBDIR) --cache $(BUILD)/.jupyter_cache --config $(BUILD)/_config.test.yml
-	$(JB_BUILD) --config $(BUILD)/_config.test.yml .
-
 # Every page of the fresh build in headless Chromium, offline, from disk;
 # screenshots in $(BUILD)/screenshots. Fails (never skips) without Chromium.
-test-browser: test-book
+test-browser: book
 	@mkdir -p $(REPORTS)
 	@$(call run_pytest,BROWSER_TESTS_REQUIRED=1 $(VENV)/bin/pytest tests/test_browser.py -m browser -p no:xdist --junitxml=$(REPORTS)/browser.xml $(PYTEST_ARGS),tests/test_browser.py)
 

@@ -1,4 +1,5 @@
-# Jupyter Book 1 (Sphinx based) configuration. Build with `make book`, i.e.
+# Jupyter Book 1 (Sphinx based) configuration. Build with `make book` (which executes the
+# chapters two at a time first, see the Makefile), or serially with
 #   jupyter-book build --all -W -n --keep-going .
 # from the repository root. See https://jupyterbook.org/en/stable/customize/config.html
 title: "Planar robots with a passive last joint: a reproducible study"

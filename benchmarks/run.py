@@ -20,6 +20,10 @@ The default set:
   with the simulated horizon;
 - ``import passive_last_joint`` in a fresh process, with its peak memory.
 
+``--baseline REF`` also runs the fast set on the git commit ``REF`` (exported to
+a scratch folder and imported through ``PYTHONPATH``) in the same run, and
+prints before/after ratios: the way to show what a change did.
+
 Opt-in (slow, run once each): ``--book`` times ``make book`` from clean and
 ``--test`` times ``make test`` after set-up, with peak memory. Both run in a
 scratch copy of the working tree (``.venv`` and ``node_modules`` linked in), so
@@ -397,6 +401,16 @@ def bench_flatsys(repeat):
     return out
 
 
+def _sample_and_torques(arm, plan, t):
+    """States and torques at ``t``, as a user needing both gets them (one sampling where the API allows)."""
+    import inspect
+
+    s = plan.sample(t)
+    if "sample" in inspect.signature(arm.nominal_torques).parameters:
+        return s, arm.nominal_torques(plan, t, sample=s)
+    return s, arm.nominal_torques(plan, t)          # older versions sample again
+
+
 def bench_sampling(repeat, sizes=SAMPLE_SIZES, n_main=N_SAMPLES):
     plj, _, start, goal, arm = _case()
     make = lambda: _plan(plj, start, goal)        # a fresh plan per repeat: as a user would sample it
@@ -406,12 +420,12 @@ def bench_sampling(repeat, sizes=SAMPLE_SIZES, n_main=N_SAMPLES):
         if n >= 10_000:    # the lambdified functions are warm (see below)
             s = time_fresh(make, lambda p: p.sample(t), reps, warm=False)
             tq = time_fresh(make, lambda p: arm.nominal_torques(p, t), reps, warm=False)
-            both = time_fresh(make, lambda p: (p.sample(t), arm.nominal_torques(p, t)), reps, warm=False)
+            both = time_fresh(make, lambda p: _sample_and_torques(arm, p, t), reps, warm=False)
         else:   # short calls: many per repeat on one plan (its theta references are built once)
             p = make()
             s = time_calls(lambda: p.sample(t), reps)
             tq = time_calls(lambda: arm.nominal_torques(p, t), reps)
-            both = time_calls(lambda: (p.sample(t), arm.nominal_torques(p, t)), reps)
+            both = time_calls(lambda: _sample_and_torques(arm, p, t), reps)
         return s, tq, both
 
     arm.nominal_torques(make(), np.linspace(0.0, CASE["T"], 11))    # one-time: lambdify the arm and maps
@@ -423,24 +437,7 @@ def bench_sampling(repeat, sizes=SAMPLE_SIZES, n_main=N_SAMPLES):
         scaling["sample_s"].append(s["median_s"])
         scaling["torques_s"].append(tq["median_s"])
         scaling["together_s"].append(both["median_s"])
-    # The same Plan.sample in a fresh process limited to one BLAS thread: its small (N, 8) x (8, 2)
-    # products go through OpenBLAS, whose threads contend with other processes on a shared machine.
-    env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
-    probe = subprocess.run([sys.executable, "-c", _SAMPLE_PROBE, str(repeat), str(n_main)], cwd=ROOT, env=env,
-                           capture_output=True, text=True, check=True)
-    return {"sample": main[0], "torques": main[1], "together": main[2], "scaling": scaling,
-            "sample_one_blas_thread": json.loads(probe.stdout)}
-
-
-_SAMPLE_PROBE = r"""
-import json, sys
-sys.path.insert(0, "benchmarks")
-import numpy as np
-import run
-plj, _, start, goal, _ = run._case()
-t = np.linspace(0.0, run.CASE["T"], int(sys.argv[2]))
-json.dump(run.time_fresh(lambda: run._plan(plj, start, goal), lambda p: p.sample(t), int(sys.argv[1])), sys.stdout)
-"""
+    return {"sample": main[0], "torques": main[1], "together": main[2], "scaling": scaling}
 
 
 def _tracking_setup():
@@ -495,6 +492,16 @@ def bench_tracking(repeat, first_repeat, horizons=HORIZONS):
         p = subprocess.run([sys.executable, "-c", _FIRST_CALL], cwd=ROOT, capture_output=True, text=True,
                            check=True)
         first.append(json.loads(p.stdout))
+    # the same in fresh processes that find the generated code on disk (PASSIVE_LAST_JOINT_CACHE,
+    # as under make test and make book): one process to fill the cache, then the measured ones
+    cached = []
+    with tempfile.TemporaryDirectory(prefix="plj-cache-") as folder:
+        env = dict(os.environ, PASSIVE_LAST_JOINT_CACHE=folder)
+        for k in range(first_repeat + 1):
+            p = subprocess.run([sys.executable, "-c", _FIRST_CALL], cwd=ROOT, capture_output=True, text=True,
+                               check=True, env=env)
+            if k:
+                cached.append(json.loads(p.stdout))
     first_stats = _stats([f["first_s"] for f in first])
     first_stats.update(number=1, second_call_median_s=statistics.median(f["second_s"] for f in first),
                        setup_median_s=statistics.median(f["setup_s"] for f in first),
@@ -514,7 +521,9 @@ def bench_tracking(repeat, first_repeat, horizons=HORIZONS):
         scaling["wall_s"].append(wall)
         scaling["nfev"].append(info["nfev"])
         scaling["n_out"].append(t_eval.size)
-    return {"steady": steady, "first": first_stats, "scaling": scaling}
+    cached_stats = _stats([f["first_s"] for f in cached])
+    cached_stats.update(number=1, setup_median_s=statistics.median(f["setup_s"] for f in cached))
+    return {"steady": steady, "first": first_stats, "first_cached": cached_stats, "scaling": scaling}
 
 
 def bench_import(repeat):
@@ -636,15 +645,10 @@ def build_report(r):
     s = r["sampling"]
     n = f"{N_SAMPLES:.0e}".replace("e+0", "e")
     rows.append(_row("sample", f"Plan.sample, {n} times", s["sample"], notes="fresh plan per repeat"))
-    rows.append(_row("sample_one_blas_thread", f"Plan.sample, {n} times, OPENBLAS_NUM_THREADS=1",
-                     s["sample_one_blas_thread"], notes="fresh process with one BLAS thread"))
-    ratios.append({"id": "sample_default_over_one_blas_thread",
-                   "label": "Plan.sample default BLAS threads / one thread",
-                   "value": s["sample"]["median_s"] / s["sample_one_blas_thread"]["median_s"]})
     rows.append(_row("nominal_torques", f"Arm3R.nominal_torques, {n} times", s["torques"],
                      notes="samples the plan itself"))
     rows.append(_row("sample_and_torques", f"sample + nominal_torques, {n} times", s["together"],
-                     "sample_and_torques", "both calls, as a user needing states and torques"))
+                     "sample_and_torques", "states and torques, the torques from that sample (sample=)"))
     ratios.append({"id": "torques_over_sample", "label": "nominal_torques / Plan.sample",
                    "value": s["torques"]["median_s"] / s["sample"]["median_s"]})
     tr = r["tracking"]
@@ -656,6 +660,13 @@ def build_report(r):
                      notes="derives and lambdifies the closed loop"))
     ratios.append({"id": "first_over_steady", "label": "simulate_tracking first call / later call",
                    "value": tr["first"]["median_s"] / tr["first"]["second_call_median_s"]})
+    if "first_cached" in tr:
+        rows.append(_row("simulate_tracking_first_cached", "simulate_tracking, first call, generated code on disk",
+                         tr["first_cached"], notes="fresh process, PASSIVE_LAST_JOINT_CACHE filled by an earlier "
+                                                   "one (as under make test / make book)"))
+        ratios.append({"id": "first_over_first_cached",
+                       "label": "first call without / with the generated code on disk",
+                       "value": tr["first"]["median_s"] / tr["first_cached"]["median_s"]})
     im = r["import"]
     rows.append(_row("import", "import passive_last_joint (fresh process)", im, "import",
                      f"interpreter start alone {fmt_time(im['interpreter_start_median_s'])}"))
@@ -693,6 +704,12 @@ def print_report(doc):
     print("\nratios (same run):")
     for q in doc["ratios"]:
         print(f"  {q['label']:<52} {q['value']:8.3g}")
+    if doc.get("baseline"):
+        b = doc["baseline"]
+        print(f"\nbefore ({b['ref']} = {b['commit'][:10]}) and after (this tree), same run:")
+        for row in b["rows"]:
+            print(f"  {row['label']:<52} {fmt_time(row['before_s']):>9} -> {fmt_time(row['after_s']):>9}  "
+                  f"x{row['speedup']:.3g}")
     f = doc["flatsys"]["formulations"]
     print("\ncontrol.flatsys.point_to_point, PolyFamily(8, T) (coefficients of (t/T)^k, as ours):")
     for name in ("chain", "robot"):
@@ -711,6 +728,70 @@ def print_report(doc):
           "problem.")
 
 
+# The fast benchmarks compared with --baseline: (id, label, key path into the raw results).
+BASELINE_ROWS = (
+    ("plan_transfer", "plan_transfer (check=True)", ("planning", "plan")),
+    ("plan_transfer_nocheck", "plan_transfer (check=False)", ("planning", "plan_nocheck")),
+    ("sample", "Plan.sample, 1e5 times", ("sampling", "sample")),
+    ("nominal_torques", "Arm3R.nominal_torques, 1e5 times", ("sampling", "torques")),
+    ("sample_and_torques", "sample + nominal_torques, 1e5 times", ("sampling", "together")),
+    ("simulate_tracking", "simulate_tracking, 10 s, rtol 1e-9", ("tracking", "steady")),
+    ("simulate_tracking_first", "simulate_tracking, first call (fresh process)", ("tracking", "first")),
+    ("import", "import passive_last_joint", ("import",)),
+)
+
+
+def _fast_steps(repeat, first_call_repeat, flatsys=True):
+    steps = [("planning", lambda: bench_planning(repeat))]
+    if flatsys:
+        steps.append(("flatsys", lambda: bench_flatsys(repeat)))
+    steps += [("sampling", lambda: bench_sampling(repeat)),
+              ("tracking", lambda: bench_tracking(repeat, first_call_repeat)),
+              ("import", lambda: bench_import(repeat))]
+    return steps
+
+
+def _run_steps(steps, prefix=""):
+    raw = {}
+    for name, step in steps:
+        t0 = time.perf_counter()
+        print(f"  {prefix}{name} ...", end="", flush=True, file=sys.stderr)
+        raw[name] = step()
+        print(f" {time.perf_counter() - t0:.1f} s", file=sys.stderr)
+    return raw
+
+
+def bench_baseline(ref, repeat, first_call_repeat):
+    """The fast set on git ``ref`` (exported to a scratch folder), in a child process of this run."""
+    commit = subprocess.run(["git", "rev-parse", "--verify", f"{ref}^{{commit}}"], cwd=ROOT, capture_output=True,
+                            text=True, check=True).stdout.strip()
+    where = Path(tempfile.mkdtemp(prefix="plj-baseline-"))
+    try:
+        archive = subprocess.run(["git", "archive", commit, "src"], cwd=ROOT, capture_output=True, check=True).stdout
+        subprocess.run(["tar", "-x", "-C", str(where)], input=archive, check=True)
+        out = where / "raw.json"
+        # PYTHONPATH comes before the editable install: every process of the child, its
+        # probes included, imports the baseline's package
+        env = dict(os.environ, PYTHONPATH=str(where / "src"))
+        subprocess.run([sys.executable, str(Path(__file__).resolve()), "--raw-json", str(out), "--repeat",
+                        str(repeat), "--first-call-repeat", str(first_call_repeat)], cwd=ROOT, env=env, check=True)
+        raw = json.loads(out.read_text())
+    finally:
+        shutil.rmtree(where, ignore_errors=True)
+    return {"ref": ref, "commit": commit, "raw": raw}
+
+
+def baseline_rows(baseline_raw, raw):
+    rows = []
+    for rid, label, path in BASELINE_ROWS:
+        before, after = baseline_raw, raw
+        for key in path:
+            before, after = before[key], after[key]
+        rows.append({"id": rid, "label": label, "before_s": before["median_s"], "after_s": after["median_s"],
+                     "speedup": before["median_s"] / after["median_s"]})
+    return rows
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -723,9 +804,20 @@ def main(argv=None):
                     help="fresh processes for the first simulate_tracking call (default 3)")
     ap.add_argument("--output", type=Path, default=RESULTS, help=f"results file (default {RESULTS.relative_to(ROOT)})")
     ap.add_argument("--no-save", action="store_true", help="print only, do not write the results file")
+    ap.add_argument("--baseline", metavar="REF",
+                    help="also run the fast set on git REF (say, the commit before a change) in this run, "
+                         "and print before/after ratios")
+    ap.add_argument("--raw-json", type=Path, help=argparse.SUPPRESS)   # internal: the child of --baseline
     args = ap.parse_args(argv)
     if args.repeat < 3:
         ap.error("--repeat must be at least 3")
+    # What is measured is the library itself, not the results cache of the Makefile
+    # (src/passive_last_joint/_cache.py): a first call must derive and generate its code.
+    os.environ.pop("PASSIVE_LAST_JOINT_CACHE", None)
+    if args.raw_json:
+        args.raw_json.write_text(json.dumps(_run_steps(_fast_steps(args.repeat, args.first_call_repeat,
+                                                                    flatsys=False), "baseline: "), default=float))
+        return 0
 
     previous = {}
     if args.output.is_file():
@@ -743,17 +835,9 @@ def main(argv=None):
         doc_head = {k: previous[k] for k in ("measured_at", "loadavg_start", "loadavg_end", "machine", "command",
                                               "duration_s")}
     else:
-        raw = {}
-        steps = (("planning", lambda: bench_planning(args.repeat)),
-                 ("flatsys", lambda: bench_flatsys(args.repeat)),
-                 ("sampling", lambda: bench_sampling(args.repeat)),
-                 ("tracking", lambda: bench_tracking(args.repeat, args.first_call_repeat)),
-                 ("import", lambda: bench_import(args.repeat)))
-        for name, step in steps:
-            t0 = time.perf_counter()
-            print(f"  {name} ...", end="", flush=True, file=sys.stderr)
-            raw[name] = step()
-            print(f" {time.perf_counter() - t0:.1f} s", file=sys.stderr)
+        raw = _run_steps(_fast_steps(args.repeat, args.first_call_repeat))
+        if args.baseline:
+            raw["baseline"] = bench_baseline(args.baseline, args.repeat, args.first_call_repeat)
         doc_head = {"measured_at": _now(), "loadavg_start": list(load0), "loadavg_end": list(os.getloadavg()),
                     "machine": machine_info(), "command": "benchmarks/run.py " + " ".join(argv or sys.argv[1:]),
                     "duration_s": time.perf_counter() - t_start}
@@ -773,6 +857,9 @@ def main(argv=None):
            "flatsys": raw["flatsys"], "scaling": {"samples": raw["sampling"]["scaling"],
                                                   "horizon": raw["tracking"]["scaling"]},
            "raw": raw}
+    if "baseline" in raw:
+        doc["baseline"] = {"ref": raw["baseline"]["ref"], "commit": raw["baseline"]["commit"],
+                           "rows": baseline_rows(raw["baseline"]["raw"], raw)}
     print_report(doc)
     if not args.no_save:
         args.output.write_text(json.dumps(doc, indent=1, sort_keys=False, default=float) + "\n")

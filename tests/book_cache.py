@@ -1,14 +1,14 @@
 #!/usr/bin/env python
-"""Hand the chapters that nbmake has just executed to the book build, so `make test` runs each once.
+"""Hand the chapters that nbmake has just executed to the book build, so that each runs once.
 
     python tests/book_cache.py convert --out .nbmake                  # chapters -> .ipynb + SOURCES
     python tests/book_cache.py prime --executed .nbmake --cache _build/.jupyter_cache \
-        --config _build/_config.test.yml                               # before the build
+        --config _build/_config.cached.yml                             # before the build
 
-`make test` runs every chapter under nbmake (`pytest --nbmake --overwrite`, which writes the
-executed notebooks back into ``.nbmake/``), then builds the book with ``-W``.  Executing
-every chapter a second time in the build would double the slowest part of the test.  This
-script instead
+`make book` (and so `make test`) runs every chapter under nbmake, two at a time
+(`pytest --nbmake --overwrite`, which writes the executed notebooks back into ``.nbmake/``),
+then builds the book with ``-W``.  Executing every chapter a second time, serially, in the
+build would double the slowest part of both.  This script instead
 
 1. reads each chapter ``book/*.md`` exactly as myst-nb reads it during the build,
 2. takes the outputs of its code cells from the notebook nbmake executed (the code must be
@@ -19,8 +19,9 @@ script instead
 A chapter with no executed twin, or whose code differs, is not cached: the build executes
 it as usual, so a missing entry costs time, never correctness.  Nothing is cached when the
 sources the chapters run on (``src/``, ``book/``, the benchmark results the Performance page
-reads, the pins) changed after nbmake ran: ``convert`` records them before the run.  ``make book``
-does not use any of this: it executes every chapter itself (``execute_notebooks: force``).
+reads, the pins) changed after nbmake ran: ``convert`` records them before the run.
+``jupyter-book build`` with the repository's own ``_config.yml`` uses none of this: it
+executes every chapter itself (``execute_notebooks: force``).
 """
 
 from __future__ import annotations
@@ -97,7 +98,7 @@ def write_config(source, target, cache_dir):
     config = yaml.safe_load(source.read_text(encoding="utf-8"))
     execute = config.setdefault("execute", {})
     if execute.get("execute_notebooks") != "force":
-        raise SystemExit(f"error: {source} should say execute_notebooks: force (make book relies on it)")
+        raise SystemExit(f"error: {source} should say execute_notebooks: force (a plain jupyter-book build relies on it)")
     execute.update(execute_notebooks="cache", cache=str(cache_dir))
     local = config.get("sphinx", {}).get("local_extensions") or {}
     for name, folder in local.items():

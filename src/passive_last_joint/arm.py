@@ -26,15 +26,11 @@ from functools import lru_cache
 
 import numpy as np
 
-from .robots import PassiveLastJointArm
+# The input checks and tolerances are shared with the other arms of robots.py.
+from .robots import _ELBOWS, _REACH_TOL, PassiveLastJointArm, _close, _scalars, _vector
 
 __all__ = ["Arm3R", "ArmModel", "derive_arm_model"]
 
-_ELBOWS = ("up", "down")
-# Relative tolerance for matching a plan's K and g0 to the arm's.
-_PARAM_RTOL = 1e-12
-# |cos q2| may exceed 1 by rounding on the workspace boundary.
-_REACH_TOL = 1e-12
 
 
 # ---------------------------------------------------------------------------
@@ -232,39 +228,6 @@ def _evaluate(name, q, dq, params):
 # Input checking
 # ---------------------------------------------------------------------------
 
-def _vector(value, name, n=3, allowed=None):
-    """A float array with trailing axis of length ``n`` (or one of ``allowed``)."""
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be an array of numbers, got {value!r}") from None
-    ok = allowed if allowed is not None else (n,)
-    if arr.ndim == 0 or arr.shape[-1] not in ok:
-        want = " or ".join(f"(..., {k})" for k in ok)
-        raise ValueError(f"{name} must have shape {want}, got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite")
-    return arr
-
-
-def _scalars(names, values):
-    """Broadcast finite float arrays; the error names the offending argument."""
-    arrs = []
-    for name, v in zip(names, values):
-        try:
-            a = np.asarray(v, dtype=float)
-        except (TypeError, ValueError):
-            raise ValueError(f"{name} must be a number or an array of numbers, got {v!r}") from None
-        if not np.all(np.isfinite(a)):
-            raise ValueError(f"{name} must be finite")
-        arrs.append(a)
-    try:
-        return np.broadcast_arrays(*arrs)
-    except ValueError:
-        shapes = ", ".join(f"{n}: {a.shape}" for n, a in zip(names, arrs))
-        raise ValueError(f"arguments do not broadcast together ({shapes})") from None
-
-
 def _positive_triple(value, name):
     try:
         vals = tuple(float(v) for v in value)
@@ -273,10 +236,6 @@ def _positive_triple(value, name):
     if len(vals) != 3 or not all(math.isfinite(v) and v > 0 for v in vals):
         raise ValueError(f"{name} must be three finite numbers > 0, got {value!r}")
     return vals
-
-
-def _close(a, b):
-    return abs(a - b) <= _PARAM_RTOL * max(abs(a), abs(b))
 
 
 # ---------------------------------------------------------------------------

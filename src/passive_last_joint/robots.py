@@ -54,7 +54,8 @@ __all__ = [
 
 #: Standard gravity used for the tilted plane, m/s^2 (as the paper: 9.81).
 G = 9.81
-# Relative tolerance for matching a plan's K and g0 to the arm's (as arm.Arm3R).
+# Relative tolerance for matching a plan's K and g0 to the arm's; |cos q2| may exceed 1 by rounding
+# on the workspace boundary (both shared with arm.Arm3R).
 _PARAM_RTOL = 1e-12
 _REACH_TOL = 1e-12
 _ELBOWS = ("up", "down")
@@ -101,19 +102,23 @@ def g0_tilted(psi, *, degrees=False):
 # Small input helpers (the messages name the argument)
 # ---------------------------------------------------------------------------
 
-def _vector(value, name, n):
+def _vector(value, name, n=3, allowed=None):
+    """A finite float array with trailing axis of length ``n`` (or one of ``allowed``)."""
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
         raise ValueError(f"{name} must be an array of numbers, got {value!r}") from None
-    if arr.ndim == 0 or arr.shape[-1] != n:
-        raise ValueError(f"{name} must have shape (..., {n}), got shape {arr.shape}")
+    ok = allowed if allowed is not None else (n,)
+    if arr.ndim == 0 or arr.shape[-1] not in ok:
+        want = " or ".join(f"(..., {k})" for k in ok)
+        raise ValueError(f"{name} must have shape {want}, got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} must be finite")
     return arr
 
 
 def _scalars(names, values):
+    """Broadcast finite float arrays; the error names the offending argument."""
     arrs = []
     for name, v in zip(names, values):
         try:
@@ -1040,6 +1045,7 @@ def simulate_tracking_arm(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=(-2, 
     """
     from . import flat as F
     from .fused import desired_flat_function
+    from . import simulate as S
     from .simulate import SimulationResult, _check_tolerances, _cp, _events, _integrate, _output_times
     from .tracking import tracking_gains
 
@@ -1067,18 +1073,8 @@ def simulate_tracking_arm(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=(-2, 
         if not np.all(np.isfinite(limit) & (limit > 0)):
             raise ValueError(f"torque_limit must be positive and finite (one value or one per active joint), "
                              f"got {torque_limit!r}")
-    noise, max_step = measurement_noise, None
-    if noise is not None:
-        if not callable(noise):
-            raise ValueError(f"measurement_noise must be a callable noise(t) -> ({2 * n},) array, got {noise!r}")
-        shape = np.asarray(noise(0.0), dtype=float).shape
-        if shape != (2 * n,):
-            raise ValueError(f"measurement_noise(t) must return shape ({2 * n},) (noise on q and dq), got {shape}")
-        period = getattr(noise, "period", None)
-        if period is not None:
-            if not (np.isfinite(period) and period > 0):
-                raise ValueError(f"measurement_noise.period must be finite and > 0, got {period!r}")
-            max_step = float(period)
+    noise = measurement_noise
+    max_step = S._noise_max_step(noise, 2 * n)
     desired = desired_flat_function(plan)
     comp = F._compiled()
     control, feedback, flat_of = comp["control"], comp["feedback"], comp["flat_scalar"]
@@ -1142,7 +1138,7 @@ def simulate_tracking_arm(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=(-2, 
         return abs(float(arm.singularity_measure(z[:n]))) - 1e-6
     kinematic.terminal, kinematic.direction = True, -1
 
-    step = {} if max_step is None else {"max_step": max_step}
+    step = {"max_step": max_step}
     t, z, status, message, t_stop, nfev = _integrate(rhs, z0, plan, t_out, [singular, kinematic, diverged],
                                                      rtol, atol, method, max_nfev, **step)
     if status == "singular":

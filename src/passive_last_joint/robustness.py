@@ -75,7 +75,7 @@ PARAMETERS = ("m1", "m2", "m3", "l3")
 #: Half-widths of the uniform mismatch distributions (relative).
 MISMATCH_LEVELS = (0.01, 0.02, 0.05, 0.10, 0.20)
 #: Monte Carlo samples per case and mismatch level.
-MISMATCH_SAMPLES = 12
+MISMATCH_SAMPLES = 20
 #: Noise standard deviations on the joint angles (rad); the rates get ``DQ_RATIO`` times as much (rad/s).
 NOISE_LEVELS = (1e-4, 1e-3)
 DQ_RATIO = 10.0

@@ -108,6 +108,26 @@ def initial_state_on_plan(arm, plan):
     return q[0], dq[0], plan.xi[0], plan.eta[0]
 
 
+def _noise_max_step(noise, size):
+    """Check a ``measurement_noise`` callable (``noise(t) -> (size,)``); the solver's step cap.
+
+    Returns its ``period`` (a zero-order-hold time) when it has one, else ``inf``.
+    """
+    if noise is None:
+        return np.inf
+    if not callable(noise):
+        raise ValueError(f"measurement_noise must be a callable noise(t) -> ({size},) array, got {noise!r}")
+    shape = np.asarray(noise(0.0), dtype=float).shape
+    if shape != (size,):
+        raise ValueError(f"measurement_noise(t) must return shape ({size},) (noise on q and dq), got {shape}")
+    period = getattr(noise, "period", None)
+    if period is None:
+        return np.inf
+    if not (np.isfinite(period) and period > 0):
+        raise ValueError(f"measurement_noise.period must be finite and > 0, got {period!r}")
+    return float(period)
+
+
 def _events(rho_of, rho_min, sign0, blowup):
     """Terminal events: |rho| < rho_min (closed loop only), sin q2 = 0, blow-up."""
     def singular(t, z):
@@ -331,18 +351,7 @@ def simulate_tracking(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=(-2, -2, 
     _, _, forward = open_loop_functions()
     plant_params = (*plant.lengths, *plant.masses, plant.g0)
     noise = measurement_noise
-    max_step = np.inf
-    if noise is not None:
-        if not callable(noise):
-            raise ValueError(f"measurement_noise must be a callable noise(t) -> (6,) array, got {noise!r}")
-        n0 = np.asarray(noise(0.0), dtype=float)
-        if n0.shape != (6,):
-            raise ValueError(f"measurement_noise(t) must return shape (6,) (noise on q and dq), got {n0.shape}")
-        period = getattr(noise, "period", None)
-        if period is not None:
-            if not (np.isfinite(period) and period > 0):
-                raise ValueError(f"measurement_noise.period must be finite and > 0, got {period!r}")
-            max_step = float(period)
+    max_step = _noise_max_step(noise, 6)
 
     def measured(t, z):
         if noise is None:
