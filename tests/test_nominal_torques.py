@@ -43,3 +43,17 @@ def test_wrong_arm_for_the_plan():
     arm = paper.case_arm(paper.SWING_UP)   # g0 = 9.81: another plane
     with pytest.raises(ValueError, match="g0"):
         arm.nominal_torques(plan, [0.0, 1.0])
+
+
+@pytest.mark.parametrize("case", paper.CASES, ids=lambda c: c.name)
+def test_nominal_torques_equal_the_pfl_route_step_by_step(case):
+    """nominal_torques ((7) with the plan's accelerations, then (8)) against the PFL (10) then (8),
+    evaluated step by step (task-space model, Schur complement, J^T)."""
+    plan, arm = paper.case_plan(case), paper.case_arm(case)
+    t = np.linspace(0.0, plan.T, 301)
+    t = t[np.all(np.abs(t[:, None] - np.array(case.times[1:-1])[None, :]) > 1e-6, axis=1)] if len(case.times) > 2 else t
+    s = plan.sample(t)
+    q = arm.inverse_kinematics(s.x, s.y, s.theta)
+    pfl = arm.joint_torques(q, arm.pfl_forces(s.x, s.y, s.theta, s.dx, s.dy, s.dtheta, s.ddx, s.ddy))
+    tau = arm.nominal_torques(plan, t)
+    np.testing.assert_allclose(tau, pfl, atol=1e-9 * (1.0 + np.abs(pfl).max()), rtol=0)

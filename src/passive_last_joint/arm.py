@@ -606,17 +606,22 @@ class Arm3R(PassiveLastJointArm):
         return q, dq, ddq
 
     def nominal_torques(self, plan, t, *, sample=None):
-        """Active torques along a plan, by the paper's route (10) then (8).
+        """Active torques along a plan: (7) with the plan's accelerations, then (8).
 
         The plan is sampled at ``t``; the arm's inverse kinematics gives
-        ``(q1, q2)``; ``F_a`` is the PFL (10) with ``a = (ddx, ddy)``, the base
-        accelerations of (15) that the plan carries; ``tau = J^T F_a``.
+        ``q``; ``F_a`` is the first two rows of (7) with ``qdd' = (ddx, ddy,
+        ddtheta)``, the base accelerations of (15) and the link's of (11) that
+        the plan carries (the third row then vanishes: the joint is passive);
+        ``tau = J^T F_a``, i.e. ``M qdd + c + g`` with ``qdd = J^-1 (qdd' - Jdot
+        dq)``.  The PFL route of the paper, (10) with ``a = (ddx, ddy)`` then
+        (8), gives the same torques (:meth:`pfl_forces`, :meth:`joint_torques`;
+        the tests compare the two).
 
         Parameters
         ----------
         plan : object
             Has ``K``, ``g0`` and ``sample(t)`` returning arrays ``x, y, theta,
-            dx, dy, dtheta, ddx, ddy`` of shape ``(N,)``.
+            dx, dy, dtheta, ddx, ddy, ddtheta`` of shape ``(N,)``.
         t : array_like, shape (N,)
         sample : PlanSample, optional
             ``plan.sample(t)`` when the caller has it already (it is not recomputed).
@@ -632,7 +637,7 @@ class Arm3R(PassiveLastJointArm):
             ``sample`` is not at the times ``t``.
         """
         from ._arrays import evaluate_blocked
-        from .fused import pfl_torque_arrays
+        from .fused import task_space_torque_arrays
 
         self._check_plan(plan)
         t = np.atleast_1d(np.asarray(t, dtype=float))
@@ -641,15 +646,9 @@ class Arm3R(PassiveLastJointArm):
         q1, q2, q3 = q[:, 0], q[:, 1], q[:, 2]
         if np.any(np.abs(np.sin(q2)) < 1e-12):
             self._regular_jacobian(q)           # raises, with the explanation
-        # joint rates from (dx, dy) = J2 (dq1, dq2) in closed form, dtheta = dq1 + dq2 + dq3
-        l1, l2, _ = self.lengths
-        s1, c1, s12, c12 = np.sin(q1), np.cos(q1), np.sin(q1 + q2), np.cos(q1 + q2)
-        j00, j01, j10, j11 = -l1 * s1 - l2 * s12, -l2 * s12, l1 * c1 + l2 * c12, l2 * c12
-        det = j00 * j11 - j01 * j10
-        dq1 = (j11 * s.dx - j01 * s.dy) / det
-        dq2 = (-j10 * s.dx + j00 * s.dy) / det
-        # (10) then (8), one generated call (fused.pfl_torque_arrays); pfl_forces and
-        # joint_torques are the same route step by step.
-        tau = evaluate_blocked(pfl_torque_arrays(), (q1, q2, q3, dq1, dq2, s.dtheta - dq1 - dq2, s.ddx, s.ddy),
-                               self._params)
+        # (7) with the plan's (ddx, ddy, ddtheta), then (8): one generated call, joint rates
+        # included (fused.task_space_torque_arrays); the PFL (10) gives the same torques
+        # (pfl_forces, joint_torques)
+        tau = evaluate_blocked(task_space_torque_arrays(),
+                               (q1, q2, q3, s.dx, s.dy, s.dtheta, s.ddx, s.ddy, s.ddtheta), self._params)
         return np.ascontiguousarray(tau.T)

@@ -76,9 +76,14 @@ def _compiled():
         "xi_dtheta": _lambdify("xi_dtheta", lambda: ((S.theta,) + _FLAT + (S.g0,), [inv(S.xi), inv(S.dtheta)])),
         "rest": _lambdify("rest", lambda: ((S.theta, S.dtheta) + _FLAT + (S.K, S.g0),
                                            [inv(S.eta), inv(S.x), inv(S.y), inv(S.dx), inv(S.dy)])),
-        "motion": lambdified("flat.motion", lambda: ((S.theta,) + _FLAT + (S.v1, S.v2, S.K, S.g0),
-                                                     _motion_exprs(d())), modules="numpy"),
     }
+
+
+@lru_cache(maxsize=None)
+def _motion_function():
+    # apart from _compiled: only sampling needs it, and a first simulation should not pay for it
+    return lambdified("flat.motion", lambda: ((S.theta,) + _FLAT + (S.v1, S.v2, S.K, S.g0),
+                                              _motion_exprs(S.derivation())), modules="numpy")
 
 
 def _motion_exprs(d):
@@ -224,7 +229,7 @@ def _motion_from_flat(theta, flat, K, g0):
     """
     f = [flat[:, k, i] for k in range(5) for i in range(2)]
     with np.errstate(divide="ignore", invalid="ignore"):
-        out = evaluate_blocked(_compiled()["motion"], (theta, *f), (K, g0))
+        out = evaluate_blocked(_motion_function(), (theta, *f), (K, g0))
     return list(out)
 
 

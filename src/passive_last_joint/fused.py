@@ -21,7 +21,7 @@ import numpy as np
 from ._cache import lambdified
 
 __all__ = ["closed_loop_function", "open_loop_functions", "nominal_torque_function", "desired_flat_function",
-           "pfl_torque_arrays"]
+           "pfl_torque_arrays", "task_space_torque_arrays"]
 
 
 def _generic(name, rows, cols, symmetric=False):
@@ -109,10 +109,50 @@ def pfl_torque_arrays():
     """(10) then (8) lambdified for arrays: ``f(q1, ..., dq3, ax, ay, l1, ..., g0) -> [tau1, tau2]``.
 
     The vectorised twin of the scalar ``pfl_torques`` of :func:`open_loop_functions`, from the
-    same expressions; :meth:`arm.Arm3R.nominal_torques` uses it (one generated call instead of
-    batched 3x3 inverses and solves, which dominated the cost on 10^5 samples).
+    same expressions (one generated call instead of batched 3x3 inverses and solves).
     """
     return lambdified("fused.pfl_arrays", _pfl_symbolic, modules="numpy")
+
+
+def _task_space_torques_symbolic():
+    """``(args, [tau1, tau2])`` of (7) with the full task motion, then (8).
+
+    With ``qdd' = (ax, ay, thetadd)`` consistent with (11), the first two rows of (7) give
+    ``F_a`` and the third vanishes; ``J^T F = M qdd + c + g`` with ``dq = J^-1 dq'`` and
+    ``qdd = J^-1 (qdd' - Jdot dq)`` (``J2^-1`` in closed form, singular where sin q2 = 0).
+    ``args = (q1, q2, q3, dx, dy, dtheta, ax, ay, thetadd, l1, ..., g0)``.
+    """
+    import sympy as sp
+
+    from .arm import derive_arm_model
+
+    m = derive_arm_model()
+    dx, dy, dth, ax, ay, ddth = sp.symbols("dx dy dtheta a_x a_y thetadd", real=True)
+    J2 = m.jacobian[:2, :2]
+    inv2 = sp.Matrix([[J2[1, 1], -J2[0, 1]], [-J2[1, 0], J2[0, 0]]]) / J2.det()
+
+    def from_task(v12, v3):           # J^-1 for J = [[J2, 0], [1, 1, 1]]: theta = q1 + q2 + q3
+        a12 = inv2 * sp.Matrix(v12)
+        return sp.Matrix([a12[0], a12[1], v3 - a12[0] - a12[1]])
+
+    dq = from_task([dx, dy], dth)
+    on = dict(zip(m.dq, dq))
+    h = m.jdot_dq.xreplace(on)
+    ddq = from_task([ax - h[0], ay - h[1]], ddth)
+    tau = list((m.M * ddq + m.c.xreplace(on) + m.g)[:2])
+    return (*m.q, dx, dy, dth, ax, ay, ddth, *m.params), tau
+
+
+@lru_cache(maxsize=None)
+def task_space_torque_arrays():
+    """(7) then (8) lambdified for arrays: ``f(q1, q2, q3, dx, dy, dtheta, ax, ay, thetadd, l1, ..., g0)
+    -> [tau1, tau2]``.
+
+    :meth:`arm.Arm3R.nominal_torques` uses it: the joint rates come out inside, and it has
+    about two thirds of the operations of the same torques through the PFL (10)
+    (:func:`pfl_torque_arrays`), which the tests compare it with.
+    """
+    return lambdified("fused.task_space_torques", _task_space_torques_symbolic, modules="numpy")
 
 
 @lru_cache(maxsize=None)

@@ -122,16 +122,18 @@ def septic_derivatives(a, T, t, order=4):
     lam = np.atleast_1d(np.asarray(t, dtype=float)) / T
     trailing = a.shape[1:]
     flat_a = a.reshape(_N, -1)
-    out = np.empty((lam.size, order + 1, flat_a.shape[1]))
+    # Time on the last axis in memory: each series below, and each one a caller takes out
+    # (out[:, k, i]), is contiguous; the result is a view with the documented shape.
+    out = np.empty((order + 1, flat_a.shape[1], lam.size))
     # Horner's rule per derivative and output, in plain ufuncs: a matrix product with the
     # powers of lambda goes through multithreaded BLAS, which on a shared 2-core machine
     # was up to 8x slower on 10^5 times than this.
     for k in range(order + 1):
         ck = (_FALLING[k, k:] / T**k)[:, None] * flat_a[k:]
         for i in range(ck.shape[1]):
-            acc = np.full(lam.shape, ck[-1, i])
+            acc = out[k, i]
+            acc.fill(ck[-1, i])
             for c in ck[-2::-1, i]:
                 acc *= lam
                 acc += c
-            out[:, k, i] = acc
-    return out.reshape((lam.size, order + 1) + trailing)
+    return np.moveaxis(out.reshape((order + 1,) + trailing + (lam.size,)), -1, 0)
