@@ -27,7 +27,7 @@ from functools import lru_cache
 import numpy as np
 
 # The input checks and tolerances are shared with the other arms of robots.py.
-from .robots import _ELBOWS, _REACH_TOL, PassiveLastJointArm, _close, _scalars, _vector
+from .robots import _REACH_TOL, PassiveLastJointArm, _check_g0_and_elbow, _close, _scalars, _vector
 
 __all__ = ["Arm3R", "ArmModel", "derive_arm_model"]
 
@@ -277,15 +277,7 @@ class Arm3R(PassiveLastJointArm):
     def __post_init__(self):
         object.__setattr__(self, "lengths", _positive_triple(self.lengths, "lengths"))
         object.__setattr__(self, "masses", _positive_triple(self.masses, "masses"))
-        try:
-            g0 = float(self.g0)
-        except (TypeError, ValueError):
-            raise ValueError(f"g0 must be a finite number, got {self.g0!r}") from None
-        if not math.isfinite(g0):
-            raise ValueError(f"g0 must be a finite number, got {self.g0!r}")
-        object.__setattr__(self, "g0", g0)
-        if self.elbow not in _ELBOWS:
-            raise ValueError(f'elbow must be "up" or "down", got {self.elbow!r}')
+        _check_g0_and_elbow(self)
 
     # -- link data ----------------------------------------------------------
 

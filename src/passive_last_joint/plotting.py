@@ -145,17 +145,7 @@ def arm_snapshots(arm, q, *, n=12, ax=None, cp=None, title=None):
         alpha = 1.0 if j in (0, len(idx) - 1) else 0.3
         ax.plot(pts[i, :3, 0], pts[i, :3, 1], "-o", color="0.45", lw=1.6, ms=3, alpha=alpha)
         ax.plot(pts[i, 2:, 0], pts[i, 2:, 1], "-", color="C0", lw=2.0, alpha=alpha)
-    if cp is not None:
-        cp = np.asarray(cp)
-        ax.plot(cp[:, 0], cp[:, 1], "--", color="C3", lw=1.1, label="centre of percussion")
-        ax.legend(fontsize=8, loc="best")
-    ax.plot(0, 0, "ks", ms=7)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    if title:
-        ax.set_title(title, fontsize=10)
-    return ax.figure
+    return _finish_snapshots(ax, cp, title)
 
 
 def animate_arm(arm, t, q, *, cp=None, frames=50, interval=None, size=(3.8, 3.8)):
@@ -246,6 +236,11 @@ def robot_snapshots(arm, q, *, n=12, ax=None, cp=None, title=None):
             ax.plot(pts[i, m + 1, 0], pts[i, m + 1, 1], "s" if kind == "P" else "o", color="0.45", ms=3.5,
                     alpha=alpha)
         ax.plot(pts[i, k - 1:, 0], pts[i, k - 1:, 1], "-", color="C0", lw=2.0, alpha=alpha)
+    return _finish_snapshots(ax, cp, title)
+
+
+def _finish_snapshots(ax, cp, title):
+    """The CP path (dashed), the base, equal axes and labels of a snapshot plot; returns the figure."""
     if cp is not None:
         cp = np.asarray(cp)
         ax.plot(cp[:, 0], cp[:, 1], "--", color="C3", lw=1.1, label="centre of percussion")

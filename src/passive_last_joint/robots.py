@@ -117,6 +117,19 @@ def _vector(value, name, n=3, allowed=None):
     return arr
 
 
+def _check_g0_and_elbow(arm):
+    """Validate a frozen arm dataclass's ``g0`` (stored as a float) and ``elbow``, in place."""
+    try:
+        g0 = float(arm.g0)
+    except (TypeError, ValueError):
+        raise ValueError(f"g0 must be a finite number, got {arm.g0!r}") from None
+    if not math.isfinite(g0):
+        raise ValueError(f"g0 must be a finite number, got {arm.g0!r}")
+    object.__setattr__(arm, "g0", g0)
+    if arm.elbow not in _ELBOWS:
+        raise ValueError(f'elbow must be "up" or "down", got {arm.elbow!r}')
+
+
 def _scalars(names, values):
     """Broadcast finite float arrays; the error names the offending argument."""
     arrs = []
@@ -687,15 +700,7 @@ class PlanarChain(PassiveLastJointArm):
                              f"joint(s) {bad} of {types!r} violate it: {self.lengths}")
         if not all(m > 0 for m in self.masses):
             raise ValueError(f"masses must be > 0, got {self.masses}")
-        try:
-            g0 = float(self.g0)
-        except (TypeError, ValueError):
-            raise ValueError(f"g0 must be a finite number, got {self.g0!r}") from None
-        if not math.isfinite(g0):
-            raise ValueError(f"g0 must be a finite number, got {self.g0!r}")
-        object.__setattr__(self, "g0", g0)
-        if self.elbow not in _ELBOWS:
-            raise ValueError(f'elbow must be "up" or "down", got {self.elbow!r}')
+        _check_g0_and_elbow(self)
         if self.directions is None:
             k = 0
             dirs = []
