@@ -149,14 +149,20 @@ def lambdified(name, build, *, modules, cse=True):
     return func
 
 
+@functools.lru_cache(maxsize=None)
+def _lambdify_namespace(modules):
+    """The globals ``lambdify`` gives its generated code for ``modules`` (read-only: copy it)."""
+    import sympy as sp
+
+    return sp.lambdify((), 0, modules=modules).__globals__
+
+
 def _from_source(source, modules, name):
     """Execute lambdify-generated ``source`` in lambdify's namespace; None if a global name is missing."""
     import builtins
     import dis
 
-    import sympy as sp
-
-    namespace = dict(sp.lambdify((), 0, modules=modules).__globals__)
+    namespace = dict(_lambdify_namespace(modules))
     try:
         code = compile(source, f"<lambdified {name}>", "exec")
     except SyntaxError:

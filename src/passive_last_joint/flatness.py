@@ -399,27 +399,14 @@ def desired_joint_function(arm, plan):
     (the simulation calls it at every step).  ``q1`` comes from ``atan2``
     (wrapped): compare angles modulo 2 pi.
     """
-    from .fused import desired_flat_function, open_loop_functions
+    from .fused import planned_joint_motion_function
 
     arm._check_plan(plan)
-    flat_to_motion, _, _ = open_loop_functions()
-    desired = desired_flat_function(plan)
-    signs, starts = plan.rho_signs, plan.times[:-1]
-    l1, l2, _ = arm.lengths
-    branch = -1.0 if arm.elbow == "up" else 1.0
+    motion = planned_joint_motion_function(arm, plan)
 
     def f(t):
-        k = len(starts) - 1
-        while k > 0 and t < starts[k]:
-            k -= 1
-        x, y, _, dx, dy, _, _, _ = flat_to_motion(*desired(t).tolist(), signs[k], plan.K, plan.g0)
-        c2 = min(1.0, max(-1.0, (x * x + y * y - l1 * l1 - l2 * l2) / (2 * l1 * l2)))
-        q2 = branch * math.acos(c2)
-        q1 = math.atan2(y, x) - math.atan2(l2 * math.sin(q2), l1 + l2 * math.cos(q2))
-        s1, c1, s12, c12 = math.sin(q1), math.cos(q1), math.sin(q1 + q2), math.cos(q1 + q2)
-        j00, j01, j10, j11 = -l1 * s1 - l2 * s12, -l2 * s12, l1 * c1 + l2 * c12, l2 * c12
-        det = j00 * j11 - j01 * j10
-        return q1, q2, (j11 * dx - j01 * dy) / det, (-j10 * dx + j00 * dy) / det
+        q1, q2, _, dq1, dq2, _, _, _ = motion(t)
+        return q1, q2, dq1, dq2
 
     return f
 

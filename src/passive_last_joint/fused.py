@@ -21,7 +21,7 @@ import numpy as np
 from ._cache import lambdified
 
 __all__ = ["closed_loop_function", "open_loop_functions", "nominal_torque_function", "desired_flat_function",
-           "pfl_torque_arrays", "task_space_torque_arrays"]
+           "task_space_torque_arrays", "planned_joint_motion_function"]
 
 
 def _generic(name, rows, cols, symmetric=False):
@@ -104,16 +104,6 @@ def _pfl_symbolic():
     return (*model.q, *model.dq, ax, ay, *model.params), tau
 
 
-@lru_cache(maxsize=None)
-def pfl_torque_arrays():
-    """(10) then (8) lambdified for arrays: ``f(q1, ..., dq3, ax, ay, l1, ..., g0) -> [tau1, tau2]``.
-
-    The vectorised twin of the scalar ``pfl_torques`` of :func:`open_loop_functions`, from the
-    same expressions (one generated call instead of batched 3x3 inverses and solves).
-    """
-    return lambdified("fused.pfl_arrays", _pfl_symbolic, modules="numpy")
-
-
 def _task_space_torques_symbolic():
     """``(args, [tau1, tau2])`` of (7) with the full task motion, then (8).
 
@@ -149,8 +139,8 @@ def task_space_torque_arrays():
     -> [tau1, tau2]``.
 
     :meth:`arm.Arm3R.nominal_torques` uses it: the joint rates come out inside, and it has
-    about two thirds of the operations of the same torques through the PFL (10)
-    (:func:`pfl_torque_arrays`), which the tests compare it with.
+    about two thirds of the operations of the same torques through the PFL (10) (the
+    expressions of :func:`_pfl_symbolic`), which the tests compare it with.
     """
     return lambdified("fused.task_space_torques", _task_space_torques_symbolic, modules="numpy")
 
@@ -204,41 +194,60 @@ def _forward_dynamics_symbolic():
     return (*model.q, *model.dq, *tau_sym, *model.params), ddq
 
 
-def nominal_torque_function(arm, plan):
-    """Fast scalar nominal torques of ``plan`` for ``arm`` at one time (open-loop replay).
+def planned_joint_motion_function(arm, plan):
+    """Fast scalar joint motion of ``plan`` for ``arm`` at one time.
 
-    The same route as :meth:`arm.Arm3R.nominal_torques` -- (23), (21), (15), the arm's
-    inverse kinematics, (10), (8) -- without per-call array overhead.
+    (23), (21) and (15) from the plan's flat coordinates, then the arm's inverse
+    kinematics (its elbow branch; ``q1`` wrapped by ``atan2``) and the joint rates from
+    ``(dx, dy) = J2 (dq1, dq2)``, ``dtheta = dq1 + dq2 + dq3`` -- the route of
+    :meth:`arm.Arm3R.joint_trajectory` without per-call array overhead.
 
     Returns
     -------
-    callable ``f(t) -> (tau1, tau2)``
+    callable ``f(t) -> (q1, q2, q3, dq1, dq2, dq3, ax, ay)``
+        with ``(ax, ay)`` the planned base accelerations (15).
     """
-    flat_to_motion, pfl, _ = open_loop_functions()
+    flat_to_motion, _, _ = open_loop_functions()
     desired = desired_flat_function(plan)
     signs = plan.rho_signs
     starts = plan.times[:-1]
     l1, l2, _ = arm.lengths
     branch = -1.0 if arm.elbow == "up" else 1.0
-    params = (*arm.lengths, *arm.masses, arm.g0)
 
     def f(t):
         k = len(starts) - 1
         while k > 0 and t < starts[k]:
             k -= 1
         x, y, th, dx, dy, dth, ax, ay = flat_to_motion(*desired(t).tolist(), signs[k], plan.K, plan.g0)
-        # inverse kinematics of the 2R part (the arm's branch), then q3 from theta
         c2 = min(1.0, max(-1.0, (x * x + y * y - l1 * l1 - l2 * l2) / (2 * l1 * l2)))
         q2 = branch * math.acos(c2)
         q1 = math.atan2(y, x) - math.atan2(l2 * math.sin(q2), l1 + l2 * math.cos(q2))
-        q3 = th - q1 - q2
-        # joint rates: (dx, dy) = J2 (dq1, dq2), dtheta = dq1 + dq2 + dq3
         s1, c1, s12, c12 = math.sin(q1), math.cos(q1), math.sin(q1 + q2), math.cos(q1 + q2)
         j00, j01, j10, j11 = -l1 * s1 - l2 * s12, -l2 * s12, l1 * c1 + l2 * c12, l2 * c12
         det = j00 * j11 - j01 * j10
         dq1 = (j11 * dx - j01 * dy) / det
         dq2 = (-j10 * dx + j00 * dy) / det
-        return pfl(q1, q2, q3, dq1, dq2, dth - dq1 - dq2, ax, ay, *params)
+        return q1, q2, th - q1 - q2, dq1, dq2, dth - dq1 - dq2, ax, ay
+
+    return f
+
+
+def nominal_torque_function(arm, plan):
+    """Fast scalar nominal torques of ``plan`` for ``arm`` at one time (open-loop replay).
+
+    :func:`planned_joint_motion_function`, then the PFL (10) and the map (8), without
+    per-call array overhead (:meth:`arm.Arm3R.nominal_torques` gives the same torques).
+
+    Returns
+    -------
+    callable ``f(t) -> (tau1, tau2)``
+    """
+    _, pfl, _ = open_loop_functions()
+    motion = planned_joint_motion_function(arm, plan)
+    params = (*arm.lengths, *arm.masses, arm.g0)
+
+    def f(t):
+        return pfl(*motion(t), *params)
 
     return f
 

@@ -494,6 +494,17 @@ def plan_via(states, times, *, K, g0, xi, eta=None, check=True):
     return plan
 
 
+def _duration(T):
+    """``T`` as a float, finite and > 0; ValueError otherwise."""
+    try:
+        T = float(T)
+    except (TypeError, ValueError):
+        raise ValueError(f"T must be a number, got {T!r}") from None
+    if not math.isfinite(T) or T <= 0:
+        raise ValueError(f"T must be finite and > 0, got {T}")
+    return T
+
+
 def plan_transfer(start, goal, T, *, K, g0, xi, eta=(0.0, 0.0), check=True):
     """Plan a single-phase transfer from ``start`` to ``goal`` in time ``T``.
 
@@ -523,12 +534,7 @@ def plan_transfer(start, goal, T, *, K, g0, xi, eta=(0.0, 0.0), check=True):
     >>> round(plan.T, 1)
     10.0
     """
-    try:
-        T = float(T)
-    except (TypeError, ValueError):
-        raise ValueError(f"T must be a number, got {T!r}") from None
-    if not math.isfinite(T) or T <= 0:
-        raise ValueError(f"T must be finite and > 0, got {T}")
+    T = _duration(T)
     xi = _vector("xi", xi, 2)
     eta = _vector("eta", eta, 2)
     return plan_via([start, goal], [0.0, T], K=K, g0=g0, xi=xi, eta=eta, check=check)

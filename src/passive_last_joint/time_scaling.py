@@ -65,7 +65,7 @@ import sympy as sp
 from numpy.polynomial import Chebyshev
 
 from . import flat as F
-from .planning import RHO_RTOL, LinkState, PlanSample, SingularPlanError, boundary_conditions
+from .planning import RHO_RTOL, LinkState, PlanSample, SingularPlanError, _duration, boundary_conditions
 from .septic import septic_coefficients, septic_derivatives
 
 __all__ = ["TimeScaledPlan", "plan_time_scaled", "chain_rule", "end_directions", "hermite_coefficients"]
@@ -352,12 +352,7 @@ def plan_time_scaled(start, goal, T, *, K, g0, xi, eta=(0.0, 0.0), tangents=None
     """
     _check_rest("start", start)
     _check_rest("goal", goal)
-    try:
-        T = float(T)
-    except (TypeError, ValueError):
-        raise ValueError(f"T must be a number, got {T!r}") from None
-    if not math.isfinite(T) or T <= 0:
-        raise ValueError(f"T must be finite and > 0, got {T}")
+    T = _duration(T)
     K, g0 = F._check_K_g0(K, g0)
     xi = F._vector("xi", xi, 2)
     eta = F._vector("eta", eta, 2)
