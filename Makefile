@@ -2,8 +2,8 @@
 #
 #   make book    set up .venv and node_modules if needed, execute every chapter (nbmake, two at
 #                a time) and build the book from those executions (-W -n)
-#   make test    unit/property tests, then `make book` (its nbmake run is the notebook test),
-#                then the built book in headless Chromium (tests/test_browser.py)
+#   make test    import contracts (lint-imports), unit/property tests, then `make book` (its nbmake run is the notebook test),
+#                then the built book in headless Chromium (tests/book/test_browser.py)
 #   make check-reproducible   build the book twice, compare every page
 #   make lab     JupyterLab on book/, the MyST .md chapters open as notebooks
 #   make clean   remove _build and .nbmake
@@ -88,13 +88,13 @@ $(NPM_STAMP): package.json package-lock.json
 
 # Every chapter is executed, two at a time, by nbmake (the notebook test, test-notebooks);
 # the -W build then takes each chapter's outputs from that run instead of executing it a
-# second time, serially: tests/book_cache.py hands over a chapter only if its code is the
+# second time, serially: tools/book_cache.py hands over a chapter only if its code is the
 # one nbmake ran and no source changed since, anything else the build executes itself.
 # A chapter that fails under nbmake is executed again by the build, which fails on it.
 # (`jupyter-book build --all -W -n --keep-going .` alone builds the same book, serially.)
 book: $(STAMP) $(NPM_STAMP)
 	@rc=0; $(MAKE) --no-print-directory test-notebooks || rc=$$?; \
-	$(PY) tests/book_cache.py prime --executed $(NBDIR) --cache $(BUILD)/.jupyter_cache \
+	$(PY) tools/book_cache.py prime --executed $(NBDIR) --cache $(BUILD)/.jupyter_cache \
 	  --config $(BUILD)/_config.cached.yml; \
 	$(JB_BUILD) --config $(BUILD)/_config.cached.yml . || rc=$$?; \
 	if [ $$rc -eq 0 ]; then echo; echo "The book is at: $(CURDIR)/$(BUILD)/html/index.html"; fi; \
@@ -113,28 +113,30 @@ endef
 # executions (book), then the browser test on that build.
 test: test-unit book test-browser
 
+# The layers of ARCHITECTURE.md (import-linter contracts in pyproject.toml), then the tests.
 test-unit: $(STAMP) $(NPM_STAMP)
 	@mkdir -p $(REPORTS)
+	$(VENV)/bin/lint-imports --no-cache
 	@$(call run_pytest,$(VENV)/bin/pytest tests -m "not browser" $(XDIST) --junitxml=$(REPORTS)/unit.xml $(PYTEST_ARGS),tests/)
 
 # nbmake collects only .ipynb: convert each chapter that is a jupytext notebook
 # into $(NBDIR), keeping its place relative to the root (and record the sources it runs on).
 test-notebooks: $(STAMP) $(NPM_STAMP)
 	@rm -rf $(NBDIR); mkdir -p $(NBDIR) $(REPORTS)
-	@$(PY) tests/book_cache.py convert --out $(NBDIR)
+	@$(PY) tools/book_cache.py convert --out $(NBDIR)
 	@$(call run_pytest,$(VENV)/bin/pytest --nbmake --overwrite --nbmake-timeout=$(NB_TIMEOUT) $(XDIST) --junitxml=$(REPORTS)/notebooks.xml $(PYTEST_ARGS) $(NBDIR),$(NBDIR))
 
 # Every page of the fresh build in headless Chromium, offline, from disk;
 # screenshots in $(BUILD)/screenshots. Fails (never skips) without Chromium.
 test-browser: book
 	@mkdir -p $(REPORTS)
-	@$(call run_pytest,BROWSER_TESTS_REQUIRED=1 $(VENV)/bin/pytest tests/test_browser.py -m browser -p no:xdist --junitxml=$(REPORTS)/browser.xml $(PYTEST_ARGS),tests/test_browser.py)
+	@$(call run_pytest,BROWSER_TESTS_REQUIRED=1 $(VENV)/bin/pytest tests/book/test_browser.py -m browser -p no:xdist --junitxml=$(REPORTS)/browser.xml $(PYTEST_ARGS),tests/book/test_browser.py)
 
 # Two clean builds of a snapshot of the sources, side by side, into
 # $(BUILD)/repro/{1,2}; every page compared after stripping what may change
-# between builds (image hashes, animation ids, timings: tests/compare_builds.py).
+# between builds (image hashes, animation ids, timings: tools/compare_builds.py).
 check-reproducible: $(STAMP) $(NPM_STAMP)
-	$(PY) tests/compare_builds.py --build $(BUILD)/repro
+	$(PY) tools/compare_builds.py --build $(BUILD)/repro
 
 # ---------------------------------------------------------------- lab
 

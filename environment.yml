@@ -1,5 +1,5 @@
 # The environment of requirements.txt for conda users (keep the two in step;
-# tests/test_project_files.py checks that they agree).
+# tests/book/test_project_files.py checks that they agree).
 #   conda env create -f environment.yml && conda activate passive-last-joint
 #   jupyter-book build --all -W -n --keep-going .   # what `make book` runs
 #   pytest tests                                    # the unit and property tests
@@ -28,6 +28,8 @@ dependencies:
       - pytest==9.2.0
       - hypothesis==6.170.40
       - pytest-xdist==3.8.0
+      - import-linter==2.16
+      - grimp==3.21
       - numpy==2.4.6
       - scipy==1.17.1
       - sympy==1.14.0

@@ -276,7 +276,10 @@ def bench_flatsys(repeat):
     import control
     import control.flatsys as fs
 
-    from passive_last_joint import flat as F
+    try:                    # the subpackage layout; --baseline may measure a commit before it
+        from passive_last_joint.maps import flat as F
+    except ImportError:
+        from passive_last_joint import flat as F
 
     plj, _, start, goal, _ = _case()
     K, g0, T = CASE["K"], CASE["g0"], CASE["T"]
@@ -452,7 +455,7 @@ import json, math, sys, time
 t0 = time.perf_counter()
 import passive_last_joint as plj
 from passive_last_joint import paper
-from passive_last_joint.simulate import simulate_tracking
+simulate_tracking = plj.simulate_tracking
 t1 = time.perf_counter()
 arm = paper.case_arm(paper.ZERO_GRAVITY)
 plan = plj.plan_transfer(plj.LinkState(0.5, 1.0, 0.0), plj.LinkState(1.5, 2.0, math.radians(45.0)), 10.0,
@@ -470,10 +473,13 @@ json.dump({"import_s": t1 - t0, "setup_s": t2 - t1, "first_s": t3 - t2, "second_
 
 
 def bench_tracking(repeat, first_repeat, horizons=HORIZONS):
-    from passive_last_joint.analysis import plan_window
-    from passive_last_joint.simulate import simulate_tracking
+    try:                    # the subpackage layout; --baseline may measure a commit before it
+        from passive_last_joint.planning import plan_window
+    except ImportError:
+        from passive_last_joint.analysis import plan_window
 
     plj, arm, q0 = _tracking_setup()
+    simulate_tracking = plj.simulate_tracking
     plan = _plan(plj, *_case()[2:4])
     kw = dict(xi0=CASE["xi"][0], rtol=1e-9, atol=1e-9)
     info = {}

@@ -1,9 +1,51 @@
-"""Shared pytest set-up."""
+"""Shared pytest set-up, and fixtures of the paper's cases (passive_last_joint.paper.CASES)."""
+
+import pytest
+
+from passive_last_joint import paper
 
 
 def pytest_configure(config):
-    # tests/test_browser.py: run after the book build (`make test`), deselected
+    # tests/book/test_browser.py: run after the book build (`make test`), deselected
     # in the unit stage with -m "not browser".
     config.addinivalue_line(
         "markers", "browser: opens the built book (_build/html) in headless Chromium"
     )
+
+
+# ----------------------------------------------------------------- the paper's cases
+
+@pytest.fixture(scope="session")
+def zero_gravity_plan():
+    """The plan of section 5.1.1 (paper.ZERO_GRAVITY)."""
+    return paper.case_plan(paper.ZERO_GRAVITY)
+
+
+@pytest.fixture(scope="session")
+def zero_gravity_arm():
+    """The 3R arm of section 5.1.1 (paper.ZERO_GRAVITY)."""
+    return paper.case_arm(paper.ZERO_GRAVITY)
+
+
+@pytest.fixture(scope="session")
+def zero_gravity(zero_gravity_plan, zero_gravity_arm):
+    """``(plan, arm)`` of section 5.1.1."""
+    return zero_gravity_plan, zero_gravity_arm
+
+
+@pytest.fixture(scope="session")
+def swing_up_plan():
+    """The two-phase swing-up plan of section 5.2.1 (paper.SWING_UP)."""
+    return paper.case_plan(paper.SWING_UP)
+
+
+@pytest.fixture(scope="session")
+def swing_up_arm():
+    return paper.case_arm(paper.SWING_UP)
+
+
+@pytest.fixture(scope="session", params=paper.CASES, ids=lambda c: c.name)
+def paper_case(request):
+    """Each case of paper.CASES as ``(case, plan, arm)``."""
+    case = request.param
+    return case, paper.case_plan(case), paper.case_arm(case)

@@ -1,7 +1,7 @@
 """Two builds of the book, compared page by page: do they say the same thing?
 
-    python tests/compare_builds.py --build _build/repro     # what `make check-reproducible` runs
-    python tests/compare_builds.py FIRST/html SECOND/html   # compare two existing builds
+    python tools/compare_builds.py --build _build/repro     # what `make check-reproducible` runs
+    python tools/compare_builds.py FIRST/html SECOND/html   # compare two existing builds
 
 ``--build DIR`` copies the sources as they are now (the files git tracks or
 would track) into ``DIR/src``, so that an edit made meanwhile cannot creep

@@ -1,4 +1,4 @@
-"""tests/book_cache.py: the build reuses an nbmake execution only when it is of the same code and sources."""
+"""tools/book_cache.py: the build reuses an nbmake execution only when it is of the same code and sources."""
 
 import importlib.util
 import json
@@ -6,13 +6,13 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 CHAPTER = "environment"      # a small chapter; nothing here executes it
 
 
 @pytest.fixture(scope="module")
 def book_cache():
-    spec = importlib.util.spec_from_file_location("book_cache", ROOT / "tests" / "book_cache.py")
+    spec = importlib.util.spec_from_file_location("book_cache", ROOT / "tools" / "book_cache.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module

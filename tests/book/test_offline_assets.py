@@ -1,7 +1,7 @@
 """book/_ext/offline_assets.py: what counts as an asset loaded from the web.
 
 The end-to-end check is the -W book build itself (a page with an external
-script fails it) and tests/test_browser.py; these are the scanner's rules.
+script fails it) and tests/book/test_browser.py; these are the scanner's rules.
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "book" / "_ext"))
 
 import offline_assets as oa  # noqa: E402

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 BOOK = ROOT / "book"
 
 
@@ -116,7 +116,7 @@ def test_every_cited_key_is_in_the_bibliography():
 
 
 def test_public_api_of_the_design_card():
-    """The names DESIGN.md promises exist at the package level (simulations load lazily)."""
+    """The names ARCHITECTURE.md and the package docstring promise exist at the package level (simulations load lazily)."""
     import passive_last_joint as plj
 
     for name in ("LinkState", "plan_transfer", "plan_via", "SingularPlanError", "Arm3R", "tracking_gains",

@@ -10,7 +10,7 @@ every study itself, so that a study whose result differs between processes
 shows up too.
 
 (Whole builds of the book are compared page by page by
-``make check-reproducible``, see tests/compare_builds.py.)
+``make check-reproducible``, see tools/compare_builds.py.)
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 TIMEOUT = 900  # seconds for one report
 
 

@@ -9,7 +9,7 @@ from math import factorial
 from scipy.integrate import solve_ivp
 
 from passive_last_joint import paper
-from passive_last_joint import symbolic as S
+from passive_last_joint.derivation import linearization as S
 
 
 @pytest.fixture(scope="module")

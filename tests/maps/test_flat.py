@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from passive_last_joint import flat as F
+from passive_last_joint.maps import flat as F
 
 angles = st.floats(-3.1, 3.1)
 small = st.floats(-3, 3)

@@ -3,8 +3,12 @@
 import numpy as np
 import pytest
 
-from passive_last_joint import flat as F, fused, paper, tracking
-from passive_last_joint.arm import Arm3R
+from passive_last_joint import paper
+from passive_last_joint.maps import flat as F
+from passive_last_joint.maps.generated import closed_loop_function
+from passive_last_joint.robots import Arm3R
+from passive_last_joint.simulation.reference import desired_flat_function
+from passive_last_joint.tracking import tracking_gains
 
 
 def _modular(arm, plan, gains, t, q, dq, xi, eta, plant):
@@ -16,7 +20,7 @@ def _modular(arm, plan, gains, t, q, dq, xi, eta, plant):
     v = desired[4] + np.tensordot(gains, (desired[:4] - actual)[::-1], axes=1)
     sigma = F.linearizing_control(th, dth, xi, eta, v, K=plan.K, g0=plan.g0)
     ax, ay, _ = F.base_accelerations(th, dth, xi, sigma[1], K=plan.K, g0=plan.g0)
-    tau = arm.joint_torques(q[:2], arm.pfl_forces(x, y, th, dx, dy, dth, ax, ay))
+    tau = arm.joint_torques(q[:2], arm.pfl_forces_at(x, y, th, dx, dy, dth, ax, ay))
     return plant.forward_dynamics(q, dq, tau), sigma, tau
 
 
@@ -25,8 +29,8 @@ def _modular(arm, plan, gains, t, q, dq, xi, eta, plant):
 def test_fused_equals_modular(case, mismatch):
     plan, arm = paper.case_plan(case), paper.case_arm(case)
     plant = Arm3R(lengths=arm.lengths, masses=tuple(1.2 * m for m in arm.masses), g0=arm.g0) if mismatch else arm
-    loop, desired = fused.closed_loop_function(), fused.desired_flat_function(plan)
-    gains = tracking.tracking_gains((-1, -2, -3, -4))
+    loop, desired = closed_loop_function(), desired_flat_function(plan)
+    gains = tracking_gains((-1, -2, -3, -4))
     rng = np.random.default_rng(7)
     for t in rng.uniform(0, plan.T, 4):
         s = plan.sample([t])
@@ -45,6 +49,6 @@ def test_fused_equals_modular(case, mismatch):
 
 def test_desired_flat_function_matches_plan_flat():
     plan = paper.case_plan(paper.SWING_UP)
-    f = fused.desired_flat_function(plan)
+    f = desired_flat_function(plan)
     for t in (0.0, 0.5, 1.0 - 1e-9, 1.0, 1.3, plan.T):
         np.testing.assert_allclose(f(t), plan.flat([t], 4)[0].ravel(), atol=1e-9)

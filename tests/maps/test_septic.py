@@ -6,7 +6,8 @@ import sympy as sp
 from hypothesis import given, settings, strategies as st
 
 from passive_last_joint import paper
-from passive_last_joint.septic import septic_coefficients, septic_derivatives, symbolic_coefficients
+from passive_last_joint.derivation.septic import symbolic_coefficients
+from passive_last_joint.maps.septic import septic_coefficients, septic_derivatives
 
 
 def _derived(s):

@@ -13,15 +13,16 @@ import pytest
 import passive_last_joint as plj
 from passive_last_joint import optimize as O, paper
 from passive_last_joint.planning import boundary_conditions
-from passive_last_joint.time_scaling import chain_rule, plan_time_scaled
+from passive_last_joint.planning.time_scaling import chain_rule, plan_time_scaled
+from passive_last_joint.studies import free_parameters as FP
 
 ZG = paper.ZERO_GRAVITY
 START, GOAL = plj.LinkState(0.5, 1.0, 0.0), plj.LinkState(1.5, 2.0, math.pi / 4)
 
 
 @pytest.fixture(scope="module")
-def zg():
-    return paper.case_plan(ZG), paper.case_arm(ZG)
+def zg(zero_gravity):
+    return zero_gravity
 
 
 @pytest.fixture(scope="module")
@@ -55,7 +56,7 @@ def test_optimum_beats_start_and_a_grid_search(zg, xi_only):
 
 def test_constraints_hold_at_the_optimum(zg):
     _, arm = zg
-    r = O.case_optimum("zero", "peak")
+    r = FP.case_optimum("zero", "peak")
     p = r.plan
     value, _ = p.min_abs_rho()
     assert value >= r.rho_margin * (1 - 1e-8)
@@ -76,7 +77,7 @@ def test_constraints_hold_at_the_optimum(zg):
 
 def test_squared_objective_is_no_worse_than_start(zg):
     plan, arm = zg
-    r = O.case_optimum("zero", "squared")
+    r = FP.case_optimum("zero", "squared")
     t = np.linspace(0.0, plan.T, 201)
     sq = lambda p: float(np.trapezoid((arm.nominal_torques(p, t) ** 2).sum(axis=1), t))  # noqa: E731
     assert sq(r.plan) <= sq(plan)
@@ -167,8 +168,8 @@ def test_inverted_transfer_septic_is_time_scaled_straight_line():
 
 
 def test_straight_line_needs_a_via_point():
-    s = O.straight_line_study()
-    (a, b, T) = O.STRAIGHT_LINE
+    s = FP.straight_line_study()
+    (a, b, T) = FP.STRAIGHT_LINE
     with pytest.raises(plj.SingularPlanError):
         plj.plan_transfer(plj.LinkState(*a), plj.LinkState(*b), T, K=ZG.K, g0=0.0, xi=(-0.1, -0.1))
     v, _ = s["via"].min_abs_rho()

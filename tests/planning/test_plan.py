@@ -191,39 +191,48 @@ def test_to_csv_rate_and_values(tmp_path):
 # ----------------------------------------------------------------- the cheap regularity certificate
 
 def _phase_polys(plan):
-    return [ph.rho_vector_polys(plan.g0) for ph in plan._phases]
+    """Per phase, (ydd1, ydd2 + g0) as polynomials in lambda (low order first), from the public
+    coefficients of (25) and the knot times: |.| = |rho| (24)."""
+    j = np.arange(2, 8)
+    out = []
+    for coeffs, T in zip(plan.coefficients, np.diff(plan.times)):
+        acc = (j * (j - 1))[:, None] * coeffs[2:] / T**2
+        w1, w2 = acc[:, 0].copy(), acc[:, 1].copy()
+        w2[0] += plan.g0
+        out.append((w1, w2))
+    return out
 
 
 @settings(max_examples=300, deadline=None)
 @given(states, states, st.floats(0.5, 10), st.floats(0.2, 3), st.sampled_from([0.0, 4.905, 9.81]),
        st.floats(-5, 5), st.floats(-5, 5))
 def test_certificate_never_passes_a_plan_the_exact_test_rejects(s, g, T, K, g0, xs, xg):
-    from passive_last_joint.planning import RHO_RTOL, _certainly_regular
+    from passive_last_joint.planning.rho import RHO_RTOL, certainly_regular
 
     plan = plj.plan_transfer(s, g, T, K=K, g0=g0, xi=(xs, xg), check=False)
     (w1, w2), = _phase_polys(plan)
-    value, _, top = plan._rho_extrema()[0]
-    if _certainly_regular(w1, w2):
+    value, _, top = plan.rho_extrema()[0]
+    if certainly_regular(w1, w2):
         assert value > RHO_RTOL * max(top, 1.0)
 
 
 def test_certificate_proves_the_regular_paper_cases_and_rejects_the_singular_ones():
-    from passive_last_joint.planning import _certainly_regular
+    from passive_last_joint.planning.rho import certainly_regular
 
     for case in paper.CASES:
         plan = paper.case_plan(case)
-        assert all(_certainly_regular(w1, w2) for w1, w2 in _phase_polys(plan)), case.name
+        assert all(certainly_regular(w1, w2) for w1, w2 in _phase_polys(plan)), case.name
     # the (27)-(29) counterexample of chapter 3: rho = 0 at t = 7 s exactly
     c = paper.ZERO_GRAVITY
     start, goal = (plj.LinkState(px, py, math.radians(th)) for px, py, th in c.states)
     plan = plj.plan_transfer(start, goal, c.times[-1], K=c.K, g0=0.0, xi=(-0.167215, -0.249310), check=False)
     assert plan.min_abs_rho()[0] < 1e-5
-    assert not all(_certainly_regular(w1, w2) for w1, w2 in _phase_polys(plan))
+    assert not all(certainly_regular(w1, w2) for w1, w2 in _phase_polys(plan))
 
 
 def test_certificate_decides_most_well_conditioned_plans_alone():
     """The fast path must do its job: plans with min|rho| >= 1% of max|rho| need no root finding."""
-    from passive_last_joint.planning import _certainly_regular
+    from passive_last_joint.planning.rho import certainly_regular
 
     rng = np.random.default_rng(7)
     decided = total = 0
@@ -232,10 +241,10 @@ def test_certificate_decides_most_well_conditioned_plans_alone():
         g = plj.LinkState(*rng.uniform(-2, 2, 2), rng.uniform(-math.pi, math.pi))
         plan = plj.plan_transfer(s, g, rng.uniform(1, 10), K=2 / 3, g0=float(rng.choice([0.0, 9.81])),
                                  xi=tuple(rng.uniform(-5, 5, 2)), check=False)
-        value, _, top = plan._rho_extrema()[0]
+        value, _, top = plan.rho_extrema()[0]
         if value >= 0.01 * top:
             total += 1
-            decided += _certainly_regular(*_phase_polys(plan)[0])
+            decided += certainly_regular(*_phase_polys(plan)[0])
     assert total > 100
     assert decided / total > 0.95, (decided, total)
 

@@ -1,4 +1,4 @@
-"""Tests of passive_last_joint.arm.
+"""Tests of passive_last_joint.robots.Arm3R (robots/arm3r.py) and its model derivation/arm3r.py.
 
 Expected values come from independent sources: a recursive Newton-Euler
 written here in NumPy, a second SymPy derivation with Kane's method, kinematics,
@@ -18,7 +18,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
-from passive_last_joint.arm import Arm3R
+from passive_last_joint.robots import Arm3R
 
 ARMS = [
     Arm3R(lengths=(1.5, 1.5, 1.0), masses=(10.0, 5.0, 1.0), g0=9.81),
@@ -335,14 +335,14 @@ def test_task_space_structure_of_eq7(arm):
         q, dq, _ = branch_state(arm, RNG)
         x, y, th = arm.forward_kinematics(q)
         dx, dy, dth = jacobian_by_hand(arm, q) @ dq
-        B, c, g = arm.task_space_model(x, y, th, dx, dy, dth)
+        B, c, g = arm.task_space_terms_at(x, y, th, dx, dy, dth)
         s, co = math.sin(th), math.cos(th)
         assert np.allclose(B, B.T, atol=1e-10)
         assert np.allclose(B[2], [-m3 * d3 * s, m3 * d3 * co, I3 + m3 * d3 ** 2], rtol=0, atol=1e-10)
         assert abs(c[2]) < 1e-10
         assert abs(g[2] - arm.g0 * m3 * d3 * co) < 1e-10
         # B_a and g_a depend on q_a = (x, y) only; c_a on theta only via -m3 d3 dtheta^2 (c, s).
-        B2, c2, g2 = arm.task_space_model(x, y, th + 1.234, dx, dy, 0.0)
+        B2, c2, g2 = arm.task_space_terms_at(x, y, th + 1.234, dx, dy, 0.0)
         assert np.allclose(B2[:2, :2], B[:2, :2], atol=1e-10)
         assert np.allclose(g2[:2], g[:2], atol=1e-10)
         assert np.allclose(c[:2] - c2[:2], -m3 * d3 * dth ** 2 * np.array([co, s]), atol=1e-10)
@@ -355,7 +355,7 @@ def test_task_space_route_equals_joint_space(arm):
         J = jacobian_by_hand(arm, q)
         p, v = arm.forward_kinematics(q), J @ dq
         acc = J @ ddq + jdot_dq_by_hand(arm, q, dq)
-        B, c, g = arm.task_space_model(*p, *v)
+        B, c, g = arm.task_space_terms_at(*p, *v)
         F = B @ acc + c + g
         assert np.allclose(J.T @ F, newton_euler(arm, q, dq, ddq), rtol=0, atol=1e-9)
 
@@ -363,7 +363,7 @@ def test_task_space_route_equals_joint_space(arm):
 def test_kinematic_singularity_raises():
     arm = ARMS[0]
     with pytest.raises(ValueError, match="singularity"):
-        arm.task_space_model(3.0, 0.0, 0.0, 0.1, 0.0, 0.0)
+        arm.task_space_terms_at(3.0, 0.0, 0.0, 0.1, 0.0, 0.0)
 
 
 # ---------------------------------------------------------------------------
@@ -432,7 +432,7 @@ def test_pfl_and_torque_map_match_inverse_dynamics(arm, y1, y2):
     tau_id = np.array([newton_euler(arm, *z) for z in zip(q, dq, ddq)])
     assert np.allclose(arm.inverse_dynamics(q, dq, ddq), tau_id, atol=1e-9, rtol=0)
     assert np.abs(tau_id[:, 2]).max() < 1e-9
-    F = arm.pfl_forces(mo["x"], mo["y"], mo["theta"], mo["dx"], mo["dy"], mo["dtheta"],
+    F = arm.pfl_forces_at(mo["x"], mo["y"], mo["theta"], mo["dx"], mo["dy"], mo["dtheta"],
                        mo["ddx"], mo["ddy"])
     tau = arm.joint_torques(q[:, :2], F)
     assert np.abs(tau - tau_id[:, :2]).max() < 1e-9
@@ -448,7 +448,7 @@ def test_pfl_closed_loop_is_eq11(arm):
         J = jacobian_by_hand(arm, q)
         x, y, th = arm.forward_kinematics(q)
         a = RNG.normal(size=2) * 3
-        F = arm.pfl_forces(x, y, th, *(J @ dq), *a)
+        F = arm.pfl_forces_at(x, y, th, *(J @ dq), *a)
         tau = arm.joint_torques(q[:2], F)
         ddq = arm.forward_dynamics(q, dq, tau)
         acc = J @ ddq + jdot_dq_by_hand(arm, q, dq)
@@ -460,8 +460,8 @@ def test_pfl_model_is_schur_complement():
     arm = ARMS[0]
     q, dq, _ = branch_state(arm, RNG)
     state = (*arm.forward_kinematics(q), *(jacobian_by_hand(arm, q) @ dq))
-    B, c, g = arm.task_space_model(*state)
-    B_hat, c_a, g_hat = arm.pfl_model(*state)
+    B, c, g = arm.task_space_terms_at(*state)
+    B_hat, c_a, g_hat = arm.pfl_terms_at(*state)
     b = B[:2, 2]
     assert np.allclose(B_hat, B[:2, :2] - np.outer(b, b) / B[2, 2], atol=1e-12)
     assert np.allclose(g_hat, g[:2] - b * g[2] / B[2, 2], atol=1e-12)
@@ -492,7 +492,7 @@ def test_K_is_centre_of_percussion():
     x, y, th = arm.forward_kinematics(q)
     nrm = np.array([-math.sin(th), math.cos(th)])
     for a in (0.7, -2.5):
-        F = arm.pfl_forces(x, y, th, 0.0, 0.0, 0.0, *(a * nrm))
+        F = arm.pfl_forces_at(x, y, th, 0.0, 0.0, 0.0, *(a * nrm))
         ddq = arm.forward_dynamics(q, np.zeros(3), arm.joint_torques(q[:2], F))
         base_acc = (jacobian_by_hand(arm, q) @ ddq)[:2]
         ddth = ddq.sum()
@@ -552,7 +552,9 @@ def test_nominal_torques_rejects_other_link():
 
 
 def test_no_derivation_at_import():
-    code = ("import passive_last_joint.arm as a, passive_last_joint as p; "
-            "print(a.derive_arm_model.cache_info().currsize, a._numeric.cache_info().currsize)")
+    """Importing the package derives nothing: pins down the private lazy cache robots.arm3r._numeric."""
+    code = ("import passive_last_joint.derivation.arm3r as d, passive_last_joint.robots.arm3r as a, "
+            "passive_last_joint as p; "
+            "print(d.derive_arm_model.cache_info().currsize, a._numeric.cache_info().currsize)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["0", "0"]

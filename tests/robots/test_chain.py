@@ -12,8 +12,12 @@ import math
 import numpy as np
 import pytest
 
-from passive_last_joint import claims_robots, paper, robots as R
-from passive_last_joint.arm import Arm3R
+from passive_last_joint import paper, robots as R
+from passive_last_joint.claims import robots as claims_robots
+from passive_last_joint.derivation.chain import derive_chain_model
+from passive_last_joint.robots import Arm3R
+from passive_last_joint.simulation import simulate_tracking_arm
+from passive_last_joint.studies import other_robots as OR
 from passive_last_joint.planning import LinkState, plan_transfer
 
 RNG = np.random.default_rng(20020502)
@@ -95,9 +99,9 @@ def test_rrr_chain_reproduces_arm3r(arm):
 def test_rrr_chain_model_is_arm3r_model_symbolically():
     """The two derivations (Hessian + Christoffel vs LagrangesMethod) agree exactly."""
     import sympy as sp
-    from passive_last_joint.arm import derive_arm_model
+    from passive_last_joint.derivation.arm3r import derive_arm_model
 
-    a, m = derive_arm_model(), R.derive_chain_model("RRR")
+    a, m = derive_arm_model(), derive_chain_model("RRR")
     sub = dict(zip((*m.q, *m.dq, *m.lengths, *m.masses, m.g0), (*a.q, *a.dq, *a.lengths, *a.masses, a.g0)))
     for ours, theirs in ((m.M, a.M), (m.c, a.c), (m.g, a.g)):
         assert (ours.xreplace(sub) - theirs).applyfunc(sp.expand) == sp.zeros(*theirs.shape)
@@ -212,13 +216,13 @@ def test_joint_motion_inverts_task_motion():
 # Along plans: the paper's route (10) + (8) = inverse dynamics, passive torque ~0
 # ---------------------------------------------------------------------------
 
-@pytest.mark.parametrize("name", sorted(R.CASES))
+@pytest.mark.parametrize("name", sorted(OR.CASES))
 def test_cases_nominal_torques_and_passive_torque(name):
-    run = R.nominal(name)
+    run = OR.nominal(name)
     scale = np.abs(run.tau).max()
     assert run.route_difference < 1e-10 * scale
     assert run.max_passive < 1e-9
-    plan, arm = R.case(name)
+    plan, arm = OR.case(name)
     # the motion is the plan's: forward kinematics of the joint motion
     x, y, th = arm.forward_kinematics(run.q)
     np.testing.assert_allclose(np.stack([x, y, th]), np.stack([run.sample.x, run.sample.y, run.sample.theta]),
@@ -226,13 +230,13 @@ def test_cases_nominal_torques_and_passive_torque(name):
 
 
 def test_4r_redundant_joint_follows_its_own_trajectory():
-    plan, arm = R.case("4r")
-    run = R.nominal("4r")
+    plan, arm = OR.case("4r")
+    run = OR.nominal("4r")
     q1, dq1, ddq1 = (v[:, 0] for v in arm.redundant_reference(run.t))
     np.testing.assert_allclose(run.q[:, 0], q1, atol=1e-14)
     np.testing.assert_allclose(run.dq[:, 0], dq1, atol=1e-12)
     np.testing.assert_allclose(run.ddq[:, 0], ddq1, atol=1e-10)
-    assert q1[0] == 0.0 and q1[-1] == pytest.approx(math.radians(R.Q1_GOAL_DEG), abs=1e-15)
+    assert q1[0] == 0.0 and q1[-1] == pytest.approx(math.radians(OR.Q1_GOAL_DEG), abs=1e-15)
 
 
 def test_rest_to_rest_derivatives():
@@ -307,11 +311,11 @@ def test_other_bad_input():
         R.gantry(g0=9.81).nominal_torques(plan, [0.0])
     g = R.gantry()
     with pytest.raises(ValueError, match="q0 must have 3"):
-        R.simulate_tracking_arm(g, plan, [0.5, 1.0], xi0=-0.1)
+        simulate_tracking_arm(g, plan, [0.5, 1.0], xi0=-0.1)
     with pytest.raises(ValueError, match="singular"):
-        R.simulate_tracking_arm(g, plan, [0.5, 1.0, 0.0], xi0=0.0)
+        simulate_tracking_arm(g, plan, [0.5, 1.0, 0.0], xi0=0.0)
     with pytest.raises(ValueError, match="PassiveLastJointArm"):
-        R.simulate_tracking_arm(object(), plan, [0.5, 1.0, 0.0], xi0=-0.1)
+        simulate_tracking_arm(object(), plan, [0.5, 1.0, 0.0], xi0=-0.1)
 
 
 # ---------------------------------------------------------------------------
@@ -319,7 +323,7 @@ def test_other_bad_input():
 # ---------------------------------------------------------------------------
 
 def test_generic_tracking_equals_simulate_tracking_on_arm3r():
-    from passive_last_joint.simulate import simulate_tracking
+    from passive_last_joint.simulation import simulate_tracking
 
     case = paper.INVERTED_FAST
     plan, arm = paper.case_plan(case), paper.case_arm(case)
@@ -327,7 +331,7 @@ def test_generic_tracking_equals_simulate_tracking_on_arm3r():
     t = np.linspace(0, plan.T, 51)
     ref = simulate_tracking(arm, plan, q0, xi0=0.0, t_eval=t)
     for model in (R.PlanarChain.from_arm3r(arm), arm):        # the chain, and Arm3R through the base class
-        res = R.simulate_tracking_arm(model, plan, q0, xi0=0.0, t_eval=t)
+        res = simulate_tracking_arm(model, plan, q0, xi0=0.0, t_eval=t)
         assert res.status == ref.status == "completed"
         np.testing.assert_allclose(res.q, ref.q, atol=1e-7)
         np.testing.assert_allclose(res.cp_error, ref.cp_error, atol=1e-7)
@@ -335,15 +339,15 @@ def test_generic_tracking_equals_simulate_tracking_on_arm3r():
         np.testing.assert_allclose(res.xi, ref.xi, atol=1e-7)
 
 
-@pytest.mark.parametrize("name", sorted(R.CASES))
+@pytest.mark.parametrize("name", sorted(OR.CASES))
 def test_tracking_follows_the_linear_error_dynamics(name):
-    run = R.tracking(name)
+    run = OR.tracking(name)
     assert run.result.status == "completed"
     assert run.initial_error > 0.05
     assert run.prediction_gap < 1e-6
     if name == "4r":
         assert run.joint_prediction_gap < 1e-6
-        assert abs(run.result.extra["joint_error"][0, 0]) == pytest.approx(math.radians(R.Q1_START_ERROR_DEG))
+        assert abs(run.result.extra["joint_error"][0, 0]) == pytest.approx(math.radians(OR.Q1_START_ERROR_DEG))
 
 
 def test_tracking_plant_and_torque_limit_plumbing():
@@ -351,12 +355,12 @@ def test_tracking_plant_and_torque_limit_plumbing():
     plan = plan_transfer(LinkState(0.5, 1.0, 0.0), LinkState(0.8, 1.2, 0.3), 3.0, K=2 / 3, g0=0.0, xi=(-0.5, -0.5))
     model, t = R.gantry(), np.linspace(0, 3, 31)
     q0 = [0.5, 0.98, 0.05]
-    ref = R.simulate_tracking_arm(model, plan, q0, xi0=-0.5, t_eval=t)
-    same = R.simulate_tracking_arm(model, plan, q0, xi0=-0.5, t_eval=t, plant=R.gantry(), torque_limit=1e4)
+    ref = simulate_tracking_arm(model, plan, q0, xi0=-0.5, t_eval=t)
+    same = simulate_tracking_arm(model, plan, q0, xi0=-0.5, t_eval=t, plant=R.gantry(), torque_limit=1e4)
     assert ref.status == same.status == "completed"
     np.testing.assert_allclose(same.q, ref.q, atol=1e-12)
     assert not same.extra["saturated"].any()
-    clipped = R.simulate_tracking_arm(model, plan, q0, xi0=-0.5, t_eval=t, torque_limit=(300.0, 100.0))
+    clipped = simulate_tracking_arm(model, plan, q0, xi0=-0.5, t_eval=t, torque_limit=(300.0, 100.0))
     assert clipped.extra["saturated"].any() and np.all(np.abs(clipped.tau) <= [300.0, 100.0])
     assert clipped.status in ("completed", "singular", "diverged", "stalled")
 
@@ -377,9 +381,9 @@ def test_robot_snapshots_draw_every_arm():
     import matplotlib.pyplot as plt
     from passive_last_joint import plotting
 
-    for name in sorted(R.CASES):
-        _, arm = R.case(name)
-        fig = plotting.robot_snapshots(arm, R.nominal(name).q, n=5, cp=R.nominal(name).sample.flat[:, 0])
+    for name in sorted(OR.CASES):
+        _, arm = OR.case(name)
+        fig = plotting.robot_snapshots(arm, OR.nominal(name).q, n=5, cp=OR.nominal(name).sample.flat[:, 0])
         assert len(fig.axes[0].lines) > 5
         plt.close(fig)
     fig = plotting.robot_snapshots(Arm3R(), np.zeros((3, 3)), n=2)
@@ -388,24 +392,22 @@ def test_robot_snapshots_draw_every_arm():
 
 def test_measurement_noise_is_plumbed():
     """Zero noise changes nothing, a bad noise shape is refused."""
-    _, arm = R.case("gantry")
+    _, arm = OR.case("gantry")
     q0 = arm.inverse_kinematics(0.5, 1.0, 0.0)
     t = np.linspace(0, 2, 11)
     short = plan_transfer(LinkState(0.5, 1.0, 0.0), LinkState(0.6, 1.1, 0.2), 2.0, K=arm.K, g0=0.0, xi=(-0.5, -0.5))
-    ref = R.simulate_tracking_arm(arm, short, q0, xi0=-0.5, t_eval=t)
-    zero = R.simulate_tracking_arm(arm, short, q0, xi0=-0.5, t_eval=t, measurement_noise=lambda tt: np.zeros(6))
+    ref = simulate_tracking_arm(arm, short, q0, xi0=-0.5, t_eval=t)
+    zero = simulate_tracking_arm(arm, short, q0, xi0=-0.5, t_eval=t, measurement_noise=lambda tt: np.zeros(6))
     np.testing.assert_allclose(zero.q, ref.q, atol=1e-12)
     with pytest.raises(ValueError, match="shape"):
-        R.simulate_tracking_arm(arm, short, q0, xi0=-0.5, measurement_noise=lambda tt: np.zeros(4))
+        simulate_tracking_arm(arm, short, q0, xi0=-0.5, measurement_noise=lambda tt: np.zeros(4))
 
 
 def test_to_csv_with_a_4r_arm_labels_every_joint(tmp_path):
     """The CSV export names the columns after the arm's joints (4 joints, 3 active torques)."""
     import csv
 
-    from passive_last_joint import robots
-
-    plan, arm = robots.case("4r")
+    plan, arm = OR.case("4r")
     path = tmp_path / "plan.csv"
     rows = plan.to_csv(path, 20.0, arm=arm)
     with open(path) as fh:
@@ -420,14 +422,13 @@ def test_to_csv_with_a_4r_arm_labels_every_joint(tmp_path):
 
 def test_simulate_tracking_dispatches_other_arms_to_the_generic_loop():
     import passive_last_joint as plj
-    from passive_last_joint import robots
 
-    plan, arm = robots.case("gantry")
+    plan, arm = OR.case("gantry")
     s0 = plan.sample([0.0])
     q0 = arm.inverse_kinematics(s0.x[0], s0.y[0], s0.theta[0])
     t = np.linspace(0, 1, 11)
     a = plj.simulate_tracking(arm, plan, q0, xi0=plan.xi[0], t_eval=t)
-    b = robots.simulate_tracking_arm(arm, plan, q0, None, xi0=plan.xi[0], t_eval=t)
+    b = simulate_tracking_arm(arm, plan, q0, None, xi0=plan.xi[0], t_eval=t)
     np.testing.assert_array_equal(a.q, b.q)
     assert a.status == "completed"
     assert np.abs(a.cp_error).max() < 1e-6

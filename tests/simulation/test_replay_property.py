@@ -7,7 +7,7 @@ import numpy as np
 from hypothesis import HealthCheck, assume, event, given, settings, strategies as st
 
 import passive_last_joint as plj
-from passive_last_joint import simulate as sim
+from passive_last_joint import simulation as sim
 
 ARM = plj.Arm3R(lengths=(2.0, 2.0, 1.0), masses=(4.0, 2.0, 1.0), g0=0.0)
 

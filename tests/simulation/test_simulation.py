@@ -8,13 +8,8 @@ import pytest
 from scipy.linalg import expm
 
 import passive_last_joint as plj
-from passive_last_joint import flat as F, paper, simulate as sim
-
-
-@pytest.fixture(scope="module")
-def zero_gravity():
-    c = paper.ZERO_GRAVITY
-    return paper.case_plan(c), paper.case_arm(c)
+from passive_last_joint import paper, simulation as sim
+from passive_last_joint.maps import flat as F
 
 
 def test_open_loop_reaches_the_goal(zero_gravity):

@@ -6,14 +6,17 @@ import warnings
 import numpy as np
 import pytest
 
-from passive_last_joint import analysis as an, flat as F, flatness as fl, paper
+from passive_last_joint import paper
+from passive_last_joint.maps import flat as F
 from passive_last_joint.planning import LinkState, plan_transfer
-from passive_last_joint.simulate import initial_state_on_plan
+from passive_last_joint.simulation import initial_state_on_plan
+from passive_last_joint.studies import flatness as fl
+from passive_last_joint.tracking import error_dynamics as an
 
 
 @pytest.fixture(scope="module")
-def case():
-    return an._case()       # (plan, arm) of section 5.1.1
+def case(zero_gravity):
+    return zero_gravity     # (plan, arm) of section 5.1.1
 
 
 def test_extended_reverse_matches_arm_kinematics():
@@ -183,7 +186,7 @@ def test_section21_runs_share_the_start():
 
 
 def test_claims_verdicts():
-    from passive_last_joint.claims_flatness import CLAIMS
+    from passive_last_joint.claims.flatness import CLAIMS
 
     assert len({c.id for c in CLAIMS}) == len(CLAIMS)
     for c in CLAIMS:

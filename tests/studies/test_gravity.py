@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import passive_last_joint as plj
-from passive_last_joint import gravity_cases as gc
+from passive_last_joint.studies import gravity as gc
 
 
 @pytest.mark.parametrize("name", ["fast", "slow"])

@@ -6,17 +6,20 @@ import math
 import numpy as np
 import pytest
 
-from passive_last_joint import analysis as an, paper, robustness as rb, simulate as sim
+from passive_last_joint import paper, simulation as sim
+from passive_last_joint.planning import plan_window
+from passive_last_joint.simulation import SensorNoise
+from passive_last_joint.studies import robustness as rb
+from passive_last_joint.studies.zero_gravity import tracking_start
 
 
 @pytest.fixture(scope="module")
-def zero_gravity():
-    plan, arm = an._case()
-    return plan, arm, an._paper_start(arm)
+def zero_gravity(zero_gravity_plan, zero_gravity_arm):
+    return zero_gravity_plan, zero_gravity_arm, tracking_start(zero_gravity_arm)
 
 
 def _short(plan, t_end=1.0):
-    return an.plan_window(plan, t_end)
+    return plan_window(plan, t_end)
 
 
 def test_noise_none_is_bit_identical(zero_gravity):
@@ -35,7 +38,7 @@ def test_zero_noise_and_unit_factors_reproduce_the_nominal_run(zero_gravity):
     w = _short(plan)
     t = np.linspace(0, 1, 11)
     ref = rb.run("zero-gravity", plan=w, t_eval=t, rtol=1e-9)
-    zero = rb.SensorNoise(0.0, 0.0, 100.0, 1.0, 1, hold="spline")
+    zero = SensorNoise(0.0, 0.0, 100.0, 1.0, 1, hold="spline")
     r = rb.run("zero-gravity", plan=w, t_eval=t, rtol=1e-9, noise=zero, factors=np.ones(4))
     assert r.ok and ref.ok
     # the noise branch integrates the plant with its own forward dynamics: equal to round-off
@@ -46,9 +49,9 @@ def test_zero_noise_and_unit_factors_reproduce_the_nominal_run(zero_gravity):
 
 
 def test_noise_is_seeded_zoh_and_smooth():
-    a = rb.SensorNoise(1e-3, 1e-2, 100.0, 2.0, [7, 1], hold="zoh")
-    b = rb.SensorNoise(1e-3, 1e-2, 100.0, 2.0, [7, 1], hold="zoh")
-    c = rb.SensorNoise(1e-3, 1e-2, 100.0, 2.0, [7, 2], hold="zoh")
+    a = SensorNoise(1e-3, 1e-2, 100.0, 2.0, [7, 1], hold="zoh")
+    b = SensorNoise(1e-3, 1e-2, 100.0, 2.0, [7, 1], hold="zoh")
+    c = SensorNoise(1e-3, 1e-2, 100.0, 2.0, [7, 2], hold="zoh")
     assert np.array_equal(a.samples, b.samples) and not np.array_equal(a.samples, c.samples)
     assert a.period == pytest.approx(0.01)
     # piecewise constant on [k h, (k+1) h)
@@ -61,14 +64,14 @@ def test_noise_is_seeded_zoh_and_smooth():
     assert np.std(a.samples[:, :3]) == pytest.approx(1e-3, rel=0.15)
     assert np.std(a.samples[:, 3:]) == pytest.approx(1e-2, rel=0.15)
     # the spline of the same samples: continuous across sample instants, and the B-spline value at a knot
-    s = rb.SensorNoise(1e-3, 1e-2, 100.0, 2.0, [7, 1], hold="spline")
+    s = SensorNoise(1e-3, 1e-2, 100.0, 2.0, [7, 1], hold="spline")
     assert s.period is None
     for k in (2, 40):
         tk = k * 0.01
         np.testing.assert_allclose(s(tk - 1e-12), s(tk + 1e-12), atol=1e-12)
         p = s.samples
         np.testing.assert_allclose(s(tk), (p[k] + 4 * p[k + 1] + p[k + 2]) / 6, atol=1e-15)
-    assert np.array_equal(s(0.123), rb.SensorNoise(1e-3, 1e-2, 100.0, 2.0, [7, 1])(0.123))
+    assert np.array_equal(s(0.123), SensorNoise(1e-3, 1e-2, 100.0, 2.0, [7, 1])(0.123))
 
 
 def test_noise_argument_is_validated(zero_gravity):

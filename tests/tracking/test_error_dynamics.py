@@ -1,15 +1,16 @@
-"""The linear error dynamics with python-control, and the measurements of chapters 4-5."""
+"""The linear error dynamics with python-control (tracking.error_dynamics), and plan windows."""
 
 from math import radians
-from types import SimpleNamespace
 
 import control as ct
 import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from passive_last_joint import analysis as an, paper, tracking
-from passive_last_joint.simulate import simulate_tracking
+from passive_last_joint import paper, tracking
+from passive_last_joint.planning import plan_window
+from passive_last_joint.simulation import simulate_tracking
+from passive_last_joint.tracking import error_dynamics as an
 
 PAPER_GAINS = np.array(paper.TRACKING_GAINS)
 
@@ -190,35 +191,29 @@ def test_lqr_position_weight_gives_butterworth():
         np.testing.assert_allclose(np.sort_complex(poles), np.sort_complex(an.butterworth_poles(radius)), atol=1e-9)
 
 
-def test_designs():
-    labels = [d.label for d in an.DESIGNS]
-    assert "all at -2 (paper)" in labels and "all at -1" in labels
-    for d in an.DESIGNS:
-        tracking.tracking_gains(d.poles)
-
 
 # ----------------------------------------------------------------- plan windows and initial error
 
 @pytest.fixture(scope="module")
-def case():
-    return paper.case_plan(paper.ZERO_GRAVITY), paper.case_arm(paper.ZERO_GRAVITY)
+def case(zero_gravity):
+    return zero_gravity
 
 
 def test_plan_window(case):
     plan, _ = case
-    w = an.plan_window(plan, 6.5, 2.0)
+    w = plan_window(plan, 6.5, 2.0)
     assert w.T == pytest.approx(4.5) and w.times == (0.0, 4.5) and (w.K, w.g0) == (plan.K, plan.g0)
     t = np.linspace(0, 4.5, 7)
     np.testing.assert_allclose(w.flat(t), plan.flat(t + 2.0), atol=1e-12)
     np.testing.assert_allclose(w.sample(t).theta, plan.sample(t + 2.0).theta, atol=1e-11)
     for bad in ((11.0, 0.0), (3.0, 3.0), (3.0, -1.0)):
         with pytest.raises(ValueError):
-            an.plan_window(plan, *bad)
+            plan_window(plan, *bad)
 
 
 def test_plan_window_across_a_knot():
     plan = paper.case_plan(paper.SWING_UP)
-    w = an.plan_window(plan, 1.4, 0.5)
+    w = plan_window(plan, 1.4, 0.5)
     assert w.n_phases == 2 and w.times == pytest.approx((0.0, 0.5, 0.9))
     t = np.linspace(0, 0.9, 31)
     np.testing.assert_allclose(w.flat(t), plan.flat(t + 0.5), atol=1e-9)
@@ -245,51 +240,10 @@ def test_initial_error_of_paper_start(case):
 def test_short_simulation_follows_linear_prediction(case):
     """The nonlinear closed loop on the first second: CP error = linear prediction (cheap version of Fig. 7)."""
     plan, arm = case
-    w = an.plan_window(plan, 1.0)
+    w = plan_window(plan, 1.0)
     x, y, th = paper.TRACKING_START
     q0 = arm.inverse_kinematics(x, y, radians(th))
     r = simulate_tracking(arm, w, q0, xi0=-0.1, t_eval=np.linspace(0, 1, 21), rtol=1e-9, atol=1e-9)
     assert r.status == "completed"
     e0 = an.initial_error(plan, x, y, radians(th), xi0=-0.1)
     np.testing.assert_allclose(r.cp_error, an.predicted_error(PAPER_GAINS, e0, r.t), atol=1e-7)
-
-
-# ----------------------------------------------------------------- geometry of the link
-
-def test_rotation_centre():
-    # pure rotation about the CP: the centre is the CP; a translation: undefined
-    flat = np.zeros((3, 5, 2))
-    flat[:, 1] = [[0.0, 0.0], [0.3, 0.0], [0.3, 0.0]]
-    s = SimpleNamespace(flat=flat, dtheta=np.array([2.0, 1.0, 0.0]), theta=np.array([0.0, 0.0, 0.0]))
-    with np.errstate(invalid="ignore"):
-        along, across = an.rotation_centre(s)
-    np.testing.assert_allclose([along[0], across[0]], 0.0)
-    # CP moving along +x with w = 1: v_p = v_cp + w perp(p - cp) = 0 at p - cp = (0, 0.3)
-    np.testing.assert_allclose([along[1], across[1]], [0.0, 0.3])
-    assert np.isnan(along[2]) or np.isinf(along[2])
-
-
-def test_link_tube(case):
-    _, arm = case
-    q = arm.inverse_kinematics(np.array([1.0, 1.2]), np.array([1.0, 0.5]), np.array([0.3, 2.0]))
-    x, y, th = arm.forward_kinematics(q)
-    cp = np.stack([x + arm.K * np.cos(th), y + arm.K * np.sin(th)], -1)
-    tb = an.link_tube(arm, q, cp, np.full(2, arm.K))
-    np.testing.assert_allclose(tb["base"], arm.K)
-    assert tb["margin"] == pytest.approx(0.0, abs=1e-12)      # the base is the farthest point, at K
-    shifted = an.link_tube(arm, q, cp + [0.1, 0.0], np.full(2, arm.K + 0.1))
-    assert shifted["margin"] <= 1e-12
-
-
-def test_peak():
-    t = np.linspace(0, 1, 5)
-    assert an.peak(t, [0.0, -3.0, 2.0, 1.0, 0.0]) == (3.0, 0.25)
-
-
-def test_flipped_branch_leaves_the_reach(case):
-    plan, arm = case
-    t_reach, radius = an.flipped_reach_time()
-    assert 6.2 < t_reach < 6.3
-    assert radius.max() > sum(arm.lengths[:2]) > radius[0]
-    s = plan.sample(np.linspace(0, plan.T, 2001))     # the planned branch stays well inside
-    assert np.hypot(s.x, s.y).max() < sum(arm.lengths[:2]) - 0.3

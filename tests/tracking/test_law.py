@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from passive_last_joint import flat as F, paper, tracking
+from passive_last_joint import paper, tracking
+from passive_last_joint.maps import flat as F
 
 
 def test_paper_gains():

@@ -4,7 +4,7 @@ import pickle
 
 import pytest
 
-from passive_last_joint import _cache
+from passive_last_joint.util import cache as _cache
 
 
 @pytest.fixture
@@ -122,7 +122,7 @@ def test_parallel_processes_compute_once(tmp_path):
 
     code = (
         "import pathlib, sys, time\n"
-        "from passive_last_joint import _cache\n"
+        "from passive_last_joint.util import cache as _cache\n"
         "@_cache.disk_cached\n"
         "def slow(x):\n"
         "    with open(sys.argv[1], 'a') as fh: fh.write('computed\\n')\n"

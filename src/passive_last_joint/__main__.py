@@ -1,0 +1,138 @@
+"""Command line: ``python -m passive_last_joint report|plan ...``.
+
+``report [--json]``
+    Run every claim of the paper and print the reproduction table.
+``plan --start X,Y,THETA_DEG --goal X,Y,THETA_DEG --T 10 --xi XS,XG [--eta ES,EG] [--g0 G] [--K K]
+[--csv FILE --rate HZ [--arm L1,L2,L3 --masses M1,M2,M3]]``
+    Plan one rest-to-rest transfer; print min |rho| and its time; optionally
+    write the sampled plan (and the arm's joint motion and torques) as CSV.
+
+Bad input gets one line on stderr and exit status 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, status 2 (argparse prints usage too; keep it short)
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def _floats(text, n, name):
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise ValueError(f"--{name} must be {n} comma-separated numbers, got {text!r}") from None
+    if len(values) != n:
+        raise ValueError(f"--{name} must be {n} comma-separated numbers, got {text!r}")
+    if not all(math.isfinite(v) for v in values):
+        raise ValueError(f"--{name} must be finite, got {text!r}")
+    return values
+
+
+def _report(args):
+    from . import claims
+
+    results = claims.evaluate()
+    if args.json:
+        print(json.dumps([r.as_dict() for r in results], indent=2, ensure_ascii=False))
+        return 0
+    rows = [("id", "verdict", "where", "claim", "measured")] + [
+        (r.id, r.verdict, r.where, r.claim, r.measured) for r in results]
+    widths = [max(len(r[i]) for r in rows) for i in range(3)]
+    for r in rows:
+        print("  ".join(r[i].ljust(widths[i]) for i in range(3)) + "  " + r[3] + "  --  " + r[4])
+    counts = {v: sum(r.verdict == v for r in results) for v in (claims.REPRODUCED, claims.PARTLY,
+                                                                 claims.NOT_REPRODUCED)}
+    print("\n" + ", ".join(f"{n} {v}" for v, n in counts.items()) + f" of {len(results)} claims")
+    return 0
+
+
+def _plan(args):
+    from .planning import LinkState, SingularPlanError, plan_transfer
+
+    xs, ys, ths = _floats(args.start, 3, "start")
+    xg, yg, thg = _floats(args.goal, 3, "goal")
+    xi = _floats(args.xi, 2, "xi")
+    eta = _floats(args.eta, 2, "eta")
+    K = args.K
+    start, goal = LinkState(xs, ys, math.radians(ths)), LinkState(xg, yg, math.radians(thg))
+    try:
+        plan = plan_transfer(start, goal, args.T, K=K, g0=args.g0, xi=xi, eta=eta)
+    except SingularPlanError as exc:
+        print(f"singular plan: {exc}", file=sys.stderr)
+        return 2
+    value, when = plan.min_abs_rho()
+    print(f"planned {args.T:g} s transfer, K = {K:g} m, g0 = {args.g0:g} m/s^2")
+    print(f"min |rho| = {value:.6g} m/s^2 at t = {when:.6g} s")
+    if (args.csv is None) != (args.rate is None):
+        raise ValueError("--csv FILE and --rate HZ go together")
+    if args.csv is not None:
+        arm = None
+        if args.arm:
+            from .robots import Arm3R
+            lengths = _floats(args.arm, 3, "arm")
+            arm = Arm3R(lengths=lengths, masses=_floats(args.masses, 3, "masses"), g0=args.g0)
+            if abs(arm.K - K) > 1e-12 * K:
+                raise ValueError(f"--K {K:g} does not match the arm's last link (K = 2 l3 / 3 = {arm.K:g}); "
+                                 "pass --K or change --arm")
+        try:
+            rows = plan.to_csv(args.csv, args.rate, arm=arm)
+        except OSError as exc:
+            raise ValueError(f"cannot write --csv {args.csv}: {exc.strerror}") from None
+        print(f"wrote {rows} rows to {args.csv}")
+    return 0
+
+
+_VALUED = ("--start", "--goal", "--xi", "--eta", "--T", "--g0", "--K", "--csv", "--rate", "--arm", "--masses")
+
+
+def _join_values(argv):
+    """``--xi -0.1,-0.1`` -> ``--xi=-0.1,-0.1``: argparse would read a negative list as an option."""
+    out, it = [], iter(argv)
+    for tok in it:
+        if tok in _VALUED:
+            nxt = next(it, None)
+            out.append(tok if nxt is None else f"{tok}={nxt}")
+        else:
+            out.append(tok)
+    return out
+
+
+def main(argv=None):
+    parser = _Parser(prog="python -m passive_last_joint",
+                     description="Planning and control of planar robots with a passive last joint "
+                                 "(De Luca & Oriolo, IJRR 2002).")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    rep = sub.add_parser("report", help="run every claim and print the reproduction table")
+    rep.add_argument("--json", action="store_true", help="print a JSON list of claim records")
+    pl = sub.add_parser("plan", help="plan a rest-to-rest transfer and print min |rho|")
+    pl.add_argument("--start", required=True, help="X,Y,THETA_DEG of the base of the last link at t = 0")
+    pl.add_argument("--goal", required=True, help="X,Y,THETA_DEG at t = T")
+    pl.add_argument("--T", type=float, required=True, help="duration [s]")
+    pl.add_argument("--xi", required=True, help="XS,XG: compensator xi at start and goal [m/s^2]")
+    pl.add_argument("--eta", default="0,0", help="ES,EG: compensator eta at start and goal [m/s^3]")
+    pl.add_argument("--g0", type=float, default=0.0, help="gravity 9.81 cos(psi) [m/s^2] (default 0)")
+    pl.add_argument("--K", type=float, default=2.0 / 3.0, help="distance of the CP [m] (default 2/3)")
+    pl.add_argument("--csv", help="write the sampled plan to this CSV file (with --rate)")
+    pl.add_argument("--rate", type=float, help="samples per second for --csv")
+    pl.add_argument("--arm", help="L1,L2,L3: also write joint positions, speeds and torques of this 3R arm")
+    pl.add_argument("--masses", default="10,5,1", help="M1,M2,M3 of the arm [kg] (default 10,5,1)")
+    args = parser.parse_args(_join_values(sys.argv[1:] if argv is None else list(argv)))
+    try:
+        return _report(args) if args.command == "report" else _plan(args)
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except BrokenPipeError:  # e.g. `report | head`: the reader left, nothing is wrong
+        sys.stderr.close()
+        return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,17 @@
+"""Layer 6, the paper's claims as checked records: statement, location, measurement, verdict.
+
+Each :class:`Claim` names a measurement (a function of the library or a study returning a
+value) and a judge (a function of the value returning a verdict): ``[Re]`` reproduced,
+``[~Re]`` partly reproduced, ``[¬Re]`` not reproduced (a wrong printed equation is ``[¬Re]``,
+with its erratum).  One module per part of the paper holds its ``CLAIMS``;
+:func:`evaluate` runs them (cached), the tests assert every verdict, the chapters glue the
+numbers and show their tables (:func:`markdown_table`), the report tabulates them all, and
+``python -m passive_last_joint report`` prints them.
+"""
+
+from .evaluation import SECTIONS, all_claims, evaluate, result
+from .registry import NOT_REPRODUCED, PARTLY, REPRODUCED, Claim, ClaimResult, symbolic_identity, within
+from .table import cell, markdown_table
+
+__all__ = ["Claim", "ClaimResult", "NOT_REPRODUCED", "PARTLY", "REPRODUCED", "SECTIONS", "all_claims", "cell",
+           "evaluate", "markdown_table", "result", "symbolic_identity", "within"]

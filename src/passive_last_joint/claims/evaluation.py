@@ -1,0 +1,77 @@
+"""Every claim of every section, run once per process (and across processes with the disk cache)."""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+from ..util.cache import disk_cached
+from .registry import ClaimResult
+
+__all__ = ["SECTIONS", "all_claims", "evaluate", "result"]
+
+#: The section modules, in the order of the report: each defines a tuple ``CLAIMS``.
+SECTIONS = ("linearization", "figures", "regularity", "zero_gravity", "gravity", "flatness", "free_parameters",
+            "robustness", "robots")
+
+
+def _sections():
+    from . import (figures, flatness, free_parameters, gravity, linearization, regularity, robots, robustness,
+                   zero_gravity)
+
+    found = {"linearization": linearization, "figures": figures, "regularity": regularity,
+             "zero_gravity": zero_gravity, "gravity": gravity, "flatness": flatness,
+             "free_parameters": free_parameters, "robustness": robustness, "robots": robots}
+    return [found[name] for name in SECTIONS]
+
+
+@lru_cache(maxsize=None)
+def all_claims():
+    """Every claim, section by section in the order of :data:`SECTIONS`."""
+    out = []
+    for section in _sections():
+        out.extend(section.CLAIMS)
+    ids = [c.id for c in out]
+    dup = {i for i in ids if ids.count(i) > 1}
+    if dup:
+        raise ValueError(f"duplicate claim ids: {sorted(dup)}")
+    return tuple(out)
+
+
+@lru_cache(maxsize=None)
+def evaluate(ids=None):
+    """Run the claims (all, or those with the given ids, in registry order).
+
+    Cached per process, and across processes when ``PASSIVE_LAST_JOINT_CACHE`` is set
+    (:mod:`util.cache`: the tests, the chapters and the report of one ``make test`` share one
+    evaluation of the same sources).
+
+    Parameters
+    ----------
+    ids : tuple of str, optional
+
+    Returns
+    -------
+    tuple of ClaimResult
+    """
+    return _evaluate(ids)
+
+
+@disk_cached
+def _evaluate(ids):
+    registry = all_claims()
+    if ids is not None:
+        unknown = set(ids) - {c.id for c in registry}
+        if unknown:
+            raise ValueError(f"unknown claim id(s): {sorted(unknown)}")
+        registry = [c for c in registry if c.id in set(ids)]
+    out = []
+    for c in registry:
+        value = c.measure()
+        verdict, measured = c.judge(value)
+        out.append(ClaimResult(c.id, c.claim, c.where, measured, verdict, value, c.errata))
+    return tuple(out)
+
+
+def result(claim_id):
+    """The result of one claim (for gluing in a chapter)."""
+    return evaluate((claim_id,))[0]

@@ -1,0 +1,141 @@
+"""Claims of sections 5, 5.1 and 5.2 on boundary conditions and regularity (chapter 3).
+
+Each entry is a :class:`claims.Claim`; the measurement is a library function
+(:mod:`planning`, :mod:`studies.regularity`).  The counterexamples to (27)-(29) are
+the ones derived exactly in chapter 3 (over Q(sqrt 2)) on the paper's own
+task of section 5.1.1; here they are re-measured in floating point.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import numpy as np
+
+from .. import paper
+from ..derivation import boundary
+from ..derivation import linearization as S
+from ..planning import LinkState, SingularPlanError, plan_transfer
+from ..studies import regularity as study
+from .registry import Claim, NOT_REPRODUCED, PARTLY, REPRODUCED, symbolic_identity
+
+# The paper's task of 5.1.1 and the compensator choices of chapter 3 (exact values there):
+#   B: ydd1 = ydd2 = 0 at t = 7 s, yet (27)-(29) all hold;  C: (27) = 0, (28) != 0, yet regular.
+_XI_B = (-1372 / 8205, -(378 * math.sqrt(2) + 252) / 3155)
+_XI_C = (-0.1, -(math.sqrt(2) / 10 + 1 / 15))
+
+
+def _task():
+    """The rest-to-rest task of section 5.1.1."""
+    c = paper.ZERO_GRAVITY
+    s, g = (LinkState(px, py, math.radians(th)) for px, py, th in c.states)
+    return s, g, c.T
+
+
+@lru_cache(maxsize=None)
+def _counterexamples():
+
+    start, goal, T = _task()
+    out = {}
+    for name, xi in (("B", _XI_B), ("C", _XI_C)):
+        pc = study.paper_conditions(start, goal, T, xi, K=paper.K_PAPER)
+        plan = plan_transfer(start, goal, T, K=paper.K_PAPER, g0=0.0, xi=xi, check=False)
+        out[name] = (pc, plan.min_abs_rho())
+    return out
+
+
+def _judge_27(value):
+    (pcB, (vB, tB)), (pcC, (vC, tC)) = value["B"], value["C"]
+    wrong_regular = pcB.regular is True and vB < 1e-9
+    wrong_singular = pcC.regular is False and vC > 1e-3
+    verdict = NOT_REPRODUCED if (wrong_regular and wrong_singular) else REPRODUCED
+    return verdict, (f"task of 5.1.1: xi = ({_XI_B[0]:.6f}, {_XI_B[1]:.6f}) meets (27)-(29) yet rho = "
+                     f"{vB:.1e} at t = {tB:.3f} s; xi = ({_XI_C[0]:.1f}, {_XI_C[1]:.6f}) makes (27) = "
+                     f"{pcC.c27:.1e} yet min |rho| = {vC:.4f}")
+
+
+def _straight_lines(n=60, seed=5):
+    """Fraction of random straight-line transfers (theta_g = theta_s mod pi, CP along the link) that are singular."""
+
+    rng = np.random.default_rng(seed)
+    K = paper.K_PAPER
+    singular = 0
+    for _ in range(n):
+        th = rng.uniform(-math.pi, math.pi)
+        d = rng.uniform(0.2, 2.0) * rng.choice([-1, 1])
+        s = LinkState(rng.uniform(-1, 1), rng.uniform(-1, 1), th)
+        g = LinkState(s.x + d * math.cos(th), s.y + d * math.sin(th), th + math.pi * rng.integers(0, 2))
+        xi = -rng.uniform(0.05, 2.0, size=2)
+        if math.cos(g.theta - th) < 0:        # link reversed: rho must keep its sign
+            xi = (xi[0], -xi[1])
+        try:
+            plan_transfer(s, g, rng.uniform(1, 10), K=K, g0=0.0, xi=xi)
+        except SingularPlanError:
+            singular += 1
+    return singular, n
+
+
+def _judge_straight(value):
+    singular, n = value
+    return (REPRODUCED if singular == n else NOT_REPRODUCED), f"{singular} of {n} random straight-line tasks singular"
+
+
+def _boundary_conditions():
+    import sympy as sp
+
+
+    checks = (("rest_zero_gravity", S.theta, False, 0), ("inverted", sp.pi / 2, False, S.g0),
+              ("hanging", -sp.pi / 2, False, S.g0), ("intermediate_theta0", 0, True, S.g0))
+    ok = True
+    for kind, theta, moving, g0 in checks:
+        rates = (S.dx, S.dy, S.dtheta) if moving else (0, 0, 0)
+        derived = boundary.derived_boundary_conditions(S.x, S.y, theta, *rates, g0=g0)
+        printed = paper.printed_boundary_conditions(kind).subs(S.theta, theta)
+        ok &= sp.expand(derived - printed) == sp.zeros(4, 2)
+    return bool(ok)
+
+
+def _y1_constant():
+
+    c = paper.SWING_UP
+    s, g = (LinkState(px, py, math.radians(th)) for px, py, th in (c.states[0], c.states[-1]))
+    plan = plan_transfer(s, g, c.T, K=c.K, g0=c.g0, xi=(c.xi[0], c.xi[-1]), check=False)
+    y1 = plan.flat(np.linspace(0, c.T, 501), 0)[:, 0, 0]
+    return float(y1.min()), float(y1.max())
+
+
+def _judge_y1(value):
+    lo, hi = value
+    constant = hi - lo < 1e-12
+    verdict = PARTLY if constant and abs(lo) > 1e-6 else (REPRODUCED if constant and abs(lo) < 1e-12 else NOT_REPRODUCED)
+    return verdict, f"y1(t) in [{lo:.12g}, {hi:.12g}] m: constant = x_s, not 0"
+
+
+def _same_sign():
+    """xi_s, xi_g of opposite signs (zero gravity): the planner must refuse (rho changes sign)."""
+
+    start, goal, T = _task()
+    try:
+        plan_transfer(start, goal, T, K=paper.K_PAPER, g0=0.0, xi=(-0.1, 0.1))
+    except SingularPlanError as exc:
+        return "changes sign" in str(exc)
+    return False
+
+
+CLAIMS = (
+    Claim("bc-5.1-5.2", "Boundary vectors of the flat output for rest states (5.1), inverted and hanging "
+          "equilibria and the intermediate state at theta = 0 (5.2)", "secs. 5.1, 5.2",
+          _boundary_conditions, symbolic_identity, REPRODUCED),
+    Claim("xi-same-sign", "With g0 = 0, xi_s and xi_g must be nonzero and of the same sign", "sec. 5.1",
+          _same_sign, lambda ok: (REPRODUCED if ok else NOT_REPRODUCED,
+                                  "opposite signs: planner refuses, rho changes sign" if ok else "accepted"),
+          REPRODUCED),
+    Claim("eq27-29", "The plan is regular iff (27) != 0, provided (28) != 0 or (29) != 0 (from the resultant)",
+          "sec. 5.1, eqs. (27)-(29)", _counterexamples, _judge_27, NOT_REPRODUCED,
+          errata="Regularity conditions (27)-(29)"),
+    Claim("straight-line", "Straight-line transfers are always singular", "sec. 5.1", _straight_lines,
+          _judge_straight, REPRODUCED),
+    Claim("swingup-y1", "With x_s = x_g the interpolation gives y1(t) = 0", "sec. 5.2", _y1_constant, _judge_y1,
+          PARTLY, errata="Swing-up with x_s = x_g"),
+)

@@ -1,0 +1,205 @@
+"""Claims of section 3 for other robots: a PPR gantry, a 4R arm, a tilted plane (chapter "Other robots").
+
+The paper states its model and method for any ``(n-1) X_a - R_u`` planar robot
+(section 3, "active joints of any type"; section 3.1 and footnote 2 for
+``n > 3``; ``g0 = 9.81 cos(psi)`` for a tilted plane) but shows results for a
+3R arm only.  Each entry is a :class:`claims.Claim` measured on
+:mod:`studies.other_robots` (cached, so the chapter that glues these numbers and plots the
+same runs pays once).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+from .. import paper, robots
+from ..studies import other_robots as orb
+from .registry import Claim, REPRODUCED, NOT_REPRODUCED
+
+#: Tolerances: torque-route agreement (N m or N), passive torque (N m), prediction of the error (m).
+ROUTE_TOL = 1e-8
+PASSIVE_TOL = 1e-9
+PREDICTION_TOL = 1e-6
+
+
+def _states(arm, rng, count):
+    """Random joint states of ``arm`` away from its kinematic singularities."""
+    q = rng.uniform(-np.pi, np.pi, size=(count, arm.n_joints))
+    if arm.types[-3:-1] == "PP":
+        q[:, :-1] = rng.uniform(-2.0, 2.0, size=(count, arm.n_joints - 1))
+    else:
+        q[:, -2] = rng.choice([-1, 1], count) * rng.uniform(0.3, 2.8, count)
+    return q, rng.normal(size=(count, arm.n_joints))
+
+
+@lru_cache(maxsize=None)
+def _arms():
+    """Gantry, 4R and tilted 3R (as a chain), all under gravity so that every term is exercised."""
+    return (robots.gantry(g0=paper.G), robots.arm_4r(g0=paper.G), orb.case("tilted")[1])
+
+
+@lru_cache(maxsize=None)
+def structure_of_eq7():
+    """Largest deviation from the partitioned form (7) in ``q' = (q_1..q_{n-3}, x, y, theta)``.
+
+    Checked at random states: the last column of ``B`` is ``(0, ..., -m d s, m d c, I + m d^2)``,
+    the last entries of ``c'`` and ``g'`` are 0 and ``g0 m d c``, and ``B_a`` does not change
+    with the passive joint (it depends on ``q_a`` only).  Returns ``{types: deviation}``.
+    """
+    rng = np.random.default_rng(2002)
+    out = {}
+    for arm in _arms()[:2]:
+        n = arm.n_joints
+        q, dq = _states(arm, rng, 16)
+        B, c, g = arm.task_space_terms(q, dq)
+        th = arm.forward_kinematics(q)[2]
+        m, l = arm.masses[-1], arm.lengths[-1]
+        d, inertia = l / 2, m * l * l / 12
+        col = np.zeros((len(q), n))
+        col[:, -3], col[:, -2], col[:, -1] = -m * d * np.sin(th), m * d * np.cos(th), inertia + m * d * d
+        q2 = q.copy()
+        q2[:, -1] += rng.uniform(-np.pi, np.pi, len(q))
+        Ba_moved = arm.task_space_terms(q2, dq)[0][:, :-1, :-1]
+        dev = max(np.abs(B[:, :, -1] - col).max(), np.abs(c[:, -1]).max(),
+                  np.abs(g[:, -1] - arm.g0 * m * d * np.cos(th)).max(), np.abs(Ba_moved - B[:, :-1, :-1]).max())
+        out[arm.types] = float(dev)
+    return out
+
+
+def _judge_structure(value):
+    worst = max(value.values())
+    ok = worst < 1e-10
+    return (REPRODUCED if ok else NOT_REPRODUCED), (
+        "largest deviation from the form (7) at 16 random states: "
+        + ", ".join(f"{k} {v:.1e}" for k, v in value.items())
+        + " (last row of B, c_n = 0, g_n = g0 m d cos(theta), B_a independent of the passive joint)")
+
+
+@lru_cache(maxsize=None)
+def reduced_model_eq11():
+    """Under the PFL (10) + (8), the full dynamics give ``ddq_a = a`` and eq. (11) for theta, on every arm.
+
+    Random states and accelerations ``a``; the torques go through the joint-space forward
+    dynamics, the resulting task accelerations ``Jt ddq + Jtdot dq`` are compared with
+    ``(a, (s a_x - c (a_y + g0)) / K)``.  Returns ``{types: max error}``.
+    """
+    rng = np.random.default_rng(11)
+    out = {}
+    for arm in _arms():
+        n = arm.n_joints
+        q, dq = _states(arm, rng, 16)
+        a = rng.normal(scale=3.0, size=(len(q), n - 1))
+        tau = arm.torques_from_forces(q, arm.pfl_forces(q, dq, a))
+        ddq = arm.forward_dynamics(q, dq, tau)
+        acc = np.einsum("...ij,...j->...i", arm.task_jacobian(q), ddq) + arm.jdot_dq(q, dq)
+        th = arm.forward_kinematics(q)[2]
+        ddth = (np.sin(th) * a[:, -2] - np.cos(th) * (a[:, -1] + arm.g0)) / arm.K
+        key = f"{arm.types} (g0 = {arm.g0:g})"
+        out[key] = float(max(np.abs(acc[:, :-1] - a).max(), np.abs(acc[:, -1] - ddth).max()))
+    return out
+
+
+def _judge_eq11(value):
+    ok = max(value.values()) < 1e-10
+    return (REPRODUCED if ok else NOT_REPRODUCED), (
+        "max |task acceleration - (a, (s a_x - c (a_y + g0)) / K)| at 16 random states and inputs: "
+        + ", ".join(f"{k} {v:.1e}" for k, v in value.items()) + " (rad/s^2, m/s^2)")
+
+
+def _nominal(name):
+    def measure():
+        run = orb.nominal(name)
+        return run.route_difference, run.max_passive, np.abs(run.tau).max(axis=0)
+    return measure
+
+
+def _judge_nominal(unit):
+    def judge(value):
+        diff, passive, peaks = value
+        ok = diff < ROUTE_TOL and passive < PASSIVE_TOL
+        return (REPRODUCED if ok else NOT_REPRODUCED), (
+            f"PFL (10) + (8) vs joint-space inverse dynamics: max difference {diff:.1e}; passive torque "
+            f"max {passive:.1e} N m; peak |tau| = " + ", ".join(f"{p:.1f}" for p in peaks) + f" {unit}")
+    return judge
+
+
+def _redundant():
+    run = orb.nominal("4r")
+    _, arm = orb.case("4r")
+    qr = arm.redundant_reference(run.t)[0][:, 0]
+    return (float(np.abs(run.q[:, 0] - qr).max()), float(np.degrees(run.q[-1, 0] - run.q[0, 0])),
+            run.route_difference, run.max_passive)
+
+
+def _judge_redundant(value):
+    dev, turn, diff, passive = value
+    ok = dev < 1e-12 and abs(turn - orb.Q1_GOAL_DEG) < 1e-9 and diff < ROUTE_TOL and passive < PASSIVE_TOL
+    return (REPRODUCED if ok else NOT_REPRODUCED), (
+        f"joint 1 follows its own rest-to-rest trajectory ({turn:.1f} deg, deviation {dev:.0e} rad) while the "
+        f"last link follows the plan: torques by (10) + (8) = inverse dynamics to {diff:.1e} N m, passive "
+        f"torque {passive:.1e} N m")
+
+
+def _tracking(name):
+    def measure():
+        run = orb.tracking(name)
+        r = run.result
+        joint = None
+        if "joint_error" in r.extra:
+            joint = (float(np.abs(r.extra["joint_error"][0]).max()), float(np.abs(r.extra["joint_error"][-1]).max()),
+                     run.joint_prediction_gap)
+        return r.status, run.initial_error, run.final_error, run.prediction_gap, joint
+    return measure
+
+
+def _judge_tracking(value):
+    status, e0, e_end, gap, joint = value
+    ok = status == "completed" and gap < PREDICTION_TOL and e_end < 0.2 * e0
+    text = (f"{status}; CP error {e0:.3f} m at t = 0, {e_end:.1e} m at T; simulated - (s+2)^4 prediction: "
+            f"{gap:.1e} m")
+    if joint is not None:
+        j0, j_end, j_gap = joint
+        ok = ok and j_gap < PREDICTION_TOL
+        text += (f"; joint-1 error {np.degrees(j0):.0f} deg -> {np.degrees(j_end):.1e} deg at T, simulated - "
+                 f"(s+2)^2 prediction: {j_gap:.1e} rad")
+    return (REPRODUCED if ok else NOT_REPRODUCED), text
+
+
+def _tilted_g0():
+    return robots.g0_tilted(orb.TILT_DEG, degrees=True), robots.g0_tilted(90.0, degrees=True)
+
+
+def _judge_tilted_g0(value):
+    g60, g90 = value
+    ok = g60 == 4.905 and g90 == 0.0
+    return (REPRODUCED if ok else NOT_REPRODUCED), f"g0(60 deg) = {g60!r} m/s^2, g0(90 deg) = {g90!r} (exact)"
+
+
+CLAIMS = (
+    Claim("robots-eq7", "In q' = (q_1..q_{n-3}, x, y, theta) the dynamics of any (n-1)X_a-R_u robot take the "
+          "partitioned form (7): a PPR gantry and a 4R arm", "sec. 3, eq. (7)", structure_of_eq7,
+          _judge_structure, REPRODUCED),
+    Claim("robots-eq11", "The PFL (10) reduces any such arm to (11): ddq_a = a and K ddtheta = s a_x - "
+          "c (a_y + g0), whatever the active joints", "sec. 3.1, eqs. (10)-(11)", reduced_model_eq11, _judge_eq11,
+          REPRODUCED),
+    Claim("robots-gantry", "The method holds for a PPR gantry: the plan of sec. 5.1.1 is executed with forces "
+          "from (10) and (8) equal to joint-space inverse dynamics, passive torque ~0", "sec. 3, sec. 1 (Imura "
+          "et al. 1996)", _nominal("gantry"), _judge_nominal("N"), REPRODUCED),
+    Claim("robots-gantry-tracking", "Tracking on the gantry from the off-path start of sec. 5.1.1: the CP error "
+          "decays as (s+2)^4 predicts", "sec. 5, eq. (26)", _tracking("gantry"), _judge_tracking, REPRODUCED),
+    Claim("robots-4r", "4R arm with one redundant joint planned independently: q1 follows its own trajectory, "
+          "the accelerations a_1 enter (10) as footnote 2 says", "sec. 3.1, footnote 2", _redundant,
+          _judge_redundant, REPRODUCED),
+    Claim("robots-4r-tracking", "Tracking on the 4R under gravity (slow inverted transfer): CP error as "
+          "(s+2)^4 predicts, joint 1 recovers its own trajectory", "sec. 3.1, sec. 5", _tracking("4r"),
+          _judge_tracking, REPRODUCED),
+    Claim("robots-tilted-g0", "A plane tilted by psi has g0 = 9.81 cos(psi); psi = 90 deg is zero gravity",
+          "sec. 3, after (7)", _tilted_g0, _judge_tilted_g0, REPRODUCED),
+    Claim("robots-tilted", "3R arm on a plane tilted by psi = 60 deg: an inverted transfer with torques from "
+          "(10) and (8) = inverse dynamics, passive torque ~0", "sec. 3, sec. 5.2", _nominal("tilted"),
+          _judge_nominal("N m"), REPRODUCED),
+    Claim("robots-tilted-tracking", "Tracking on the tilted plane: the CP error decays as (s+2)^4 predicts",
+          "sec. 5, eq. (26)", _tracking("tilted"), _judge_tracking, REPRODUCED),
+)

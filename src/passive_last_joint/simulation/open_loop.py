@@ -1,0 +1,71 @@
+"""Open-loop replay of a plan's nominal torques on the full joint-space dynamics of an :class:`robots.Arm3R`."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..maps.generated import open_loop_functions
+from .integrate import (centre_of_percussion, check_tolerances, initial_state_on_plan, integrate_phases, joint_vector,
+                        output_times, stop_events)
+from .reference import nominal_torque_function
+from .result import SimulationResult
+
+__all__ = ["simulate_open_loop"]
+
+
+def simulate_open_loop(arm, plan, q0=None, dq0=None, *, t_eval=None, rtol=1e-9, atol=1e-9,
+                       method="DOP853", blowup=1e6, max_nfev=50_000):
+    """Replay the plan's nominal torques on the full joint-space dynamics.
+
+    Parameters
+    ----------
+    arm : Arm3R
+    plan : Plan
+    q0, dq0 : array_like, shape (3,), optional
+        Initial joint state; defaults to the plan's start (inverse kinematics).
+    t_eval : array_like, optional
+        Output times (default: 1001 points on [0, T]).
+    rtol, atol : float
+    method : str
+        ``solve_ivp`` method.
+    blowup : float
+        Stop with status ``"diverged"`` when a joint angle or rate exceeds this.
+    max_nfev : int
+        Stop with status ``"stalled"`` after this many right-hand-side evaluations.
+
+    Returns
+    -------
+    SimulationResult
+        ``extra["goal_error"]``: final (x, y, theta, dx, dy, dtheta) minus the
+        plan's, when the run completed.
+    """
+    check_tolerances(rtol, atol)
+    t_out = output_times(plan, t_eval)
+    qs, dqs, _, _ = initial_state_on_plan(arm, plan)
+    q0 = qs if q0 is None else joint_vector("q0", q0, 3)
+    dq0 = dqs if dq0 is None else joint_vector("dq0", dq0, 3)
+
+    torque = nominal_torque_function(arm, plan)
+    _, _, forward = open_loop_functions()
+    params = (*arm.lengths, *arm.masses, arm.g0)
+
+    def rhs(t, z):
+        return np.array([*z[3:].tolist(), *forward(*z.tolist(), *torque(t), *params)])
+
+    # open loop: no controller to become singular, so only the elbow and blow-up events
+    events = stop_events(None, 0.0, 1.0, blowup)[1:]
+    t, z, status, message, t_stop, nfev = integrate_phases(rhs, np.concatenate([q0, dq0]), plan, t_out, events,
+                                                     rtol, atol, method, max_nfev)
+    q, dq = z[:, :3], z[:, 3:]
+    s = plan.sample(np.clip(t, 0, plan.T))
+    cp = centre_of_percussion(arm, q)
+    tau = arm.nominal_torques(plan, np.clip(t, 0, plan.T))
+    x, y, th = arm.forward_kinematics(q)
+    extra = {}
+    if status == "completed":
+        dx, dy, dth = arm.task_velocity(q[-1], dq[-1])
+        fin = s.x[-1], s.y[-1], s.theta[-1], s.dx[-1], s.dy[-1], s.dtheta[-1]
+        extra["goal_error"] = np.array([x[-1], y[-1], th[-1], dx, dy, dth]) - np.array(fin)
+    return SimulationResult(
+        t=t, q=q, dq=dq, xi=s.xi, eta=s.eta, rho=s.xi + plan.g0 * np.sin(th), tau=tau, cp=cp,
+        cp_error=s.flat[:, 0] - cp, status=status, message=message, t_stop=t_stop, nfev=nfev, extra=extra)

@@ -1,0 +1,523 @@
+"""Robustness of the tracking law (26): model mismatch, measurement noise, torque limits.
+
+A Monte Carlo study of :func:`simulation.simulate_tracking` on two of the
+paper's cases (chapter 10 and :mod:`claims.robustness` read it from here):
+
+- ``"zero-gravity"``: the tracking test of section 5.1.1 (chapter 5): the
+  transfer of Figs. 4-6 started off-path at ``paper.TRACKING_START``, at rest,
+  ``xi(0) = -0.1``, ``eta(0) = 0``, all poles at -2;
+- ``"inverted-slow"``: the slow transfer between inverted equilibria of
+  section 5.2.1 (T = 5 s, chapter 6), started on the plan.
+
+Three kinds of perturbation, one at a time:
+
+(a) **Model mismatch.**  The controller keeps the paper's model; the driven
+    plant is an :class:`robots.Arm3R` with its masses ``m1, m2, m3`` and the
+    length ``l3`` of the passive link each multiplied by an independent factor
+    drawn uniformly from ``[1 - level, 1 + level]``.  The links stay thin
+    uniform rods, so the ``l3`` factor changes, consistently, the position of
+    the last link's centre of mass (``l3/2``), its inertia ``m3 l3^2 / 12``
+    and its centre of percussion ``K = 2 l3 / 3`` by the same factor: the
+    controller puts the CP at the model's ``K`` while the plant's passive link
+    turns about its own.  ``l1`` and ``l2`` are not perturbed: the kinematics
+    are calibrated, so the measured ``(x, y, theta)`` are exact and the CP
+    error reported is that of the planned point of the link (at the model's
+    ``K`` from the passive joint).  ``I3`` and ``K`` cannot be perturbed
+    independently of each other with :class:`robots.Arm3R` (it has no separate
+    inertia parameter).
+(b) **Measurement noise.**  :class:`SensorNoise` on the joint readings
+    ``(q, dq)`` through the ``measurement_noise`` hook of
+    :func:`simulation.simulate_tracking`; the compensator ``(xi, eta)`` is the
+    controller's own state and is not measured.
+(c) **Actuator limits.**  ``torque_limit`` at a fraction of the peak torques
+    of the unperturbed run ("free peak"), per joint.
+
+Everything is seeded (``numpy.random.default_rng`` with fixed seeds) and
+cached per process: :func:`study` runs once, and the chapter and the claims
+read the same object, so the numbers are identical across processes.
+
+Noise and adaptive steps.  An ODE solver with error control integrates a
+right-hand side honestly only if it is a deterministic function of time that
+it can resolve.  A zero-order-hold (piecewise-constant) sequence is
+deterministic, and with the step capped at the hold time
+(``SensorNoise.period``) no sample is stepped over, but every jump makes the
+error estimator reject steps until the jump is bracketed: on the 10 s case
+that costs 10-40 times the evaluations of the noise-free run, and at a loose
+tolerance the result is no longer accurate (:func:`zoh_cost` measures it).
+The study therefore uses the *band-limited* form of the same seeded samples
+(``hold="spline"``: a uniform cubic B-spline through them, C2, with no
+content above the sample rate), which the solver resolves with a few steps
+per sample.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+
+from ..planning import plan_window
+from ..robots import Arm3R
+from ..simulation import SensorNoise, initial_state_on_plan, simulate_tracking
+from ..util.cache import disk_cached
+from . import gravity as gc
+from . import zero_gravity as zg
+
+__all__ = [
+    "CASES", "MISMATCH_LEVELS", "MISMATCH_SAMPLES", "NOISE_LEVELS", "NOISE_SEEDS", "LIMIT_LEVELS", "RTOL",
+    "SENSOR_RATE", "PARAMETERS", "SensorNoise", "Setup", "RunSummary", "Study", "setup", "perturbed_arm",
+    "mismatch_factors", "run", "summarize", "study", "tolerance_check", "zoh_cost", "Progress",
+]
+
+#: The study's cases (names of :func:`setup`).
+CASES = ("zero-gravity", "inverted-slow")
+#: Perturbed plant parameters, in the order of a factor vector.
+PARAMETERS = ("m1", "m2", "m3", "l3")
+#: Half-widths of the uniform mismatch distributions (relative).
+MISMATCH_LEVELS = (0.01, 0.02, 0.05, 0.10, 0.20)
+#: Monte Carlo samples per case and mismatch level.
+MISMATCH_SAMPLES = 20
+#: Noise standard deviations on the joint angles (rad); the rates get ``DQ_RATIO`` times as much (rad/s).
+NOISE_LEVELS = (1e-4, 1e-3)
+DQ_RATIO = 10.0
+#: Seeds per case and noise level.
+NOISE_SEEDS = 4
+#: Torque limits as fractions of the free peak, per joint.
+LIMIT_LEVELS = (1.0, 0.95, 0.9, 0.8, 0.7, 0.6, 0.5)
+#: Integration tolerance of the study (rtol = atol); :func:`tolerance_check` compares with 1e-9.
+RTOL = 1e-7
+#: Noise runs: solver and tolerance (RK45 resolves the band-limited noise with fewer evaluations).
+NOISE_METHOD, NOISE_RTOL = "RK45", 1e-6
+#: Sample rate of the noise sequence (Hz).
+SENSOR_RATE = 100.0
+#: Base seed of the study.
+SEED = 20020501
+#: Evaluation budget of a study run (a run that has not finished by then is near a singularity).
+MAX_NFEV = 20_000
+#: Output points per run.
+_POINTS = {"zero-gravity": 201, "inverted-slow": 101}
+#: The late part of a run, where the initial error has decayed (s from the start).
+_LATE = {"zero-gravity": 5.0, "inverted-slow": 0.0}
+
+
+# ----------------------------------------------------------------------------- noise
+
+
+# ----------------------------------------------------------------------------- cases
+
+@dataclass(frozen=True)
+class Setup:
+    """A case of the study: plan, controller model, start state and output times."""
+
+    name: str
+    plan: object
+    arm: object
+    q0: np.ndarray
+    dq0: np.ndarray
+    xi0: float
+    eta0: float
+    t_eval: np.ndarray
+    late: float
+
+
+@lru_cache(maxsize=None)
+def setup(name):
+    """The case ``"zero-gravity"`` (chapter 5's tracking test) or ``"inverted-slow"`` (cached)."""
+
+    if name == "zero-gravity":
+        plan, arm = zg.case()
+        q0, dq0, xi0, eta0 = zg.tracking_start(arm), np.zeros(3), -0.1, 0.0
+    elif name == "inverted-slow":
+        plan, arm = gc.case("slow")
+        q0, dq0, xi0, eta0 = initial_state_on_plan(arm, plan)
+    else:
+        raise ValueError(f"case must be one of {CASES}, got {name!r}")
+    t = np.linspace(0.0, plan.T, _POINTS[name])
+    return Setup(name, plan, arm, np.asarray(q0, float), np.asarray(dq0, float), float(xi0), float(eta0), t,
+                 _LATE[name])
+
+
+def perturbed_arm(arm, factors):
+    """The plant: ``arm`` with ``m1, m2, m3, l3`` multiplied by ``factors`` (order :data:`PARAMETERS`).
+
+    ``l1``, ``l2``, ``g0`` and the elbow branch are kept.  With thin rods the
+    factor on ``l3`` scales the last link's centre of mass, its CP distance
+    ``K = 2 l3 / 3`` and the square root of its inertia about its centre.
+    """
+
+    f = np.asarray(factors, dtype=float)
+    if f.shape != (4,) or not np.all(np.isfinite(f) & (f > 0)):
+        raise ValueError(f"factors must be 4 positive numbers (m1, m2, m3, l3), got {factors!r}")
+    l1, l2, l3 = arm.lengths
+    m1, m2, m3 = arm.masses
+    return Arm3R(lengths=(l1, l2, l3 * f[3]), masses=(m1 * f[0], m2 * f[1], m3 * f[2]), g0=arm.g0,
+                 elbow=arm.elbow)
+
+
+def mismatch_factors(level, n, seed):
+    """``n`` factor vectors, each entry uniform on ``[1 - level, 1 + level]`` (seeded), shape (n, 4)."""
+    rng = np.random.default_rng(seed)
+    return 1.0 + level * rng.uniform(-1.0, 1.0, size=(n, 4))
+
+
+# ----------------------------------------------------------------------------- one run
+
+@dataclass(frozen=True)
+class RunSummary:
+    """The numbers of one run.
+
+    Attributes
+    ----------
+    case, kind : str
+        Case name; ``"nominal"``, ``"mismatch"``, ``"noise"`` or ``"limit"``.
+    level : float
+        Mismatch half-width, noise sigma on q (rad), or torque-limit fraction.
+    sample : int
+        Index of the sample in its group (seed index for noise).
+    factors : tuple
+        Plant factors on ``(m1, m2, m3, l3)`` (ones unless mismatch).
+    status : str
+        :attr:`simulate.SimulationResult.status`.
+    t_stop : float
+    final_error : float
+        |CP error| at T (m), nan when the run stopped early.
+    peak_error : float
+        max |CP error| over the run (m).
+    late_error : float
+        max |CP error| after the initial transient (t >= ``Setup.late``), m.
+    peak_torque : tuple
+        max |tau_1|, max |tau_2| applied (N m).
+    min_abs_rho : float
+        Smallest |rho| along the actual motion (m/s^2).
+    nfev : int
+    """
+
+    case: str
+    kind: str
+    level: float
+    sample: int
+    factors: tuple
+    status: str
+    t_stop: float
+    final_error: float
+    peak_error: float
+    late_error: float
+    peak_torque: tuple
+    min_abs_rho: float
+    nfev: int
+
+    @property
+    def completed(self):
+        return self.status == "completed"
+
+    @property
+    def singular(self):
+        """The run met the controller's singularity rho = 0."""
+        return self.status == "singular"
+
+
+def run(name, *, factors=None, noise=None, torque_limit=None, rtol=RTOL, method="DOP853", t_eval=None,
+        plan=None, max_nfev=MAX_NFEV):
+    """One closed-loop run of case ``name`` with the given perturbation.
+
+    Parameters
+    ----------
+    name : str
+        A case of :data:`CASES`.
+    factors : array_like (4,), optional
+        Plant factors on ``(m1, m2, m3, l3)`` (:func:`perturbed_arm`).
+    noise : callable, optional
+        ``measurement_noise`` (e.g. :class:`SensorNoise`).
+    torque_limit : float or pair, optional
+    rtol : float
+        ``rtol = atol``.
+    method : str
+    t_eval : array_like, optional
+        Output times (default: the case's).
+    plan : Plan, optional
+        Another plan to track (e.g. a window of the case's plan), same arm.
+
+    Returns
+    -------
+    SimulationResult
+    """
+
+    s = setup(name)
+    plant = None if factors is None else perturbed_arm(s.arm, factors)
+    plan = s.plan if plan is None else plan
+    t = s.t_eval if t_eval is None else t_eval
+    return simulate_tracking(s.arm, plan, s.q0, s.dq0, xi0=s.xi0, eta0=s.eta0, t_eval=t, rtol=rtol, atol=rtol,
+                             method=method, plant=plant, torque_limit=torque_limit, measurement_noise=noise,
+                             max_nfev=max_nfev)
+
+
+def summarize(name, result, *, kind, level=0.0, sample=0, factors=(1.0, 1.0, 1.0, 1.0)):
+    """The :class:`RunSummary` of a result of :func:`run`."""
+    s = setup(name)
+    err = np.linalg.norm(result.cp_error, axis=1)
+    late = result.t >= s.late
+    return RunSummary(
+        case=name, kind=kind, level=float(level), sample=int(sample), factors=tuple(float(f) for f in factors),
+        status=result.status, t_stop=float(result.t_stop),
+        final_error=float(err[-1]) if result.ok else float("nan"), peak_error=float(err.max()),
+        late_error=float(err[late].max()) if late.any() else float("nan"),
+        peak_torque=tuple(float(v) for v in np.abs(result.tau).max(axis=0)),
+        min_abs_rho=float(np.abs(result.rho).min()), nfev=int(result.nfev))
+
+
+# ----------------------------------------------------------------------------- progress
+
+class Progress:
+    """A one-line text progress indicator on stderr (no dependency).
+
+    ``Progress(total, enabled)``; ``step()`` after each run; ``close()``
+    prints one final line.  Disabled (the default in the book) it prints
+    nothing.
+    """
+
+    def __init__(self, total, enabled=False, label="robustness study", stream=None):
+        self.total, self.enabled, self.label = total, enabled, label
+        self.stream = sys.stderr if stream is None else stream
+        self.done, self.start = 0, time.perf_counter()
+
+    def step(self, n=1):
+        self.done += n
+        if self.enabled and (self.done == self.total or self.done % 10 == 0):
+            self.stream.write(f"\r{self.label}: {self.done}/{self.total} runs, "
+                              f"{time.perf_counter() - self.start:.1f} s")
+            self.stream.flush()
+
+    def close(self):
+        if self.enabled:
+            self.stream.write(f"\r{self.label}: {self.done}/{self.total} runs in "
+                              f"{time.perf_counter() - self.start:.1f} s\n")
+            self.stream.flush()
+
+
+# ----------------------------------------------------------------------------- the study
+
+@dataclass(frozen=True)
+class Study:
+    """The cached Monte Carlo study (see :func:`study`).
+
+    Attributes
+    ----------
+    nominal : dict
+        Case name -> unperturbed :class:`simulation.SimulationResult`.
+    free_peak : dict
+        Case name -> peak |tau_1|, |tau_2| of the nominal run (N m): the base of the limits.
+    mismatch, noise, limits : tuple of RunSummary
+    limit_results : dict
+        ``(case, fraction)`` -> SimulationResult of the torque-limit runs (for plots of rho and xi).
+    seconds : float
+        Wall time of the study.
+    """
+
+    nominal: dict
+    free_peak: dict
+    mismatch: tuple
+    noise: tuple
+    limits: tuple
+    limit_results: dict
+    seconds: float
+    settings: dict = field(default_factory=dict)
+
+    @property
+    def n_runs(self):
+        return len(self.mismatch) + len(self.noise) + len(self.limits)
+
+    def select(self, kind, case, level=None):
+        """Runs of one kind (``"mismatch"``, ``"noise"``, ``"limit"``) and case, optionally at one level."""
+        rows = getattr(self, {"mismatch": "mismatch", "noise": "noise", "limit": "limits"}[kind])
+        return [r for r in rows if r.case == case and (level is None or r.level == level)]
+
+    def rate(self, kind, case, level, what="completed"):
+        """Fraction of the runs at ``level`` with ``what`` (``"completed"`` or ``"singular"``) true."""
+        rows = self.select(kind, case, level)
+        return float(np.mean([getattr(r, what) for r in rows])) if rows else float("nan")
+
+    def table(self, kind, case):
+        """Per level, a dict: ``level``, ``n``, ``completed`` and ``singular`` fractions, ``median_final``,
+        ``max_final``, ``median_late``, ``max_late`` (CP errors of the completed runs, m), ``peak_tau``
+        (largest peak torques of the completed runs), ``min_rho`` (over all runs), ``statuses``."""
+        levels = sorted({r.level for r in self.select(kind, case)}, reverse=(kind == "limit"))
+        out = []
+        for lv in levels:
+            rows = self.select(kind, case, lv)
+            fin = np.array([r.final_error for r in rows if r.completed])
+            ok = [r.late_error for r in rows if r.completed]
+            out.append({
+                "level": lv, "n": len(rows), "completed": float(np.mean([r.completed for r in rows])),
+                "singular": float(np.mean([r.singular for r in rows])),
+                "median_final": float(np.median(fin)) if fin.size else float("nan"),
+                "max_final": float(fin.max()) if fin.size else float("nan"),
+                "median_late": float(np.median(ok)) if ok else float("nan"),
+                "max_late": float(max(ok, default=float("nan"))),
+                "peak_tau": tuple(float(max((r.peak_torque[k] for r in rows if r.completed), default=float("nan")))
+                                  for k in range(2)),
+                "min_rho": float(min(r.min_abs_rho for r in rows)),
+                "statuses": tuple(sorted({r.status for r in rows})),
+            })
+        return out
+
+
+_STUDY = {}
+
+
+def study(progress=False):
+    """The whole study, run once per process (seeded, deterministic) and cached.
+
+    Per case: the nominal run; ``MISMATCH_SAMPLES`` plants per level of
+    :data:`MISMATCH_LEVELS` (rtol :data:`RTOL`); ``NOISE_SEEDS`` noise
+    sequences per level of :data:`NOISE_LEVELS` (band-limited
+    :class:`SensorNoise` at :data:`SENSOR_RATE`, ``NOISE_METHOD`` at
+    ``NOISE_RTOL``); one run per torque limit of :data:`LIMIT_LEVELS` (a
+    fraction of the nominal run's peak torques).
+
+    Parameters
+    ----------
+    progress : bool
+        Print a one-line progress indicator on stderr while it runs (only the
+        first call runs anything).
+
+    Returns
+    -------
+    Study
+    """
+    if "study" not in _STUDY:
+        _STUDY["study"] = _run_study(progress=progress)
+    return _STUDY["study"]
+
+
+def _seed(*parts):
+    return [SEED, *parts]
+
+
+@disk_cached(ignore=("progress",))     # the chapter, the claims and the tests share one run
+def _run_study(*, progress):
+    start = time.perf_counter()
+    total = len(CASES) * (1 + len(MISMATCH_LEVELS) * MISMATCH_SAMPLES + len(NOISE_LEVELS) * NOISE_SEEDS
+                          + len(LIMIT_LEVELS))
+    bar = Progress(total, progress)
+    nominal, free_peak, mismatch, noise, limits, limit_results = {}, {}, [], [], [], {}
+    for ci, name in enumerate(CASES):
+        s = setup(name)
+        nom = run(name)
+        bar.step()
+        nominal[name] = nom
+        free_peak[name] = tuple(float(v) for v in np.abs(nom.tau).max(axis=0))
+        for li, level in enumerate(MISMATCH_LEVELS):
+            for k, f in enumerate(mismatch_factors(level, MISMATCH_SAMPLES, _seed(ci, 1, li))):
+                mismatch.append(summarize(name, run(name, factors=f), kind="mismatch", level=level, sample=k,
+                                          factors=f))
+                bar.step()
+        for li, sigma in enumerate(NOISE_LEVELS):
+            for k in range(NOISE_SEEDS):
+                n = SensorNoise(sigma, DQ_RATIO * sigma, SENSOR_RATE, s.plan.T, _seed(ci, 2, li, k))
+                r = run(name, noise=n, rtol=NOISE_RTOL, method=NOISE_METHOD)
+                noise.append(summarize(name, r, kind="noise", level=sigma, sample=k))
+                bar.step()
+        for frac in LIMIT_LEVELS:
+            r = run(name, torque_limit=tuple(frac * p for p in free_peak[name]))
+            limit_results[(name, frac)] = r
+            limits.append(summarize(name, r, kind="limit", level=frac))
+            bar.step()
+    bar.close()
+    settings = {"rtol": RTOL, "noise_method": NOISE_METHOD, "noise_rtol": NOISE_RTOL, "sensor_rate": SENSOR_RATE,
+                "dq_ratio": DQ_RATIO, "seed": SEED}
+    return Study(nominal, free_peak, tuple(mismatch), tuple(noise), tuple(limits), limit_results,
+                 time.perf_counter() - start, settings)
+
+
+# ----------------------------------------------------------------------------- checks
+
+@lru_cache(maxsize=None)
+@disk_cached
+def tolerance_check(n_mismatch=3, n_noise=1, rtol_ref=1e-9):
+    """Rerun a few study runs at ``rtol_ref`` and compare their numbers with the study's.
+
+    The first ``n_mismatch`` plants at the smallest mismatch level of each case (where every run
+    completes; near a singularity the status itself depends on the tolerance)
+    (DOP853 at ``rtol_ref``) and the first ``n_noise`` noise sequences at the
+    largest noise level of the zero-gravity case (DOP853 at ``100 * rtol_ref``:
+    the band-limited noise at 1e-9 would cost seconds).
+
+    Returns
+    -------
+    dict
+        ``final``, ``peak``, ``torque``, ``rho``: the largest relative
+        differences of final error, late error, peak torque and min |rho|;
+        ``status``: whether every status agreed; ``n``: runs compared.
+    """
+    st = study()
+    level = MISMATCH_LEVELS[0]
+    pairs = []
+    for ci, name in enumerate(CASES):
+        rows = st.select("mismatch", name, level)[:n_mismatch]
+        for r in rows:
+            ref = summarize(name, run(name, factors=r.factors, rtol=rtol_ref, max_nfev=10**6), kind="mismatch",
+                            level=level,
+                            factors=r.factors)
+            pairs.append((r, ref))
+    sigma = NOISE_LEVELS[-1]
+    ci = CASES.index("zero-gravity")
+    for r in st.select("noise", "zero-gravity", sigma)[:n_noise]:
+        n = SensorNoise(sigma, DQ_RATIO * sigma, SENSOR_RATE, setup("zero-gravity").plan.T,
+                        _seed(ci, 2, len(NOISE_LEVELS) - 1, r.sample))
+        ref = summarize("zero-gravity", run("zero-gravity", noise=n, rtol=100 * rtol_ref, max_nfev=10**6), kind="noise",
+                        level=sigma, sample=r.sample)
+        pairs.append((r, ref))
+
+    def rel(a, b):
+        a, b = np.asarray(a, float), np.asarray(b, float)
+        ok = np.isfinite(a) & np.isfinite(b)
+        return float(np.max(np.abs(a[ok] - b[ok]) / np.abs(b[ok]))) if ok.any() else 0.0
+
+    return {
+        "n": len(pairs),
+        "status": all(a.status == b.status for a, b in pairs),
+        "final": max(rel(a.final_error, b.final_error) for a, b in pairs),
+        "peak": max(rel(a.late_error, b.late_error) for a, b in pairs),
+        "torque": max(rel(a.peak_torque, b.peak_torque) for a, b in pairs),
+        "rho": max(rel(a.min_abs_rho, b.min_abs_rho) for a, b in pairs),
+    }
+
+
+@lru_cache(maxsize=None)
+@disk_cached
+def zoh_cost(window=0.5, sigma=NOISE_LEVELS[-1], seed=0, rtol_ref=1e-8):
+    """Cost of the same seeded samples held as ZOH (step capped at the hold) vs as the smooth spline.
+
+    Zero-gravity case on ``[0, window]`` (a :func:`planning.plan_window`),
+    :data:`NOISE_METHOD`; each hold at ``NOISE_RTOL`` and at ``rtol_ref`` (the
+    reference of its own kind).
+
+    Returns
+    -------
+    dict
+        ``nfev`` (hold -> evaluations at NOISE_RTOL), ``nfev_free`` (the same
+        window without noise), ``deviation`` (hold -> final |CP deviation from
+        the noise-free run| at ``rtol_ref``, m), ``error`` (hold -> relative
+        error of that deviation at NOISE_RTOL).
+    """
+
+    s = setup("zero-gravity")
+    plan = plan_window(s.plan, window)
+    t = np.linspace(0.0, window, 11)
+    out = {"nfev": {}, "error": {}, "deviation": {}}
+    free = run("zero-gravity", plan=plan, t_eval=t, rtol=NOISE_RTOL, method=NOISE_METHOD)
+    out["nfev_free"] = free.nfev
+    for hold in ("spline", "zoh"):
+        n = SensorNoise(sigma, DQ_RATIO * sigma, SENSOR_RATE, window, _seed(99, seed), hold=hold)
+        a = run("zero-gravity", plan=plan, t_eval=t, noise=n, rtol=NOISE_RTOL, method=NOISE_METHOD,
+                max_nfev=10**6)
+        b = run("zero-gravity", plan=plan, t_eval=t, noise=n, rtol=rtol_ref, method=NOISE_METHOD, max_nfev=10**6)
+        ea, eb = np.linalg.norm(a.cp_error[-1] - free.cp_error[-1]), np.linalg.norm(b.cp_error[-1] - free.cp_error[-1])
+        out["nfev"][hold] = a.nfev
+        out["error"][hold] = float(abs(ea - eb) / eb)
+        out["deviation"][hold] = float(eb)
+    return out

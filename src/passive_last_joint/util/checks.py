@@ -1,0 +1,118 @@
+"""Input validators shared by every layer: each raises a one-line ``ValueError`` naming the argument."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = ["PARAM_RTOL", "broadcast_finite", "broadcast_scalars", "check_K_g0", "check_tolerances", "close",
+           "duration", "finite", "trailing_vector", "vector"]
+
+
+def finite(name, value):
+    """``value`` as a float (scalar) or float array, all finite; ValueError naming ``name`` otherwise."""
+    if isinstance(value, float) or type(value) is int:  # scalars (np.float64 too), without numpy overhead
+        if not math.isfinite(value):
+            raise ValueError(f"{name} must be finite, got {value!r}")
+        return np.float64(value)
+    a = np.asarray(value, dtype=float)
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return a
+
+
+def vector(name, value, n, what="values"):
+    """A finite float array of shape (n,); ValueError naming the argument otherwise."""
+    if type(value) in (tuple, list) and len(value) == n and all(isinstance(v, float) or type(v) is int
+                                                                for v in value):
+        # short sequences of numbers (the planner's knots): plain Python checks are cheaper
+        if all(map(math.isfinite, value)):
+            return np.array(value, dtype=float)
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    a = np.asarray(value, dtype=float)
+    if a.shape != (n,):
+        raise ValueError(f"{name} must have {n} {what}, got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return a
+
+
+def broadcast_finite(**named):
+    """Float arrays, finite, broadcastable against each other; ValueError naming the culprit."""
+    out = [finite(name, v) for name, v in named.items()]
+    try:
+        np.broadcast_shapes(*(a.shape for a in out))
+    except ValueError:
+        shapes = ", ".join(f"{n} {a.shape}" for n, a in zip(named, out))
+        raise ValueError(f"arguments must broadcast against each other, got {shapes}") from None
+    return out
+
+
+def check_K_g0(K, g0):
+    """``(K, g0)`` as floats: ``K`` finite and > 0 (the CP distance), ``g0`` finite."""
+    K = float(finite("K", K))
+    g0 = float(finite("g0", g0))
+    if K <= 0:
+        raise ValueError(f"K must be > 0 (distance of the centre of percussion), got {K}")
+    return K, g0
+
+
+def trailing_vector(value, name, n=3, allowed=None):
+    """A finite float array with trailing axis of length ``n`` (or one of ``allowed``)."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be an array of numbers, got {value!r}") from None
+    ok = allowed if allowed is not None else (n,)
+    if arr.ndim == 0 or arr.shape[-1] not in ok:
+        want = " or ".join(f"(..., {k})" for k in ok)
+        raise ValueError(f"{name} must have shape {want}, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite")
+    return arr
+
+
+def broadcast_scalars(names, values):
+    """Broadcast finite float arrays; the error names the offending argument."""
+    arrs = []
+    for name, v in zip(names, values):
+        try:
+            a = np.asarray(v, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(f"{name} must be a number or an array of numbers, got {v!r}") from None
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"{name} must be finite")
+        arrs.append(a)
+    try:
+        return np.broadcast_arrays(*arrs)
+    except ValueError:
+        shapes = ", ".join(f"{n}: {a.shape}" for n, a in zip(names, arrs))
+        raise ValueError(f"arguments do not broadcast together ({shapes})") from None
+
+
+#: Relative tolerance of :func:`close` (a plan's K and g0 against an arm's).
+PARAM_RTOL = 1e-12
+
+
+def close(a, b):
+    """``|a - b| <= PARAM_RTOL max(|a|, |b|)``: the same physical parameter, up to round-off."""
+    return abs(a - b) <= PARAM_RTOL * max(abs(a), abs(b))
+
+
+def duration(T):
+    """``T`` as a float, finite and > 0; ValueError otherwise."""
+    try:
+        T = float(T)
+    except (TypeError, ValueError):
+        raise ValueError(f"T must be a number, got {T!r}") from None
+    if not math.isfinite(T) or T <= 0:
+        raise ValueError(f"T must be finite and > 0, got {T}")
+    return T
+
+
+def check_tolerances(rtol, atol):
+    """Integrator tolerances finite and > 0, or a one-line ValueError."""
+    for name, v in (("rtol", rtol), ("atol", atol)):
+        if not (np.isfinite(v) and v > 0):
+            raise ValueError(f"{name} must be finite and > 0, got {v!r}")

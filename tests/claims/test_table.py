@@ -1,0 +1,29 @@
+"""``claims.markdown_table``: the one claims table of every chapter."""
+
+from __future__ import annotations
+
+import pytest
+
+from passive_last_joint import claims
+
+
+def test_cell_escapes_pipes_and_line_breaks():
+    assert claims.cell("min |rho|\nat t") == r"min \|rho\| at t"
+
+
+def test_table_has_a_header_and_one_row_per_claim_in_registry_order():
+    ids = ("gains", "eq14")                      # asked out of order
+    lines = claims.markdown_table(ids).splitlines()
+    assert lines[0] == "| Claim | Where | Measured | Verdict |"
+    assert lines[1] == "|---|---|---|---|"
+    results = claims.evaluate(ids)
+    assert [r.id for r in results] == ["eq14", "gains"]
+    assert len(lines) == 2 + len(results)
+    for line, r in zip(lines[2:], results):
+        assert line.startswith(f"| {claims.cell(r.claim)} |") and line.endswith(f"| {r.verdict} |")
+        assert line.count(" | ") == 3            # four cells: escaped pipes do not split one
+
+
+def test_unknown_claim_id_is_refused():
+    with pytest.raises(ValueError, match="unknown claim id"):
+        claims.markdown_table(("no-such-claim",))

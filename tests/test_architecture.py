@@ -1,0 +1,105 @@
+"""The layout of ARCHITECTURE.md, checked: no import cycle, no private name across subpackages, short modules.
+
+The layers themselves are import-linter's contracts in ``pyproject.toml`` (``lint-imports`` in
+``make test``); these tests check what a contract cannot.  Each reads the package's own files.
+"""
+
+from __future__ import annotations
+
+import ast
+import subprocess
+from pathlib import Path
+
+import grimp
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGE = ROOT / "src" / "passive_last_joint"
+MAX_LINES = 700
+
+
+def _modules():
+    for path in sorted(PACKAGE.rglob("*.py")):
+        parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+        name = ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+        yield name, path
+
+
+def _subpackage(module):
+    """``passive_last_joint.planning.rho`` -> ``planning``; top-level modules are their own room."""
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else ""
+
+
+def _resolve(module, path, node):
+    """Absolute name of the module an ``ImportFrom`` reads from."""
+    if node.level == 0:
+        return node.module or ""
+    package = module.split(".") if path.name == "__init__.py" else module.split(".")[:-1]
+    base = package[: len(package) - node.level + 1]
+    return ".".join(base + ([node.module] if node.module else []))
+
+
+def test_no_import_cycle_at_any_depth():
+    """grimp follows imports inside functions too: a cycle hidden in a function body is a cycle."""
+    graph = grimp.build_graph("passive_last_joint")
+    edges = {m: graph.find_modules_directly_imported_by(m) for m in graph.modules}
+    state, stack, cycles = {}, [], []
+
+    def visit(m):
+        state[m] = 1
+        stack.append(m)
+        for n in sorted(edges[m]):
+            if state.get(n) == 1:
+                cycles.append(stack[stack.index(n):] + [n])
+            elif n not in state:
+                visit(n)
+        stack.pop()
+        state[m] = 2
+
+    for m in sorted(edges):
+        if m not in state:
+            visit(m)
+    # a package's __init__ importing its own modules is how it exports them, not a cycle of code
+    real = [c for c in cycles if not all(a.startswith(b + ".") or b.startswith(a + ".") for a, b in zip(c, c[1:]))]
+    assert not real, "import cycles: " + "; ".join(" -> ".join(c) for c in real)
+
+
+def test_no_private_name_crosses_a_subpackage():
+    bad = []
+    for module, path in _modules():
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        aliases = {}
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom):
+                source = _resolve(module, path, node)
+                if not source.startswith("passive_last_joint"):
+                    continue
+                for a in node.names:
+                    target = f"{source}.{a.name}"
+                    aliases[a.asname or a.name] = target
+                    if a.name.startswith("_") and _subpackage(source) != _subpackage(module):
+                        bad.append(f"{module} imports {a.name} from {source}")
+        for node in ast.walk(tree):
+            if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.attr.startswith("_")
+                    and not node.attr.startswith("__") and node.value.id in aliases):
+                target = aliases[node.value.id]
+                if _subpackage(target) != _subpackage(module):
+                    bad.append(f"{module} uses {node.value.id}.{node.attr} ({target})")
+    assert not bad, "\n".join(bad)
+
+
+@pytest.mark.parametrize("module,path", list(_modules()), ids=[m for m, _ in _modules()])
+def test_module_is_short_and_says_what_it_is_for(module, path):
+    text = path.read_text(encoding="utf-8")
+    n = text.count("\n")
+    assert n <= MAX_LINES, f"{module} has {n} lines (at most {MAX_LINES})"
+    assert ast.get_docstring(ast.parse(text)), f"{module} has no module docstring"
+
+
+def test_nothing_cites_a_design_document_outside_the_repository():
+    files = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
+    stale = [f for f in files if f != "tests/test_architecture.py" and (ROOT / f).is_file()
+             and "DESIGN.md" in (ROOT / f).read_text(encoding="utf-8", errors="ignore")]
+    assert not stale, f"files citing DESIGN.md (the repository's map is ARCHITECTURE.md): {stale}"
+    assert (ROOT / "ARCHITECTURE.md").is_file()
