@@ -60,9 +60,7 @@ def test_no_import_cycle_at_any_depth():
     for m in sorted(edges):
         if m not in state:
             visit(m)
-    # a package's __init__ importing its own modules is how it exports them, not a cycle of code
-    real = [c for c in cycles if not all(a.startswith(b + ".") or b.startswith(a + ".") for a, b in zip(c, c[1:]))]
-    assert not real, "import cycles: " + "; ".join(" -> ".join(c) for c in real)
+    assert not cycles, "import cycles: " + "; ".join(" -> ".join(c) for c in cycles)
 
 
 def test_no_private_name_crosses_a_subpackage():
@@ -97,9 +95,13 @@ def test_module_is_short_and_says_what_it_is_for(module, path):
     assert ast.get_docstring(ast.parse(text)), f"{module} has no module docstring"
 
 
-def test_nothing_cites_a_design_document_outside_the_repository():
+#: Documents that live outside the repository (the steering side's notes): nothing here may cite them.
+OUTSIDE = ("DESIGN.md", "TOOLCHAIN.md", "../shared")
+
+
+def test_nothing_cites_a_document_outside_the_repository():
     files = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
-    stale = [f for f in files if f != "tests/test_architecture.py" and (ROOT / f).is_file()
-             and "DESIGN.md" in (ROOT / f).read_text(encoding="utf-8", errors="ignore")]
-    assert not stale, f"files citing DESIGN.md (the repository's map is ARCHITECTURE.md): {stale}"
+    stale = [(f, name) for f in files if f != "tests/test_architecture.py" and (ROOT / f).is_file()
+             for name in OUTSIDE if name in (ROOT / f).read_text(encoding="utf-8", errors="ignore")]
+    assert not stale, f"files citing documents outside the repository (its map is ARCHITECTURE.md): {stale}"
     assert (ROOT / "ARCHITECTURE.md").is_file()

@@ -21,6 +21,7 @@ from .derivation import linearization as S
 from .planning import LinkState, plan_via
 from .robots import Arm3R
 from .robots.gravity import G
+from .util.checks import one_of
 
 LENGTHS = (1.5, 1.5, 1.0)
 K_PAPER = 2.0 * LENGTHS[2] / 3.0
@@ -220,6 +221,4 @@ def printed_boundary_conditions(kind):
         "hanging": [[x, y - K], [0, 0], [0, -xi], [0, -eta]],
         "intermediate_theta0": [[x + K, y], [dx, dy + K * dth], [xi, -g0], [eta + g0 * dth, xi * dth]],
     }
-    if kind not in table:
-        raise ValueError(f"kind must be one of {sorted(table)}, got {kind!r}")
-    return sp.Matrix(table[kind])
+    return sp.Matrix(table[one_of("kind", kind, sorted(table))])

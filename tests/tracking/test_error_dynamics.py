@@ -113,7 +113,7 @@ def test_step_info_needs_an_explicit_horizon():
     sys = an.reference_system(PAPER_GAINS)
     auto = ct.step_info(sys)
     explicit = ct.step_info(sys, np.linspace(0, 10, 10001))
-    assert np.isnan(auto["SettlingTime"])          # the python-control 0.10.2 trap (TOOLCHAIN.md)
+    assert np.isnan(auto["SettlingTime"])          # the python-control 0.10.2 trap: step_info stops at 3.45 s
     assert explicit["SettlingTime"] == pytest.approx(4.543, abs=2e-3)
     assert explicit["Overshoot"] == pytest.approx(0.0, abs=1e-9)
 

@@ -38,6 +38,7 @@ def test_second_call_loads_and_arguments_are_part_of_the_key(counted, monkeypatc
 
 
 def test_a_change_of_the_sources_makes_entries_stale(counted, monkeypatch, tmp_path):
+    """Pins down the private key of the cache (``_environment_key``): another key, a stale entry."""
     square, calls = counted
     monkeypatch.setenv(_cache.ENV, str(tmp_path))
     square(5)

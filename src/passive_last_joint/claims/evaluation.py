@@ -5,30 +5,20 @@ from __future__ import annotations
 from functools import lru_cache
 
 from ..util.cache import disk_cached
+from . import figures, flatness, free_parameters, gravity, linearization, regularity, robots, robustness, zero_gravity
 from .registry import ClaimResult
 
 __all__ = ["SECTIONS", "all_claims", "evaluate", "result"]
 
 #: The section modules, in the order of the report: each defines a tuple ``CLAIMS``.
-SECTIONS = ("linearization", "figures", "regularity", "zero_gravity", "gravity", "flatness", "free_parameters",
-            "robustness", "robots")
-
-
-def _sections():
-    from . import (figures, flatness, free_parameters, gravity, linearization, regularity, robots, robustness,
-                   zero_gravity)
-
-    found = {"linearization": linearization, "figures": figures, "regularity": regularity,
-             "zero_gravity": zero_gravity, "gravity": gravity, "flatness": flatness,
-             "free_parameters": free_parameters, "robustness": robustness, "robots": robots}
-    return [found[name] for name in SECTIONS]
+SECTIONS = (linearization, figures, regularity, zero_gravity, gravity, flatness, free_parameters, robustness, robots)
 
 
 @lru_cache(maxsize=None)
 def all_claims():
     """Every claim, section by section in the order of :data:`SECTIONS`."""
     out = []
-    for section in _sections():
+    for section in SECTIONS:
         out.extend(section.CLAIMS)
     ids = [c.id for c in out]
     dup = {i for i in ids if ids.count(i) > 1}

@@ -173,7 +173,7 @@ def closed_loop_expressions():
     from .arm3r import derive_arm_model
 
     model = derive_arm_model()
-    q, dq = sp.Matrix(model.q), sp.Matrix(model.dq)
+    dq = sp.Matrix(model.dq)
     xi, eta = S.xi, S.eta
     yd = [[sp.Symbol(f"yd_{k}{i}", real=True) for i in range(2)] for k in range(5)]
     gains = sp.symbols("f_3 f_2 f_1 f_0", real=True)

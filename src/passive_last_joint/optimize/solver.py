@@ -37,6 +37,7 @@ from scipy.optimize import minimize
 
 from ..planning import LinkState, Plan, plan_via
 from ..planning.time_scaling import TimeScaledPlan, plan_time_scaled
+from ..util.checks import one_of
 from .metrics import PlanMetrics, _check_arm, _grid, _knot_rho, _sin2_q2, _torques, plan_metrics
 
 __all__ = ["OBJECTIVES", "FREE_GROUPS", "OptimizationResult", "minimize_torques", "optimize_plan",
@@ -246,8 +247,7 @@ def minimize_torques(build, x0, arm, *, names=None, scale=None, bounds=None, obj
     -------
     OptimizationResult
     """
-    if objective not in OBJECTIVES:
-        raise ValueError(f"objective must be one of {OBJECTIVES}, got {objective!r}")
+    one_of("objective", objective, OBJECTIVES)
     x0 = np.asarray(x0, dtype=float)
     if x0.ndim != 1 or x0.size == 0 or not np.all(np.isfinite(x0)):
         raise ValueError(f"x0 must be a non-empty finite 1-D array, got {x0!r}")

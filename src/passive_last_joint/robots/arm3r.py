@@ -30,7 +30,7 @@ from ..maps.generated import task_space_torque_arrays
 from ..util.arrays import evaluate_blocked
 from ..util.cache import lambdified
 from ..util.checks import broadcast_scalars, trailing_vector
-from .base import _REACH_TOL, PassiveLastJointArm, _check_g0_and_elbow
+from .base import _REACH_TOL, PassiveLastJointArm, _check_g0_and_elbow, _evaluate_matrix
 
 __all__ = ["Arm3R"]
 
@@ -59,13 +59,8 @@ def _numeric():
 
 
 def _evaluate(name, q, dq, params):
-    """Evaluate lambdified matrix ``name`` and stack its entries on trailing axes."""
-    func, shape = _numeric()[name]
-    lead = np.broadcast_shapes(q.shape[:-1], dq.shape[:-1])
-    entries = func(*np.moveaxis(q, -1, 0), *np.moveaxis(dq, -1, 0), *params)
-    # Constant entries come back as Python scalars: broadcast them.
-    out = np.stack([np.broadcast_to(np.asarray(e, dtype=float), lead) for e in entries], axis=-1)
-    return out.reshape(lead + ((shape[0],) if shape[1] == 1 else shape))
+    """Evaluate the lambdified matrix ``name`` of the 3R arm, entries on trailing axes."""
+    return _evaluate_matrix(*_numeric()[name], q, dq, params)
 
 
 def _positive_triple(value, name):

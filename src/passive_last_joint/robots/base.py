@@ -41,6 +41,19 @@ def _matvec(A, x):
     return np.einsum("...ij,...j->...i", A, x)
 
 
+
+def _evaluate_matrix(func, shape, q, dq, params):
+    """A lambdified matrix ``func(q..., dq..., params...)`` of ``shape``, its entries stacked on trailing axes.
+
+    ``q`` and ``dq`` have shape ``(..., n)``; the result ``(...) + shape`` (a column vector comes
+    back as ``(..., rows)``).  Constant entries come back from lambdify as Python scalars: they
+    are broadcast.
+    """
+    lead = np.broadcast_shapes(q.shape[:-1], dq.shape[:-1])
+    entries = func(*np.moveaxis(q, -1, 0), *np.moveaxis(dq, -1, 0), *params)
+    out = np.stack([np.broadcast_to(np.asarray(e, dtype=float), lead) for e in entries], axis=-1)
+    return out.reshape(lead + ((shape[0],) if shape[1] == 1 else shape))
+
 class PassiveLastJointArm:
     """What planning and simulation need from a planar arm with a passive last revolute joint.
 

@@ -27,7 +27,7 @@ import numpy as np
 
 from ..derivation.chain import check_joint_types, derive_chain_model
 from ..util.checks import broadcast_scalars, trailing_vector
-from .base import _REACH_TOL, PassiveLastJointArm, _check_g0_and_elbow
+from .base import _REACH_TOL, PassiveLastJointArm, _check_g0_and_elbow, _evaluate_matrix
 
 __all__ = ["PlanarChain", "RestToRest", "arm_4r", "gantry"]
 
@@ -108,11 +108,8 @@ def _chain_numeric(types):
 
 
 def _chain_eval(types, name, q, dq, params):
-    func, shape = _chain_numeric(types)[name]
-    lead = np.broadcast_shapes(q.shape[:-1], dq.shape[:-1])
-    entries = func(*np.moveaxis(q, -1, 0), *np.moveaxis(dq, -1, 0), *params)
-    out = np.stack([np.broadcast_to(np.asarray(e, dtype=float), lead) for e in entries], axis=-1)
-    return out.reshape(lead + ((shape[0],) if shape[1] == 1 else shape))
+    """Evaluate the lambdified matrix ``name`` of the chain ``types``, entries on trailing axes."""
+    return _evaluate_matrix(*_chain_numeric(types)[name], q, dq, params)
 
 
 @dataclass(frozen=True)
@@ -292,7 +289,7 @@ class PlanarChain(PassiveLastJointArm):
 
     def _sub_base(self, qr):
         """Position of joint ``n - 2`` and the orientation of its frame for redundant joints ``qr``."""
-        n, r = self.n_joints, self.n_joints - 3
+        r = self.n_joints - 3
         lead = qr.shape[:-1]
         q = np.concatenate([qr, np.zeros(lead + (3,))], axis=-1)
         base = self.joint_points(q)[..., r, :]

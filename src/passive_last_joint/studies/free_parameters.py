@@ -5,7 +5,6 @@ The optimiser is :mod:`optimize`; here it runs on the paper's cases (cached on d
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -16,6 +15,7 @@ from ..optimize import optimize_plan, optimize_time_scaled, plan_metrics
 from ..planning import LinkState, SingularPlanError, plan_transfer, plan_via
 from ..planning.time_scaling import plan_time_scaled
 from ..util.cache import disk_cached
+from ..util.checks import one_of
 
 __all__ = ["CASE_NAMES", "case_optimum", "Wandering", "wandering", "time_scaling_comparison", "time_scaled_optimum",
            "STRAIGHT_LINE", "STRAIGHT_VIA", "STRAIGHT_XI", "straight_line_study"]
@@ -30,8 +30,7 @@ CASE_NAMES = {"zero": "ZERO_GRAVITY", "fast": "INVERTED_FAST", "slow": "INVERTED
 def case_optimum(name, objective="peak"):
     """:func:`optimize_plan` of a paper case (``"zero"``, ``"fast"``, ``"slow"``, ``"swing"``) over its
     ``xi`` and ``eta`` with the defaults (margin = the paper plan's min |rho|), cached."""
-    if name not in CASE_NAMES:
-        raise ValueError(f"name must be one of {sorted(CASE_NAMES)}, got {name!r}")
+    one_of("name", name, sorted(CASE_NAMES))
     case = getattr(paper, CASE_NAMES[name])
     return optimize_plan(paper.case_plan(case), paper.case_arm(case), objective=objective)
 

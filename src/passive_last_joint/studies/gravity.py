@@ -31,6 +31,7 @@ from .. import paper
 from ..maps import flat as F
 from ..planning import LinkState, SingularPlanError, plan_transfer
 from ..simulation import initial_state_on_plan, simulate_open_loop, simulate_tracking
+from ..util.checks import one_of
 
 __all__ = [
     "CASES", "case", "trajectory", "torque_peaks", "torque_reduction", "open_loop", "goal_errors",
@@ -49,9 +50,7 @@ _SIM_POINTS = {"fast": 201, "slow": 501, "swing": 161}
 
 
 def _name(name):
-    if name not in CASES:
-        raise ValueError(f"case must be one of {sorted(CASES)}, got {name!r}")
-    return name
+    return one_of("case", name, sorted(CASES))
 
 
 @lru_cache(maxsize=None)

@@ -19,6 +19,7 @@ from ..planning import LinkState, plan_transfer
 from ..robots import Arm3R, PlanarChain, RestToRest, arm_4r, g0_tilted, gantry
 from ..simulation import simulate_tracking_arm
 from ..tracking.error_dynamics import free_response, predicted_cp_error
+from ..util.checks import one_of
 
 __all__ = ["TILT_DEG", "CASES", "Q1_GOAL_DEG", "Q1_START_ERROR_DEG", "case", "NominalRun", "nominal", "TrackingRun",
            "tracking"]
@@ -51,9 +52,7 @@ _POINTS = {"gantry": 1001, "4r": 501, "tilted": 401}
 
 
 def _case_name(name):
-    if name not in CASES:
-        raise ValueError(f"case must be one of {sorted(CASES)}, got {name!r}")
-    return name
+    return one_of("case", name, sorted(CASES))
 
 
 @lru_cache(maxsize=None)

@@ -22,6 +22,7 @@ from ..planning import RHO_RTOL, LinkState, boundary_conditions, plan_transfer
 from ..planning.resultant import acceleration_polynomials, basis_coefficients, direct_common_roots
 from ..planning.rho import min_abs_rho_batch
 from ..planning.zero_gravity import cp_geometry, zero_gravity_resultant
+from ..util.checks import one_of
 
 __all__ = ["PaperConditions", "paper_conditions", "paper_line_xi_g", "SingularityMap", "singularity_map",
            "goal_position_map", "Task", "FAMILIES", "sample_tasks", "task_verdicts", "batch_verdicts",
@@ -266,8 +267,7 @@ def sample_tasks(family, n, rng, *, K=paper.K_PAPER):
     -------
     list of Task
     """
-    if family not in FAMILIES:
-        raise ValueError(f"family must be one of {list(FAMILIES)}, got {family!r}")
+    one_of("family", family, list(FAMILIES))
     out = []
     while len(out) < n:
         T = rng.uniform(1.0, 10.0)

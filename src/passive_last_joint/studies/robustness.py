@@ -52,7 +52,6 @@ per sample.
 
 from __future__ import annotations
 
-import math
 import sys
 import time
 from dataclasses import dataclass, field
@@ -64,6 +63,7 @@ from ..planning import plan_window
 from ..robots import Arm3R
 from ..simulation import SensorNoise, initial_state_on_plan, simulate_tracking
 from ..util.cache import disk_cached
+from ..util.checks import one_of
 from . import gravity as gc
 from . import zero_gravity as zg
 
@@ -127,15 +127,13 @@ class Setup:
 @lru_cache(maxsize=None)
 def setup(name):
     """The case ``"zero-gravity"`` (chapter 5's tracking test) or ``"inverted-slow"`` (cached)."""
-
+    one_of("case", name, CASES)
     if name == "zero-gravity":
         plan, arm = zg.case()
         q0, dq0, xi0, eta0 = zg.tracking_start(arm), np.zeros(3), -0.1, 0.0
-    elif name == "inverted-slow":
+    else:
         plan, arm = gc.case("slow")
         q0, dq0, xi0, eta0 = initial_state_on_plan(arm, plan)
-    else:
-        raise ValueError(f"case must be one of {CASES}, got {name!r}")
     t = np.linspace(0.0, plan.T, _POINTS[name])
     return Setup(name, plan, arm, np.asarray(q0, float), np.asarray(dq0, float), float(xi0), float(eta0), t,
                  _LATE[name])

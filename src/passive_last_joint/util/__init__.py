@@ -10,7 +10,8 @@ Nothing here knows about robots or the paper; every other subpackage may use it.
 from .arrays import evaluate_blocked
 from .cache import ENV, disk_cached, fingerprint_files, lambdified
 from .checks import (broadcast_finite, broadcast_scalars, check_K_g0, check_tolerances, close, duration, finite,
-                     trailing_vector, vector)
+                     one_of, trailing_vector, vector)
 
 __all__ = ["ENV", "broadcast_finite", "broadcast_scalars", "check_K_g0", "check_tolerances", "close", "disk_cached",
-           "duration", "evaluate_blocked", "finite", "fingerprint_files", "lambdified", "trailing_vector", "vector"]
+           "duration", "evaluate_blocked", "finite", "fingerprint_files", "lambdified", "one_of", "trailing_vector",
+           "vector"]

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 __all__ = ["PARAM_RTOL", "broadcast_finite", "broadcast_scalars", "check_K_g0", "check_tolerances", "close",
-           "duration", "finite", "trailing_vector", "vector"]
+           "duration", "finite", "one_of", "trailing_vector", "vector"]
 
 
 def finite(name, value):
@@ -116,3 +116,10 @@ def check_tolerances(rtol, atol):
     for name, v in (("rtol", rtol), ("atol", atol)):
         if not (np.isfinite(v) and v > 0):
             raise ValueError(f"{name} must be finite and > 0, got {v!r}")
+
+
+def one_of(name, value, options):
+    """``value`` if it is one of ``options`` (a name of a case, a family, an objective ...), else a ValueError."""
+    if value not in options:
+        raise ValueError(f"{name} must be one of {', '.join(repr(o) for o in options)}, got {value!r}")
+    return value

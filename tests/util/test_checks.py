@@ -1,0 +1,68 @@
+"""The shared validators: each accepts good input unchanged and refuses bad input with one line naming it."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from passive_last_joint.util import checks
+
+
+def _one_line(excinfo, name):
+    text = str(excinfo.value)
+    assert "\n" not in text and name in text
+    return text
+
+
+def test_finite_and_vector():
+    assert checks.finite("x", 2) == 2.0
+    np.testing.assert_array_equal(checks.vector("xi", (1, 2.5), 2), [1.0, 2.5])
+    for bad in (math.nan, math.inf):
+        with pytest.raises(ValueError) as e:
+            checks.finite("x", bad)
+        _one_line(e, "x")
+    with pytest.raises(ValueError) as e:
+        checks.vector("xi", [1.0, 2.0, 3.0], 2)
+    assert "2 values" in _one_line(e, "xi")
+
+
+def test_broadcasting_checks_name_the_culprit():
+    a, b = checks.broadcast_finite(x=[1.0, 2.0], y=3.0)
+    assert a.shape == (2,) and b.shape == ()
+    with pytest.raises(ValueError) as e:
+        checks.broadcast_finite(x=[1.0, 2.0], y=[1.0, 2.0, 3.0])
+    _one_line(e, "y")
+    with pytest.raises(ValueError) as e:
+        checks.trailing_vector(np.zeros((4, 2)), "q", 3)
+    assert "(..., 3)" in _one_line(e, "q")
+
+
+def test_parameters_and_durations():
+    assert checks.check_K_g0(2, 0) == (2.0, 0.0)
+    with pytest.raises(ValueError) as e:
+        checks.check_K_g0(0.0, 9.81)
+    _one_line(e, "K")
+    assert checks.duration("10") == 10.0
+    for bad in (0.0, -1.0, math.inf, "ten"):
+        with pytest.raises(ValueError) as e:
+            checks.duration(bad)
+        _one_line(e, "T")
+    with pytest.raises(ValueError) as e:
+        checks.check_tolerances(1e-9, 0.0)
+    _one_line(e, "atol")
+
+
+def test_close_is_relative_to_the_larger_value():
+    assert checks.close(2 / 3, 2.0 * 1.0 / 3.0)
+    assert checks.close(0.0, 0.0)
+    assert not checks.close(1.0, 1.0 + 1e-9)
+    assert not checks.close(0.0, 1e-300)
+
+
+def test_one_of():
+    assert checks.one_of("case", "fast", ("fast", "slow")) == "fast"
+    with pytest.raises(ValueError) as e:
+        checks.one_of("case", "medium", ("fast", "slow"))
+    assert _one_line(e, "case") == "case must be one of 'fast', 'slow', got 'medium'"
