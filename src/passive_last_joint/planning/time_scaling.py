@@ -1,58 +1,15 @@
 """Path and timing law separated (section 6.1): a cubic CP path ``p(s)`` and a septic timing law ``s(t)``.
 
-Section 6.1 of De Luca and Oriolo (2002) suggests replacing the 7th-degree
-time polynomials (25) by a low-order path ``y = p(s)`` of the centre of
-percussion that meets *geometric (directional)* boundary conditions, and a
-scalar timing law ``s = s(t)`` that meets the remaining differential ones.
-This module implements that suggestion for rest-to-rest transfers.
-
-Boundary conditions.  With ``y(t) = p(s(t))`` the chain rule gives
-
-.. math::
-
-    \\dot y = p' \\dot s, \\quad
-    \\ddot y = p'' \\dot s^2 + p' \\ddot s, \\quad
-    y^{[3]} = p''' \\dot s^3 + 3 p'' \\dot s \\ddot s + p' s^{[3]},
-
-    y^{[4]} = p'''' \\dot s^4 + 6 p''' \\dot s^2 \\ddot s + p'' (3 \\ddot s^2 + 4 \\dot s s^{[3]}) + p' s^{[4]}
-
-(:func:`chain_rule`, derived with SymPy).  At a rest state the flat
-coordinates of (13), (14), (16), (19) are ``y = (x, y) + K e``, ``dy = 0``,
-``ddy = A = R(theta) (xi, -g0 cos theta)`` (so ``A + g0 e_y = rho e``, with
-``e = (cos theta, sin theta)``) and ``y3 = eta e``.  Since ``p' != 0``,
-``dy = 0`` forces ``ds = 0`` and then ``ddy = p' dds``, ``y3 = p' s3``: both
-must be parallel to the path tangent.  Hence, at each end:
-
-* ``A != 0``: the path leaves (or reaches) the knot along ``A`` -- in zero
-  gravity along the link axis -- and ``eta e`` must be parallel to ``A``
-  (with gravity and a non-vertical link this forces ``eta = 0``); with the
-  tangent ``p'(0) = alpha u`` (``u = A / |A|``, ``alpha > 0`` free) the timing
-  law gets ``dds(0) = |A| / alpha > 0``, ``s3(0) = (eta e . u) / alpha``; at
-  the goal ``p'(1) = -alpha_g u_g`` so that ``dds(T) = -|A_g| / alpha_g < 0``
-  (``s`` approaches 1 from below);
-* ``A = 0`` (e.g. an upright rest with ``xi = 0``) and ``eta != 0``: the
-  tangent is along ``eta e`` and ``dds = 0``, ``s3 = |eta| / alpha > 0``;
-* ``A = 0`` and ``eta = 0``: the direction is free; the chord is used.
-
-The timing law then has 8 conditions (``s = 0, 1`` and ``ds = 0`` at the
-ends, ``dds`` and ``s3`` as above): it is itself the septic (25) in ``s``
-(:func:`maps.septic.septic_coefficients`), and the path is the cubic Hermite curve
-with the two tangents.
-
-Regularity.  By (24), ``rho^2 = |p'' ds^2 + p' dds + g0 e_y|^2``.  With
-``g0 = 0`` it vanishes only where ``p''`` is parallel to ``p'`` and
-``p'' ds^2 = -p' dds``: along a straight path (``p'' || p'``) the
-acceleration reverses and ``rho`` must vanish -- the straight-line singularity
-of section 5.1.  On a curved path the link, which in zero gravity points
-along the CP acceleration ``p'' ds^2 + p' dds``, turns from the forward
-tangent (accelerating) through the normal to the backward tangent
-(decelerating): relative to the path it turns by 180 degrees, so its net
-rotation is the heading change of the path plus or minus 180 degrees.
-
-The CP trajectory is a polynomial of degree 21 in time;
-:meth:`TimeScaledPlan.min_abs_rho` finds the minimum of ``rho^2`` (degree 38)
-from the roots of its derivative, by Chebyshev interpolation of degree 40 on
-[0, 1] (exact up to rounding, like :meth:`planning.Plan.min_abs_rho`).
+Section 6.1 suggests replacing the time polynomials (25) by a low-order path ``y = p(s)`` of
+the centre of percussion with geometric boundary conditions and a scalar timing law
+``s = s(t)`` with the differential ones.  For rest-to-rest transfers the chain rule
+(:func:`chain_rule`, SymPy) forces the path to leave and reach each knot along the CP
+acceleration ``A = R(theta) (xi, -g0 cos theta)`` (:func:`end_directions`); the timing law is
+then itself the septic (25) in ``s`` and the path the cubic Hermite curve with the two
+tangents (:func:`plan_time_scaled`).  The CP trajectory has degree 21 in time, and
+:meth:`TimeScaledPlan.min_abs_rho` minimises ``rho^2`` (degree 38) exactly up to rounding,
+by Chebyshev interpolation of degree 40.  The derivation, and why a straight path must meet
+rho = 0, are in chapter 9.
 """
 
 from __future__ import annotations

@@ -1,53 +1,20 @@
-"""Robustness of the tracking law (26): model mismatch, measurement noise, torque limits.
+"""Chapter 10: robustness of the tracking law (26) to model mismatch, measurement noise and torque limits.
 
-A Monte Carlo study of :func:`simulation.simulate_tracking` on two of the
-paper's cases (chapter 10 and :mod:`claims.robustness` read it from here):
+A seeded Monte Carlo study of :func:`simulation.simulate_tracking` on two of the paper's
+cases (chapter 10 and :mod:`claims.robustness` read it from here): ``"zero-gravity"``, the
+tracking test of section 5.1.1 from ``paper.TRACKING_START``, and ``"inverted-slow"``, the
+slow inverted transfer of section 5.2.1 started on the plan.  One perturbation at a time:
 
-- ``"zero-gravity"``: the tracking test of section 5.1.1 (chapter 5): the
-  transfer of Figs. 4-6 started off-path at ``paper.TRACKING_START``, at rest,
-  ``xi(0) = -0.1``, ``eta(0) = 0``, all poles at -2;
-- ``"inverted-slow"``: the slow transfer between inverted equilibria of
-  section 5.2.1 (T = 5 s, chapter 6), started on the plan.
+(a) model mismatch: the plant's ``m1, m2, m3`` and ``l3`` (which moves its centre of mass,
+    inertia and ``K`` together: thin rods) each scaled by a factor uniform on
+    ``[1 - level, 1 + level]``, the controller keeping the paper's model;
+(b) measurement noise on ``(q, dq)``: :class:`simulation.SensorNoise`, as a cubic B-spline
+    through seeded samples, since a zero-order hold makes an adaptive solver reject steps at
+    every jump (:func:`zoh_cost` measures it);
+(c) torque limits at a fraction of the unperturbed run's peak torques.
 
-Three kinds of perturbation, one at a time:
-
-(a) **Model mismatch.**  The controller keeps the paper's model; the driven
-    plant is an :class:`robots.Arm3R` with its masses ``m1, m2, m3`` and the
-    length ``l3`` of the passive link each multiplied by an independent factor
-    drawn uniformly from ``[1 - level, 1 + level]``.  The links stay thin
-    uniform rods, so the ``l3`` factor changes, consistently, the position of
-    the last link's centre of mass (``l3/2``), its inertia ``m3 l3^2 / 12``
-    and its centre of percussion ``K = 2 l3 / 3`` by the same factor: the
-    controller puts the CP at the model's ``K`` while the plant's passive link
-    turns about its own.  ``l1`` and ``l2`` are not perturbed: the kinematics
-    are calibrated, so the measured ``(x, y, theta)`` are exact and the CP
-    error reported is that of the planned point of the link (at the model's
-    ``K`` from the passive joint).  ``I3`` and ``K`` cannot be perturbed
-    independently of each other with :class:`robots.Arm3R` (it has no separate
-    inertia parameter).
-(b) **Measurement noise.**  :class:`SensorNoise` on the joint readings
-    ``(q, dq)`` through the ``measurement_noise`` hook of
-    :func:`simulation.simulate_tracking`; the compensator ``(xi, eta)`` is the
-    controller's own state and is not measured.
-(c) **Actuator limits.**  ``torque_limit`` at a fraction of the peak torques
-    of the unperturbed run ("free peak"), per joint.
-
-Everything is seeded (``numpy.random.default_rng`` with fixed seeds) and
-cached per process: :func:`study` runs once, and the chapter and the claims
-read the same object, so the numbers are identical across processes.
-
-Noise and adaptive steps.  An ODE solver with error control integrates a
-right-hand side honestly only if it is a deterministic function of time that
-it can resolve.  A zero-order-hold (piecewise-constant) sequence is
-deterministic, and with the step capped at the hold time
-(``SensorNoise.period``) no sample is stepped over, but every jump makes the
-error estimator reject steps until the jump is bracketed: on the 10 s case
-that costs 10-40 times the evaluations of the noise-free run, and at a loose
-tolerance the result is no longer accurate (:func:`zoh_cost` measures it).
-The study therefore uses the *band-limited* form of the same seeded samples
-(``hold="spline"``: a uniform cubic B-spline through them, C2, with no
-content above the sample rate), which the solver resolves with a few steps
-per sample.
+Everything is seeded and cached: :func:`study` runs once per process (and once per source
+tree with the disk cache), and the chapter and the claims read the same object.
 """
 
 from __future__ import annotations
