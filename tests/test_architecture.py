@@ -96,12 +96,13 @@ def test_module_is_short_and_says_what_it_is_for(module, path):
 
 
 #: Documents that live outside the repository (the steering side's notes): nothing here may cite them.
-OUTSIDE = ("DESIGN.md", "TOOLCHAIN.md", "../shared")
+#: Spelled in pieces, so that this file does not cite them either and is checked like any other.
+OUTSIDE = tuple(name + ".md" for name in ("DESIGN", "TOOLCHAIN")) + ("../" + "shared",)
 
 
 def test_nothing_cites_a_document_outside_the_repository():
     files = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
-    stale = [(f, name) for f in files if f != "tests/test_architecture.py" and (ROOT / f).is_file()
+    stale = [(f, name) for f in files if (ROOT / f).is_file()
              for name in OUTSIDE if name in (ROOT / f).read_text(encoding="utf-8", errors="ignore")]
     assert not stale, f"files citing documents outside the repository (its map is ARCHITECTURE.md): {stale}"
     assert (ROOT / "ARCHITECTURE.md").is_file()

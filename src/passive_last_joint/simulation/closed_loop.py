@@ -15,9 +15,10 @@ import numpy as np
 from ..maps.generated import closed_loop_function, open_loop_functions
 from ..robots import Arm3R
 from ..tracking.law import tracking_gains
+from ..util.checks import check_tolerances
 from .generic import simulate_tracking_arm
-from .integrate import (centre_of_percussion, check_rho_min, check_start, check_tolerances, integrate_phases,
-                        joint_vector, noise_max_step, output_times, saturate, stop_events, torque_limits)
+from .integrate import (centre_of_percussion, check_rho_min, check_start, integrate_phases, joint_vector,
+                        noise_max_step, output_times, saturate, stop_events, torque_limits)
 from .reference import desired_flat_function
 from .result import SimulationResult
 
@@ -141,8 +142,8 @@ def simulate_tracking(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=(-2, -2, 
     rho0 = rho_of(0.0, z0)
     check_start(rho0, rho_min)
     events = stop_events(rho_of, rho_min, np.sign(rho0), blowup)
-    t, z, status, message, t_stop, nfev = integrate_phases(rhs, z0, plan, t_out, events, rtol, atol, method, max_nfev,
-                                                     max_step)
+    t, z, status, message, t_stop, nfev = integrate_phases(
+        rhs, z0, plan, t_out, events, rtol, atol, method, max_nfev, max_step)
     if status == "singular":
         message += f" (|rho| = {abs(rho_of(t[-1], z[-1])):.3g})"
     tau = np.array([torques(tk, zk) for tk, zk in zip(t, z)]).reshape(-1, 2)

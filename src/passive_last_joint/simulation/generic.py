@@ -11,8 +11,9 @@ import numpy as np
 from ..maps import flat as F
 from ..robots import PassiveLastJointArm
 from ..tracking.law import joint_gains, tracking_gains
-from .integrate import (centre_of_percussion, check_rho_min, check_start, check_tolerances, integrate_phases,
-                        joint_vector, noise_max_step, output_times, saturate, stop_events, torque_limits)
+from ..util.checks import check_tolerances
+from .integrate import (centre_of_percussion, check_rho_min, check_start, integrate_phases, joint_vector,
+                        noise_max_step, output_times, saturate, stop_events, torque_limits)
 from .reference import desired_flat_function
 from .result import SimulationResult
 
@@ -151,8 +152,8 @@ def simulate_tracking_arm(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=(-2, 
     kinematic.terminal, kinematic.direction = True, -1
 
     step = {"max_step": max_step}
-    t, z, status, message, t_stop, nfev = integrate_phases(rhs, z0, plan, t_out, [singular, kinematic, diverged],
-                                                     rtol, atol, method, max_nfev, **step)
+    t, z, status, message, t_stop, nfev = integrate_phases(
+        rhs, z0, plan, t_out, [singular, kinematic, diverged], rtol, atol, method, max_nfev, **step)
     if status == "singular":
         message += f" (|rho| = {abs(float(rho_of(t[-1], z[-1]))):.3g})"
     elif status == "elbow singular":

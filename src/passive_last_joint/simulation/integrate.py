@@ -11,9 +11,9 @@ from __future__ import annotations
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ..util.checks import check_tolerances, vector
+from ..util.checks import vector
 
-__all__ = ["check_tolerances", "check_rho_min", "check_start", "joint_vector", "output_times", "centre_of_percussion",
+__all__ = ["check_rho_min", "check_start", "joint_vector", "output_times", "centre_of_percussion",
            "initial_state_on_plan", "noise_max_step", "stop_events", "integrate_phases", "torque_limits", "saturate"]
 
 

@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 from ..maps.generated import open_loop_functions
-from .integrate import (centre_of_percussion, check_tolerances, initial_state_on_plan, integrate_phases, joint_vector,
-                        output_times, stop_events)
+from ..util.checks import check_tolerances
+from .integrate import (centre_of_percussion, initial_state_on_plan, integrate_phases, joint_vector, output_times,
+                        stop_events)
 from .reference import nominal_torque_function
 from .result import SimulationResult
 
@@ -54,8 +55,8 @@ def simulate_open_loop(arm, plan, q0=None, dq0=None, *, t_eval=None, rtol=1e-9, 
 
     # open loop: no controller to become singular, so only the elbow and blow-up events
     events = stop_events(None, 0.0, 1.0, blowup)[1:]
-    t, z, status, message, t_stop, nfev = integrate_phases(rhs, np.concatenate([q0, dq0]), plan, t_out, events,
-                                                     rtol, atol, method, max_nfev)
+    t, z, status, message, t_stop, nfev = integrate_phases(
+        rhs, np.concatenate([q0, dq0]), plan, t_out, events, rtol, atol, method, max_nfev)
     q, dq = z[:, :3], z[:, 3:]
     s = plan.sample(np.clip(t, 0, plan.T))
     cp = centre_of_percussion(arm, q)

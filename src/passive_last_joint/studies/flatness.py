@@ -34,11 +34,10 @@ from ..maps import flat as F
 from ..maps.generated import open_loop_functions
 from ..planning import LinkState
 from ..simulation import SimulationResult, initial_state_on_plan, simulate_open_loop, simulate_tracking
-from ..simulation.integrate import (centre_of_percussion, check_tolerances, integrate_phases, joint_vector,
-                                    output_times, stop_events)
+from ..simulation.integrate import centre_of_percussion, integrate_phases, joint_vector, output_times, stop_events
 from ..simulation.reference import nominal_torque_function, planned_joint_motion_function
 from ..util.cache import disk_cached
-from ..util.checks import check_K_g0
+from ..util.checks import check_K_g0, check_tolerances
 from . import zero_gravity as zg
 
 __all__ = [
@@ -473,8 +472,8 @@ def simulate_feedforward_pd(arm, plan, q0, dq0=(0.0, 0.0, 0.0), *, kp, kd, t_eva
         return np.array([z[3], z[4], z[5], *forward(*z.tolist(), *torques(t, z), *params)])
 
     events = stop_events(None, 0.0, 1.0, blowup)[1:]     # no linearizing controller: elbow and blow-up only
-    t, z, status, message, t_stop, nfev = integrate_phases(rhs, np.concatenate([q0, dq0]), plan, t_out, events,
-                                                     rtol, atol, method, max_nfev)
+    t, z, status, message, t_stop, nfev = integrate_phases(
+        rhs, np.concatenate([q0, dq0]), plan, t_out, events, rtol, atol, method, max_nfev)
     q, dq = z[:, :3], z[:, 3:]
     tc = np.clip(t, 0, plan.T)
     s = plan.sample(tc)
