@@ -5,9 +5,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable
 
-__all__ = ["Claim", "ClaimResult", "REPRODUCED", "PARTLY", "NOT_REPRODUCED", "symbolic_identity", "within"]
+__all__ = ["Claim", "ClaimResult", "REPRODUCED", "PARTLY", "NOT_REPRODUCED", "EVIDENCE", "symbolic_identity",
+           "within"]
 
 REPRODUCED, PARTLY, NOT_REPRODUCED = "[Re]", "[~Re]", "[¬Re]"
+
+#: What a claim's verdict rests on: an exact derivation, a second computation by another route,
+#: a simulation of the full arm, or a number printed in the paper.
+EVIDENCE = ("derivation", "independent computation", "simulation", "paper's number")
 
 
 @dataclass(frozen=True)
@@ -28,6 +33,13 @@ class Claim:
         The verdict we expect, asserted by the tests (a change in it is news).
     errata : str
         Errata entry label when the paper prints something wrong.
+    evidence : str
+        What the verdict rests on, one of :data:`EVIDENCE`.
+    mutate : callable (value) -> value, optional
+        The measured evidence broken on purpose (a printed form perturbed by a small term, a
+        measured quantity scaled outside its tolerance): ``judge(mutate(value))`` must give
+        another verdict than ``judge(value)``, or the claim could not fail
+        (``tests/claims/test_mutation.py``).
     """
 
     id: str
@@ -37,6 +49,8 @@ class Claim:
     judge: Callable
     expected: str
     errata: str = ""
+    evidence: str = ""
+    mutate: Callable | None = None
 
 
 @dataclass(frozen=True)
