@@ -57,8 +57,13 @@ sphinx:
   # book/_ext/offline_assets.py: MathJax from the book's own static files (npm
   # package pinned in package.json), no FontAwesome CDN link in animations, and
   # a warning (so, with -W, a failed build) for any asset a page loads from the web.
+  # book/_ext/figure_numbers.py: the paper's figures keep the paper's numbers ("Fig. 10"),
+  # the book's own figures are numbered by chapter ("Fig. 6.2").
+  # book/_ext/rendered_text.py: a warning for any role or directive left unrendered on a page.
   local_extensions:
     offline_assets: book/_ext
+    figure_numbers: book/_ext
+    rendered_text: book/_ext
   config:
     numfig: true
     math_numfig: true

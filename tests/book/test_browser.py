@@ -11,6 +11,9 @@ to the web fails, and each page is checked as a reader would see it:
 * no traceback, error output or JavaScript error;
 * the sidebar links to every page of ``_toc.yml``, and every internal link
   (with its ``#anchor``) resolves to an existing file;
+* no MyST role or directive is left unrendered in the visible text;
+* a figure that reproduces the paper's Fig. N (class ``paper-fig-N``) is captioned
+  "Fig. N", every other figure of chapter C "Fig. C.k";
 * the search page finds a word of the book.
 
 A screenshot of each page goes to ``_build/screenshots/`` for review.
@@ -36,6 +39,7 @@ import re
 import select
 import shutil
 import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -47,6 +51,8 @@ import yaml
 pytestmark = pytest.mark.browser
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "book" / "_ext"))
+from rendered_text import UNRENDERED  # noqa: E402  (the pattern of the build's own check)
 HTML = Path(os.environ.get("BOOK_HTML", ROOT / "_build" / "html")).resolve()
 SCREENSHOTS = Path(os.environ.get("BOOK_SCREENSHOTS", ROOT / "_build" / "screenshots")).resolve()
 SEARCH_WORD = "percussion"  # "centre of percussion": in the introduction and the chapters
@@ -264,6 +270,8 @@ PROBE = r"""
     leftoverFaIcons: document.querySelectorAll(".anim-buttons i.fa, .anim-buttons i.fas").length,
     sidebarLinks: [...document.querySelectorAll("#pst-primary-sidebar a[href]")].map(a => a.href),
     links: [...document.querySelectorAll("a[href]")].map(a => a.href),
+    figures: [...document.querySelectorAll("figure[id]")].map(f => ({id: f.id, classes: [...f.classList],
+      number: ((f.querySelector("figcaption .caption-number") || {}).textContent || "").trim()})),
   };
 })()
 """
@@ -450,6 +458,28 @@ def test_no_error_output(pages, docname):
     assert not page["errorOutputs"], f"{docname}: error outputs: {page['errorOutputs']}"
     assert not page["exceptions"], f"{docname}: JavaScript errors: {page['exceptions']}"
     assert not page["console"], f"{docname}: console errors: {page['console']}"
+
+
+@page_params
+def test_no_unrendered_markup(pages, docname):
+    page = pages(docname)
+    left = sorted({m.group(0) for m in UNRENDERED.finditer(page["visibleText"])})
+    assert not left, f"{docname}: MyST markup shown as text: {left}"
+
+
+@page_params
+def test_figure_numbers(pages, docname):
+    page = pages(docname)
+    chapter = re.match(r"book/(\d+)_", docname)
+    own = 0
+    for fig in page["figures"]:
+        paper = [int(c[len("paper-fig-"):]) for c in fig["classes"] if c.startswith("paper-fig-")]
+        if paper:
+            expected = f"Fig. {paper[0]}"
+        else:
+            own += 1
+            expected = f"Fig. {int(chapter.group(1))}.{own}" if chapter else fig["number"]
+        assert fig["number"] == expected, f"{docname}: figure {fig['id']} is captioned {fig['number']!r}"
 
 
 @page_params
