@@ -35,4 +35,5 @@ dependencies:
       - sympy==1.14.0
       - control==0.10.2
       - matplotlib==3.11.2
+      - mujoco==3.17.0
       - -e .

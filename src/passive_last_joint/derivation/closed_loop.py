@@ -23,7 +23,8 @@ from . import linearization as S
 
 __all__ = ["generic_matrix", "generic_entries", "pfl_torques", "forward_dynamics", "pfl_expressions",
            "task_space_torque_expressions", "flat_to_motion_expressions", "forward_dynamics_expressions",
-           "closed_loop_expressions", "motion_expressions"]
+           "closed_loop_expressions", "controller_expressions",
+           "motion_expressions"]
 
 
 def generic_matrix(name, rows, cols, symmetric=False):
@@ -166,7 +167,8 @@ def forward_dynamics_expressions():
 
 
 @lru_cache(maxsize=None)
-def closed_loop_expressions():
+def _controller_part():
+    """The controller of section 5 on the measured state: its arguments, ``(sigma1, tau1, tau2, rho)``, the model."""
     import sympy as sp
 
     from . import linearization as S
@@ -174,14 +176,12 @@ def closed_loop_expressions():
 
     model = derive_arm_model()
     dq = sp.Matrix(model.dq)
-    xi, eta = S.xi, S.eta
+    xi = S.xi
     yd = [[sp.Symbol(f"yd_{k}{i}", real=True) for i in range(2)] for k in range(5)]
     gains = sp.symbols("f_3 f_2 f_1 f_0", real=True)
     K = S.K
     ctrl = sp.symbols("lc_1:4 mc_1:4 gc_0", real=True)
-    plant = sp.symbols("lp_1:4 mp_1:4 gp_0", real=True)
     to_ctrl = dict(zip(model.params, ctrl))
-    to_plant = dict(zip(model.params, plant))
 
     # measured task state (controller's kinematic model)
     fk = model.fk.subs(to_ctrl)
@@ -202,13 +202,32 @@ def closed_loop_expressions():
     a = [e.subs(on_state).subs(S.sigma2, sigma[1]) for e in d.feedback]  # (15)
 
     tau = pfl_torques(model, to_ctrl, Jc, a)
-
-    ddq = forward_dynamics(model, to_plant, tau)
-
     rho = xi + ctrl[6] * sp.sin(fk[2])
-    args = (*model.q, *model.dq, xi, eta, *[s for row in yd for s in row], *gains, K, *ctrl, *plant)
-    outputs = [*model.dq, *ddq, eta, sigma[0], tau[0], tau[1], rho]
-    return args, outputs
+    args = (*model.q, *model.dq, xi, S.eta, *[s for row in yd for s in row], *gains, K, *ctrl)
+    return args, (sigma[0], tau[0], tau[1], rho), model
+
+
+@lru_cache(maxsize=None)
+def closed_loop_expressions():
+    import sympy as sp
+
+    from . import linearization as S
+
+    args, (sigma1, tau1, tau2, rho), model = _controller_part()
+    plant = sp.symbols("lp_1:4 mp_1:4 gp_0", real=True)
+    ddq = forward_dynamics(model, dict(zip(model.params, plant)), (tau1, tau2))
+    outputs = [*model.dq, *ddq, S.eta, sigma1, tau1, tau2, rho]
+    return (*args, *plant), outputs
+
+
+@lru_cache(maxsize=None)
+def controller_expressions():
+    """``(args, [sigma1, tau1, tau2, rho])``: the closed loop without the plant, for a digital controller.
+
+    ``args = (q1, q2, q3, dq1, dq2, dq3, xi, eta, yd_00, ..., yd_41, f3, f2, f1, f0, K, l1..l3, m1..m3, g0)``.
+    """
+    args, outputs, _ = _controller_part()
+    return args, list(outputs)
 
 
 def motion_expressions(d):

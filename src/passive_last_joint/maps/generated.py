@@ -9,11 +9,11 @@ from __future__ import annotations
 
 from functools import lru_cache
 
-from ..derivation.closed_loop import (closed_loop_expressions, flat_to_motion_expressions,
+from ..derivation.closed_loop import (closed_loop_expressions, controller_expressions, flat_to_motion_expressions,
                                       forward_dynamics_expressions, pfl_expressions, task_space_torque_expressions)
 from ..util.cache import lambdified
 
-__all__ = ["task_space_torque_arrays", "open_loop_functions", "closed_loop_function"]
+__all__ = ["task_space_torque_arrays", "open_loop_functions", "closed_loop_function", "controller_function"]
 
 
 @lru_cache(maxsize=None)
@@ -60,3 +60,16 @@ def closed_loop_function():
         (scalars), where ``yd_ki`` is the k-th derivative of the desired output i.
     """
     return lambdified("fused.closed_loop", closed_loop_expressions, modules="math")
+
+
+@lru_cache(maxsize=None)
+def controller_function():
+    """The generated controller alone: :func:`closed_loop_function` without the plant's dynamics.
+
+    Returns
+    -------
+    callable
+        ``f(q1, q2, q3, dq1, dq2, dq3, xi, eta, yd_00, ..., yd_41, f3, f2, f1, f0, K, l1, l2, l3, m1, m2, m3, g0)``
+        returning ``[sigma1, tau1, tau2, rho]`` (scalars) for a sampled (digital) controller.
+    """
+    return lambdified("fused.controller", controller_expressions, modules="math")
