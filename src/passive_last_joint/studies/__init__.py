@@ -6,5 +6,5 @@ chapter and the claims that glue the same numbers pay once per process.
 
 - :mod:`.regularity` (chapter 3), :mod:`.zero_gravity` (chapters 4-5), :mod:`.gravity`
   (chapters 6-7), :mod:`.flatness` (chapter 8), :mod:`.free_parameters` (chapter 9),
-  :mod:`.robustness` (chapter 10), :mod:`.other_robots` (chapter 11).
+  :mod:`.robustness` (chapter 10), :mod:`.other_robots` (chapter 11), :mod:`.engine` (chapter 12).
 """
