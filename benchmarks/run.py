@@ -18,7 +18,10 @@ The default set:
   off-path start (the first call, which derives and lambdifies the closed
   loop, is measured separately in fresh processes), and how its cost grows
   with the simulated horizon;
-- ``import passive_last_joint`` in a fresh process, with its peak memory.
+- ``import passive_last_joint`` in a fresh process, with its peak memory;
+- ``engines.simulate_tracking_mujoco`` (the controller sampled at 1 kHz on MuJoCo) on the same 10 s
+  case and start, run alternately with ``simulate_tracking`` (rtol = atol = 1e-9): their ratio,
+  target at most :data:`ENGINE_RATIO_TARGET`.
 
 ``--baseline REF`` also runs the fast set on the git commit ``REF`` (exported to
 a scratch folder and imported through ``PYTHONPATH``) in the same run, and
@@ -73,6 +76,10 @@ TARGETS = {
     "book": 120.0,
     "test": 180.0,
 }
+
+# MuJoCo closed loop at 1 kHz over simulate_tracking at rtol 1e-9, same case, same run.
+ENGINE_RATIO_TARGET = 5.0
+ENGINE_RATE = 1000.0
 
 # The zero-gravity case of section 5.1.1.
 CASE = dict(start=(0.5, 1.0, 0.0), goal=(1.5, 2.0, 45.0), T=10.0, K=2.0 / 3.0, g0=0.0, xi=(-0.1, -0.1),
@@ -532,6 +539,38 @@ def bench_tracking(repeat, first_repeat, horizons=HORIZONS):
     return {"steady": steady, "first": first_stats, "first_cached": cached_stats, "scaling": scaling}
 
 
+def bench_engine(repeat):
+    """``simulate_tracking_mujoco`` at 1 kHz against ``simulate_tracking`` (rtol 1e-9), alternated in one run."""
+    try:
+        from passive_last_joint.engines import simulate_tracking_mujoco
+    except ImportError:      # --baseline on a commit before the engines subpackage
+        return None
+    plj, arm, q0 = _tracking_setup()
+    plan = _plan(plj, *_case()[2:4])
+    kw = dict(xi0=CASE["xi"][0])
+    info = {}
+
+    def continuous():
+        r = plj.simulate_tracking(arm, plan, q0, rtol=1e-9, atol=1e-9, **kw)
+        info["continuous_status"] = r.status
+
+    def engine():
+        r = simulate_tracking_mujoco(arm, plan, q0, control_rate=ENGINE_RATE, **kw)
+        info.update(engine_status=r.status, samples=r.nfev, substeps=r.extra["substeps"])
+
+    continuous(), engine()                      # warm-up: generated code, MuJoCo model
+    times = {"continuous": [], "engine": []}
+    for _ in range(repeat):
+        for key, fn in (("continuous", continuous), ("engine", engine)):
+            t0 = time.perf_counter()
+            fn()
+            times[key].append(time.perf_counter() - t0)
+    out = {key: _stats(v) for key, v in times.items()}
+    out["ratio"] = out["engine"]["median_s"] / out["continuous"]["median_s"]
+    out.update(info)
+    return out
+
+
 def bench_import(repeat):
     cmd = [sys.executable, "-c", "import passive_last_joint"]
     base = [sys.executable, "-c", "pass"]
@@ -676,6 +715,19 @@ def build_report(r):
     im = r["import"]
     rows.append(_row("import", "import passive_last_joint (fresh process)", im, "import",
                      f"interpreter start alone {fmt_time(im['interpreter_start_median_s'])}"))
+    eng = r.get("engine")
+    if eng:
+        ratio = eng["ratio"]
+        rows.append(_row("simulate_tracking_mujoco", f"simulate_tracking_mujoco, 10 s, {ENGINE_RATE:g} Hz (MuJoCo)",
+                         eng["engine"], failed=ratio > ENGINE_RATIO_TARGET,
+                         notes=f"{eng['samples']} controller evaluations, {eng['substeps']} engine step(s) of RK4 per "
+                               f"period; {ratio:.2f}x simulate_tracking at rtol 1e-9 in the same run (target <= "
+                               f"{ENGINE_RATIO_TARGET:g}x: {'within' if ratio <= ENGINE_RATIO_TARGET else 'over'}); "
+                               f"status {eng['engine_status']}"))
+        ratios.append({"id": "mujoco_over_simulate_tracking",
+                       "label": f"simulate_tracking_mujoco ({ENGINE_RATE:g} Hz) / simulate_tracking (rtol 1e-9), "
+                                f"target <= {ENGINE_RATIO_TARGET:g}",
+                       "value": ratio})
     for key, label in (("book", "make book from clean"), ("test", "make test after set-up")):
         b = r.get("slow", {}).get(key)
         if b:
@@ -754,6 +806,8 @@ def _fast_steps(repeat, first_call_repeat, flatsys=True):
     steps += [("sampling", lambda: bench_sampling(repeat)),
               ("tracking", lambda: bench_tracking(repeat, first_call_repeat)),
               ("import", lambda: bench_import(repeat))]
+    if flatsys:                      # not on a --baseline commit
+        steps.append(("engine", lambda: bench_engine(repeat)))
     return steps
 
 
