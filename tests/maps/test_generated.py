@@ -5,7 +5,7 @@ import pytest
 
 from passive_last_joint import paper
 from passive_last_joint.maps import flat as F
-from passive_last_joint.maps.generated import closed_loop_function
+from passive_last_joint.maps.generated import closed_loop_function, controller_function
 from passive_last_joint.robots import Arm3R
 from passive_last_joint.simulation.reference import desired_flat_function
 from passive_last_joint.tracking import tracking_gains
@@ -45,6 +45,26 @@ def test_fused_equals_modular(case, mismatch):
         np.testing.assert_allclose(out[8:10], tau, atol=1e-9 * scale)
         assert out[7] == pytest.approx(sigma[0], abs=1e-9 * scale)
         assert out[10] == pytest.approx(xi + plan.g0 * np.sin(q.sum()), abs=1e-12)
+
+
+@pytest.mark.parametrize("case", [paper.ZERO_GRAVITY, paper.SWING_UP], ids=lambda c: c.name)
+def test_controller_alone_equals_the_modular_controller(case):
+    """The digital controller's generated function: (sigma1, tau, rho) of the modular route."""
+    plan, arm = paper.case_plan(case), paper.case_arm(case)
+    ctrl, desired = controller_function(), desired_flat_function(plan)
+    gains = tracking_gains((-2, -2, -2, -2))
+    rng = np.random.default_rng(11)
+    for t in rng.uniform(0, plan.T, 4):
+        s = plan.sample([t])
+        q = arm.inverse_kinematics(s.x[0], s.y[0], s.theta[0]) + rng.normal(scale=0.05, size=3)
+        dq, xi, eta = rng.normal(size=3), 0.9 * s.xi[0], -0.1
+        sigma1, tau1, tau2, rho = ctrl(*q, *dq, xi, eta, *desired(t), *gains, plan.K, *arm.lengths, *arm.masses,
+                                       arm.g0)
+        _, sigma, tau = _modular(arm, plan, gains, t, q, dq, xi, eta, arm)
+        scale = 1 + np.abs(tau).max()
+        np.testing.assert_allclose([tau1, tau2], tau, atol=1e-9 * scale)
+        assert sigma1 == pytest.approx(sigma[0], abs=1e-9 * scale)
+        assert rho == pytest.approx(xi + plan.g0 * np.sin(q.sum()), abs=1e-12)
 
 
 def test_desired_flat_function_matches_plan_flat():
