@@ -42,6 +42,12 @@ def _environment_key():
 
     package = Path(__file__).resolve().parent.parent     # the whole package, not util/ alone
     versions = f"{sys.version}|numpy {numpy.__version__}|scipy {scipy.__version__}|sympy {sympy.__version__}"
+    try:                                                  # the engine of chapter 12, without importing it
+        from importlib.metadata import version
+
+        versions += f"|mujoco {version('mujoco')}"
+    except ImportError:                                   # PackageNotFoundError: not installed
+        pass
     return versions + "|" + fingerprint_files(package.rglob("*.py"), package)
 
 
