@@ -148,6 +148,14 @@ def test_engine_step_converges_at_the_lowest_rate(cases):
     assert chosen <= STEP_TOLERANCE < coarse
 
 
+def test_engine_step_converges_on_the_zero_gravity_transfer(cases):
+    """Where the zero-gravity transfer completes (500 Hz), TIMESTEP is converged too."""
+    plan, arm, q0, dq0, xi0, eta0 = cases["zero"]
+    ((_, diff, status),) = step_convergence(arm, plan, q0, dq0, xi0=xi0, eta0=eta0, control_rate=500,
+                                            timesteps=(TIMESTEP,))
+    assert status == "completed" and diff <= 1e-3 * STEP_TOLERANCE
+
+
 def test_plant_argument_is_the_engines_arm(cases):
     plan, arm, q0, dq0, xi0, eta0 = cases["slow"]
     same = simulate_tracking_mujoco(arm, plan, q0, dq0, xi0=xi0, eta0=eta0, control_rate=200,
