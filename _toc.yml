@@ -13,6 +13,7 @@ chapters:
   - file: book/09_free_parameters
   - file: book/10_robustness
   - file: book/11_other_robots
+  - file: book/12_conclusions
   - file: book/errata
   - file: book/report
   - file: book/performance

@@ -1,0 +1,80 @@
+"""Claims on what the paper says about Figs. 3, 10 and 14 and the tracking start of section 5.1.1.
+
+Measured by :mod:`studies.figure_checks`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .. import paper
+from ..studies import figure_checks as fc
+from .registry import NOT_REPRODUCED, REPRODUCED, Claim
+
+__all__ = ["CLAIMS", "expected_tracking_start"]
+
+_TOL_LOOP = 1e-9
+
+
+def _judge_loop(errors):
+    ok = max(errors) <= _TOL_LOOP
+    return (REPRODUCED if ok else NOT_REPRODUCED), (
+        f"(15), (17)-(18), (21) closed around (12), v constant, T = 1 s, from (xi0, eta0) = (2, 0) and "
+        f"(-1.5, 0.4): flat coordinates at T minus the chain of integrators "
+        f"{', '.join(f'{e:.1e}' for e in errors)} (tolerance {_TOL_LOOP:g})")
+
+
+def _judge_fig10(value):
+    diff, peak, passive = value
+    ok = diff <= 1e-9 * peak and passive <= 1e-9 * peak
+    return (REPRODUCED if ok else NOT_REPRODUCED), (
+        f"inverted transfer T = 1 s: torques by inverse dynamics (6) and by (10)-(8) differ by {diff:.1e} N m "
+        f"(peak {peak:.0f} N m); the passive joint's torque by (6) is {passive:.1e} N m")
+
+
+def _judge_fig14(m):
+    ok = m["round_trip"] < 1e-9 and m["min_sin_q2"] > 0.05 and m["reach"] < 1.0 and m["passive"] < 1e-9
+    return (REPRODUCED if ok else NOT_REPRODUCED), (
+        f"swing-up by kinematic inversion: forward kinematics returns the link's motion to "
+        f"{m['round_trip']:.1e}; |sin q2| >= {m['min_sin_q2']:.2f} (no elbow singularity); the base stays "
+        f"within {100 * m['reach']:.0f} % of l1 + l2; passive torque {m['passive']:.1e} N m")
+
+
+def expected_tracking_start():
+    """``y_d(0) - y(0)`` and ``ydd_d(0) - ydd(0)`` from (13) and (16) by hand, g0 = 0.
+
+    Desired start ``(0.5, 1, 0)``, actual ``(0.5, 0.9, 15 deg)``, both at rest, ``xi = -0.1``:
+    ``e = (K (1 - cos 15), 0.1 - K sin 15)``, ``e'' = xi (1 - cos 15, -sin 15)``.
+    """
+    K, xi, a = paper.K_PAPER, paper.ZERO_GRAVITY.xi[0], math.radians(paper.TRACKING_START[2])
+    return np.array([K * (1 - math.cos(a)), 0.1 - K * math.sin(a)]), np.array([xi * (1 - math.cos(a)), -xi * math.sin(a)])
+
+
+def _judge_start(value):
+    simulated, e0 = value
+    e, edd = expected_tracking_start()
+    err = max(float(np.abs(simulated - e).max()), float(np.abs(e0[0] - e).max()), float(np.abs(e0[2] - edd).max()),
+              float(np.abs(e0[[1, 3]]).max()))
+    ok = err < 1e-12
+    return (REPRODUCED if ok else NOT_REPRODUCED), (
+        f"e(0) = ({simulated[0]:.5f}, {simulated[1]:.5f}) m in the closed-loop run; by hand "
+        f"(K (1 - cos 15 deg), 0.1 - K sin 15 deg) = ({e[0]:.5f}, {e[1]:.5f}) m; e''(0) = "
+        f"({e0[2, 0]:.5f}, {e0[2, 1]:.5f}) m/s^2, e'(0) = e'''(0) = 0 (largest difference {err:.1e})")
+
+
+CLAIMS = (
+    Claim("fig3-controller", "Fig. 3: the controller (15), (17), (18), (21) linearizes (12), from any compensator "
+          "initialisation", "sec. 4, Fig. 3", fc.controller_loop, _judge_loop, REPRODUCED, evidence="simulation",
+          mutate=lambda e: tuple(v + 1e-6 for v in e)),
+    Claim("fig10-torques", "Fig. 10: the nominal torques of the inverted transfer follow from inverse dynamics (6)",
+          "sec. 5.2.1, Fig. 10, footnote 3", fc.inverse_dynamics_agreement, _judge_fig10, REPRODUCED,
+          evidence="independent computation", mutate=lambda v: (v[1] * 1e-3, v[1], v[2])),
+    Claim("fig14-arm", "Fig. 14: the 3R arm performs the swing-up by kinematic inversion", "sec. 5.2.1, Fig. 14",
+          fc.arm_motion, _judge_fig14, REPRODUCED, evidence="independent computation",
+          mutate=lambda m: {**m, "min_sin_q2": 0.0}),
+    Claim("tracking-start", "Tracking test of 5.1.1: the start (0.5, 0.9, 15 deg) at rest gives the CP error "
+          "(K (1 - cos 15), 0.1 - K sin 15)", "sec. 5.1.1, Fig. 7", fc.tracking_start_error, _judge_start,
+          REPRODUCED, evidence="derivation", mutate=lambda v: (v[0] * 1.01, v[1])),
+)
