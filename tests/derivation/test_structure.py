@@ -1,0 +1,94 @@
+"""Sections 3, 4 and 6.1 decided symbolically: checked against numbers computed here by other routes."""
+
+import math
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from passive_last_joint.derivation import linearization as S
+from passive_last_joint.derivation import structure as st
+
+
+def _fields(z, K=0.7, g0=9.81):
+    """(12) typed from the paper: drift and input fields at a state z = (x, y, th, dx, dy, dth)."""
+    th, dx, dy, dth = z[2], z[3], z[4], z[5]
+    f = np.array([dx, dy, dth, 0.0, 0.0, -g0 * math.cos(th) / K])
+    g1 = np.array([0, 0, 0, 1.0, 0, math.sin(th) / K])
+    g2 = np.array([0, 0, 0, 0, 1.0, -math.cos(th) / K])
+    return f, g1, g2
+
+
+def _numeric_bracket(a, b, z, h=1e-6):
+    """[a, b](z) = Db a - Da b by central differences; a, b callables of z."""
+    z = np.asarray(z, float)
+    Da = np.column_stack([(a(z + h * e) - a(z - h * e)) / (2 * h) for e in np.eye(6)])
+    Db = np.column_stack([(b(z + h * e) - b(z - h * e)) / (2 * h) for e in np.eye(6)])
+    return Db @ a(z) - Da @ b(z)
+
+
+@pytest.mark.parametrize("theta", [0.0, math.pi / 8, math.pi / 4, 1.3, -2.0])
+def test_accessibility_rank_six_by_finite_differences(theta):
+    f = lambda z: _fields(z)[0]
+    g1 = lambda z: _fields(z)[1]
+    g2 = lambda z: _fields(z)[2]
+    fg1 = lambda z: _numeric_bracket(f, g1, z)
+    fg2 = lambda z: _numeric_bracket(f, g2, z)
+    g1fg1 = lambda z: _numeric_bracket(g1, fg1, z, 1e-4)
+    g1fg2 = lambda z: _numeric_bracket(g1, fg2, z, 1e-4)
+    z = np.array([0.3, -0.2, theta, 0.1, 0.4, -0.7])
+    M = np.column_stack([g1(z), g2(z), fg1(z), fg2(z), g1fg1(z), g1fg2(z),
+                         _numeric_bracket(f, g1fg1, z, 1e-3), _numeric_bracket(f, g1fg2, z, 1e-3)])
+    s = np.linalg.svd(M, compute_uv=False)
+    assert s[5] > 1e-3 * s[0]
+
+
+def test_accessibility_certificate_value():
+    cert = st.accessibility_determinant()
+    # (1 + cos(4 theta)^2) / (2 K^8): 1 / (2 K^8) at theta = pi / 8, 1 / K^8 at theta = 0
+    assert sp.simplify(cert.subs(S.theta, sp.pi / 8) * S.K**8) == sp.Rational(1, 2)
+    assert sp.simplify(cert.subs(S.theta, 0) * S.K**8) == 1
+    assert float(sp.N(st.minimum_over_states(cert))) == pytest.approx(0.5, abs=1e-12)
+
+
+def test_minimum_over_states():
+    assert st.minimum_over_states(sp.cos(S.theta) ** 2 / S.K**8) == 0
+    assert st.minimum_over_states((2 + sp.sin(S.theta) ** 2) / S.K**8) == 2
+    with pytest.raises(ValueError):
+        st.minimum_over_states(S.dtheta / S.K**8)
+
+
+def test_pure_rotation_numerically():
+    """theta(t) = 0.8 sin(1.3 t) about the CP fixed at (1, 2), g0 = 0: (12) holds and xi = 0."""
+    K, t, h = 2 / 3, np.linspace(0.2, 3.0, 15), 1e-4
+    th = lambda t: 0.8 * np.sin(1.3 * t)
+    base = lambda t: np.array([1 - K * np.cos(th(t)), 2 - K * np.sin(th(t))])
+    acc = (base(t + h) - 2 * base(t) + base(t - h)) / h**2
+    dth = (th(t + h) - th(t - h)) / (2 * h)
+    ddth = (th(t + h) - 2 * th(t) + th(t - h)) / h**2
+    passive = (np.sin(th(t)) * acc[0] - np.cos(th(t)) * acc[1]) / K
+    xi = np.cos(th(t)) * acc[0] + np.sin(th(t)) * acc[1] - K * dth**2
+    assert np.abs(ddth - passive).max() < 1e-5
+    assert np.abs(xi).max() < 1e-5
+    r = st.pure_rotation_about_cp()
+    assert r["xi"] == 0 and sp.simplify(r["residual"] - S.g0 * sp.cos(S.theta) / S.K) == 0
+
+
+def test_frozen_distal_joint_is_a_last_link():
+    assert st.frozen_distal_joint_residual() == 0
+
+
+def test_first_joint_passive_two_rods_by_hand():
+    # 2R rods by hand: M11 = ... + m2 (l1^2 + l2^2 / 4 + l1 l2 cos q2), M12 = I2 + m2 (l2^2 / 4 + l1 l2 cos(q2) / 2):
+    # dM11/dq2 - dM12/dq1 = -m2 l1 l2 sin q2
+    v = st.first_joint_passive(2)
+    q2, l1, l2, m2 = sp.symbols("q2 l1 l2 m2")
+    assert v["dT_dq1"] == 0
+    assert sp.simplify(v["curl"].subs({sp.Symbol("q2", real=True): q2, sp.Symbol("l1", positive=True): l1,
+                                       sp.Symbol("l2", positive=True): l2, sp.Symbol("m2", positive=True): m2})
+                       + m2 * l1 * l2 * sp.sin(q2)) == 0
+    assert v["dV_dq1"] != 0
+
+
+def test_second_joint_passive_rank():
+    assert st.base_dof_after_one_joint() == {"R": 1, "P": 1}
