@@ -96,6 +96,12 @@ def _judge_swing(value):
         f"regular single phase. Only x_s = x_g forces two phases (claim swingup-1phase)")
 
 
+def _break_gravity(rows):
+    """The counterexamples removed: no regular single phase except between like equilibria."""
+    return {k: r if r.family in ("up -> up", "down -> down") else r.__class__(**{**r.__dict__, "regular": 0})
+            for k, r in rows.items()}
+
+
 def _swing():
     return cs.single_phase_swing_up(), _rows(cs.gravity_search())
 
@@ -146,7 +152,7 @@ CLAIMS = (
     Claim("sec6-gravity", "Under gravity a single-phase rest-to-rest plan is possible only between two upward or "
           "two downward equilibria", "sec. 6", lambda: _rows(cs.gravity_search()), _judge_gravity, NOT_REPRODUCED,
           errata="Single-phase plans under gravity", evidence="independent computation",
-          mutate=lambda rows: {k: r.__class__(**{**r.__dict__, "regular": 0}) for k, r in rows.items()}),
+          mutate=_break_gravity),
     Claim("sec6-swing-two-phase", "Swing-up maneuvers must be accomplished through a two-phase trajectory", "sec. 6",
           _swing, _judge_swing, NOT_REPRODUCED, errata="Single-phase plans under gravity", evidence="derivation",
           mutate=_break_swing),
