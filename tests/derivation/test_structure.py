@@ -92,3 +92,31 @@ def test_first_joint_passive_two_rods_by_hand():
 
 def test_second_joint_passive_rank():
     assert st.base_dof_after_one_joint() == {"R": 1, "P": 1}
+
+
+def test_first_joint_passive_frobenius_numerically():
+    """omega . curl(omega) of the 3R at one configuration, by finite differences of M_1j typed by hand."""
+    l1, l2, l3, m1, m2, m3 = 1.5, 1.5, 1.0, 10.0, 5.0, 1.0
+
+    def row(q):
+        # first row of the 3R mass matrix of thin rods (relative angles), by hand
+        _, q2, q3 = q
+        c2, c3, c23 = math.cos(q2), math.cos(q3), math.cos(q2 + q3)
+        I1, I2, I3 = m1 * l1**2 / 12, m2 * l2**2 / 12, m3 * l3**2 / 12
+        M13 = I3 + m3 * (l3**2 / 4 + l1 * l3 / 2 * c23 + l2 * l3 / 2 * c3)
+        M12 = I2 + I3 + m2 * (l2**2 / 4 + l1 * l2 / 2 * c2) + m3 * (l2**2 + l3**2 / 4 + l1 * l2 * c2
+                                                                    + l1 * l3 / 2 * c23 + l2 * l3 * c3)
+        M11 = I1 + I2 + I3 + m1 * l1**2 / 4 + m2 * (l1**2 + l2**2 / 4 + l1 * l2 * c2) \
+            + m3 * (l1**2 + l2**2 + l3**2 / 4 + 2 * l1 * l2 * c2 + l1 * l3 * c23 + l2 * l3 * c3)
+        return np.array([M11, M12, M13])
+
+    q, h = np.array([0.2, 0.3, -0.4]), 1e-6
+    J = np.column_stack([(row(q + h * e) - row(q - h * e)) / (2 * h) for e in np.eye(3)])   # J[j, i] = dw_j/dq_i
+    curl = np.array([J[2, 1] - J[1, 2], J[0, 2] - J[2, 0], J[1, 0] - J[0, 1]])
+    expected = float(row(q) @ curl)
+    v = st.first_joint_passive(3)
+    subs = {sp.Symbol(n, positive=True): val for n, val in
+            (("l1", l1), ("l2", l2), ("l3", l3), ("m1", m1), ("m2", m2), ("m3", m3))}
+    subs.update({sp.Symbol("q2", real=True): 0.3, sp.Symbol("q3", real=True): -0.4, sp.Symbol("q1", real=True): 0.2})
+    assert float(v["frobenius"].subs(subs)) == pytest.approx(expected, rel=1e-6)
+    assert expected != 0

@@ -61,3 +61,12 @@ def test_single_phase_swing_up_by_hand():
     assert np.polynomial.polynomial.polyval(lam, w2) == pytest.approx([G, 35 / 4 + G, -20 + G], rel=1e-9)
     assert c.theta_range[1] == pytest.approx(90.0, abs=1e-6) and c.theta_range[0] < -90.0
     assert c.open_loop_status == "completed" and c.goal_error < 1e-6
+
+
+def test_half_turn_in_place_is_singular_for_every_xi():
+    """D = 0, theta_g = theta_s + pi: every term of ydd is parallel to the link, from xi_s n to -xi_g n."""
+    s = plj.LinkState(0.0, 0.0, 0.5)
+    cp = np.array([K * math.cos(0.5), K * math.sin(0.5)])
+    th = 0.5 + math.pi
+    g = plj.LinkState(cp[0] - K * math.cos(th), cp[1] - K * math.sin(th), th)
+    assert cs.best_single_phase(s, g, 2.0, K=K, g0=0.0)[1] == 0.0

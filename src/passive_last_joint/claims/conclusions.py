@@ -129,12 +129,13 @@ def _first():
 
 
 def _judge_first(v):
-    ok = v["dT_dq1"] == 0 and v["dV_dq1"] != 0 and v["curl"] != 0
+    ok = v["dT_dq1"] == 0 and v["dV_dq1"] != 0 and v["curl"] != 0 and v["frobenius"] != 0
     return (REPRODUCED if ok else NOT_REPRODUCED), (
         f"3R chain, first joint passive: dT/dq1 = {v['dT_dq1']} (q1 cyclic: with g0 = 0 its momentum "
-        f"p1 = sum_j M_1j dq_j is a first integral, a velocity constraint); dM_11/dq2 - dM_12/dq1 = "
-        f"{v['curl']} != 0, so p1 = c does not integrate further to a holonomic one: partially integrable; "
-        f"under gravity dV/dq1 != 0 and the integral is lost")
+        f"p1 = sum_j M_1j dq_j is a first integral, a velocity constraint); the form sum_j M_1j dq_j has "
+        f"curl {v['curl']} != 0 and omega . curl omega = {v['frobenius']} != 0, so p1 = c integrates no "
+        f"further to a holonomic constraint, not even from rest (c = 0): partially integrable; under gravity "
+        f"dV/dq1 != 0 and the integral is lost")
 
 
 def _judge_second(ranks):

@@ -191,14 +191,22 @@ def first_joint_passive(n=3):
         ``dT_dq1``: ``dT/dq1`` (0: q1 is cyclic, so with ``g0 = 0`` the passive equation is
         ``d/dt p1 = 0``, ``p1 = dT/d(dq1)`` a first integral); ``dV_dq1``: ``dV/dq1``
         (nonzero: under gravity no such integral); ``curl``: ``d M_11/dq2 - d M_12/dq1`` of
-        the 1-form ``p1 = sum_j M_1j dq_j`` (nonzero: ``p1 = c`` is not the derivative of a
-        function of ``q``, so the constraint is only partially integrable).
+        the 1-form ``omega = sum_j M_1j dq_j`` (nonzero: ``p1 = c != 0`` is not the derivative
+        of a function of ``q``); ``frobenius``: ``omega . curl omega`` for ``n = 3`` (nonzero:
+        even from rest, ``p1 = 0`` is not holonomic), 0 for ``n = 2`` (one form in two
+        variables always integrates: from rest the 2R's constraint is holonomic).
     """
     q, dq, T, V, _ = _rod_chain_energies(n)
     p1 = sp.diff(T, dq[0])
-    M11, M12 = sp.diff(p1, dq[0]), sp.diff(p1, dq[1])
-    return {"dT_dq1": sp.simplify(sp.diff(T, q[0])), "dV_dq1": sp.simplify(sp.diff(V, q[0])),
-            "curl": sp.simplify(sp.diff(M11, q[1]) - sp.diff(M12, q[0]))}
+    w = [sp.diff(p1, d) for d in dq]
+    out = {"dT_dq1": sp.simplify(sp.diff(T, q[0])), "dV_dq1": sp.simplify(sp.diff(V, q[0])),
+           "curl": sp.simplify(sp.diff(w[0], q[1]) - sp.diff(w[1], q[0])), "frobenius": sp.Integer(0)}
+    if n >= 3:
+        def d(i, j):
+            return sp.diff(w[j], q[i])
+        out["frobenius"] = sp.simplify(w[0] * (d(1, 2) - d(2, 1)) + w[1] * (d(2, 0) - d(0, 2))
+                                       + w[2] * (d(0, 1) - d(1, 0)))
+    return out
 
 
 def base_dof_after_one_joint():

@@ -30,7 +30,7 @@ __all__ = ["XI_MAGNITUDES", "LAST_LINKS", "ZERO_GRAVITY_FAMILIES", "GRAVITY_KIND
            "zero_gravity_search", "gravity_search", "SwingUpCounterexample", "single_phase_swing_up"]
 
 #: |xi| searched at each end (m/s^2), both signs; with gravity also xi = 0.
-XI_MAGNITUDES = tuple(float(v) for v in np.geomspace(0.01, 30.0, 14))
+XI_MAGNITUDES = tuple(float(v) for v in np.geomspace(0.01, 30.0, 8))
 #: Last-link lengths l3 searched (m); the paper's is 1.0.  K = 2 l3 / 3.
 LAST_LINKS = (0.3, 1.0, 2.5)
 
