@@ -83,12 +83,13 @@ def _judge_gravity(rows):
 def _judge_swing(value):
     c, rows = value
     swing = [r for (f, _), r in rows.items() if f == "down -> up (swing-up)"]
-    exact = c.gcd_degree == 0 and c.rho_ends[0] * c.rho_ends[1] > 0
+    exact = c.gcd_degree == 0 and c.rho_ends[0] * c.rho_ends[1] > 0 and c.exact_vs_plan < 1e-9
     ok = not exact and all(r.regular == 0 for r in swing)
     return (REPRODUCED if ok else NOT_REPRODUCED), (
         f"one phase, hanging ({c.start[0]}, {c.start[1]}) -> inverted ({c.goal[0]}, {c.goal[1]}), T = {c.T} s, "
         f"xi = ({c.xi[0]:g}, {c.xi[1]:g}) (the paper's swing-up with x_g moved by 0.5 m): gcd(ydd1, ydd2 + g0) "
-        f"over Q has degree {c.gcd_degree}, rho = ({c.rho_ends[0]:.2f}, {c.rho_ends[1]:.2f}) at the ends, so it "
+        f"over Q has degree {c.gcd_degree} (the exact quintics are the plan's to {c.exact_vs_plan:.0e}), "
+        f"rho = ({c.rho_ends[0]:.2f}, {c.rho_ends[1]:.2f}) at the ends, so it "
         f"is regular (min |rho| = {c.min_abs_rho:.3f} m/s^2 at t = {c.t_min:.3f} s); theta goes from "
         f"{c.theta_range[0]:.0f} to {c.theta_range[1]:.0f} deg; the nominal torques replayed on the arm of "
         f"5.2.1: {c.open_loop_status}, goal error {c.goal_error:.1e}; random search: "

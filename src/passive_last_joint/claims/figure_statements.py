@@ -49,7 +49,8 @@ def expected_tracking_start():
     ``e = (K (1 - cos 15), 0.1 - K sin 15)``, ``e'' = xi (1 - cos 15, -sin 15)``.
     """
     K, xi, a = paper.K_PAPER, paper.ZERO_GRAVITY.xi[0], math.radians(paper.TRACKING_START[2])
-    return np.array([K * (1 - math.cos(a)), 0.1 - K * math.sin(a)]), np.array([xi * (1 - math.cos(a)), -xi * math.sin(a)])
+    e = np.array([K * (1 - math.cos(a)), 0.1 - K * math.sin(a)])
+    return e, np.array([xi * (1 - math.cos(a)), -xi * math.sin(a)])
 
 
 def _judge_start(value):

@@ -66,5 +66,6 @@ CLAIMS = (
     Claim("sec5.2.1-energy", "Swing-up phase I: in the initial small oscillation the third link builds up "
           "kinetic energy", "sec. 5.2.1, Fig. 13", gp.phase_one_energy, _judge_energy, REPRODUCED,
           evidence="independent computation",
-          mutate=lambda e: e.__class__(**{**e.__dict__, "ke_t_min": e.ke_t_min * 0.05, "ke_peak_osc": e.ke_t_min * 0.05})),
+          mutate=lambda e: e.__class__(**{**e.__dict__, "ke_t_min": e.ke_t_min * 0.05,
+                                          "ke_peak_osc": e.ke_t_min * 0.05})),
 )

@@ -5,7 +5,8 @@
 - :mod:`.septic`: the 7th-degree interpolation (25), its exact coefficient map;
 - :mod:`.arm3r`: the 3R arm's equations of motion (sympy.physics.mechanics);
 - :mod:`.chain`: any planar R/P chain's equations of motion;
-- :mod:`.closed_loop`: compositions of the above (PFL (10) + (8), the closed loop) for code generation.
+- :mod:`.closed_loop`: compositions of the above (PFL (10) + (8), the closed loop) for code generation;
+- :mod:`.structure`: the accessibility rank of (12), rotation about the CP, the remarks of section 6.1.
 
 Nothing is derived at import time; each derivation is cached per process.
 """

@@ -21,7 +21,8 @@ import sympy as sp
 
 from . import linearization as S
 
-__all__ = ["reduced_vector_fields", "lie_bracket", "accessibility_fields", "accessibility_determinant", "minimum_over_states",
+__all__ = ["reduced_vector_fields", "lie_bracket", "accessibility_fields", "accessibility_determinant",
+           "minimum_over_states",
            "pure_rotation_about_cp", "frozen_distal_joint_residual", "first_joint_passive",
            "base_dof_after_one_joint"]
 

@@ -21,7 +21,7 @@ import sympy as sp
 
 from .. import paper
 from ..planning import RHO_RTOL, LinkState, SingularPlanError, plan_transfer
-from ..planning.resultant import LAM, basis_quintics, exact_common_roots, plan_regularity
+from ..planning.resultant import LAM, acceleration_polynomials, basis_quintics, exact_common_roots, plan_regularity
 from ..robots.gravity import G
 from ..util.cache import disk_cached
 from .regularity import singularity_map
@@ -57,7 +57,7 @@ class SearchRow:
     ``best_min_rho``: per task, the largest min |rho| over the compensator grid (m/s^2);
     ``planner_ok``: tasks whose best plan also passes :func:`planning.plan_transfer`'s check.
     ``example``: the first task with a regular plan, ``(start, goal, T, xi, min |rho|)``, or the
-    first without one.
+    first task if none has one.
     """
 
     family: str
@@ -126,18 +126,19 @@ def _zero_gravity_task(rng, family, K):
 
 
 def _search(tasks, family, l3, K, g0):
-    best, regular, confirmed, example = [], 0, 0, None
+    best, confirmed, regular_example, singular_example = [], 0, None, None
     for start, goal, T in tasks:
         xi, v = best_single_phase(start, goal, T, K=K, g0=g0)
         best.append(v)
+        record = (start.as_tuple(), goal.as_tuple(), T, xi, v)
         if v > 0:
-            regular += 1
             confirmed += _confirm(start, goal, T, xi, K, g0)
-            if example is None or example[-1] == 0.0:
-                example = (start.as_tuple(), goal.as_tuple(), T, xi, v) if example is None or v > 0 else example
-        elif example is None:
-            example = (start.as_tuple(), goal.as_tuple(), T, xi, 0.0)
-    return SearchRow(family, l3, len(tasks), regular, confirmed, tuple(best), example)
+            regular_example = regular_example or record
+        else:
+            singular_example = singular_example or record
+    regular = sum(v > 0 for v in best)
+    example = regular_example if regular else singular_example
+    return SearchRow(family, l3, len(tasks), int(regular), int(confirmed), tuple(best), example)
 
 
 @disk_cached
@@ -198,7 +199,9 @@ class SwingUpCounterexample:
     """A single-phase swing-up, decided exactly and replayed on the paper's arm.
 
     ``gcd_degree``, ``roots_in_interval``: of ``gcd(ydd1, ydd2 + g0)`` over Q (g0 = 981/100);
-    ``rho_ends``: rho at start and goal; ``min_abs_rho, t_min``: the plan's exact minimum;
+    ``exact_vs_plan``: the largest difference between the exact quintics and those of the float
+    plan (m/s^2, coefficients in lambda); ``rho_ends``: rho at start and goal;
+    ``min_abs_rho, t_min``: the plan's exact minimum;
     ``theta_range``: min and max of theta (deg); ``open_loop_status``, ``goal_error``: the
     nominal torques replayed on the swing-up arm of section 5.2.1 (final error, max abs).
     """
@@ -209,6 +212,7 @@ class SwingUpCounterexample:
     xi: tuple
     gcd_degree: int
     roots_in_interval: int
+    exact_vs_plan: float
     rho_ends: tuple
     min_abs_rho: float
     t_min: float
@@ -243,9 +247,11 @@ def single_phase_swing_up(x_goal=1.25):
     start, goal = LinkState(xs, ys, math.radians(ths)), LinkState(x_goal, yg, math.radians(thg))
     plan = plan_transfer(start, goal, T, K=c.K, g0=c.g0, xi=xi)
     reg = plan_regularity(plan)
+    exact = np.array([[float(sp.Poly(w, LAM).coeff_monomial(LAM**j)) for j in range(6)] for w in (w1, w2)])
+    mismatch = float(np.abs(np.array(acceleration_polynomials(plan)) - exact).max())
     th = np.degrees(plan.sample(np.linspace(0, T, 801)).theta)
     r = simulate_open_loop(paper.case_arm(c), plan, rtol=1e-10, atol=1e-10)
     err = float(np.abs(r.extra["goal_error"]).max()) if r.status == "completed" else float("inf")
     return SwingUpCounterexample(start.as_tuple(), goal.as_tuple(), T, xi, int(ex.gcd.degree()), ex.n_in_interval,
-                                 (float(rho_s), float(rho_g)), reg.min_abs_rho, reg.t_min,
+                                 mismatch, (float(rho_s), float(rho_g)), reg.min_abs_rho, reg.t_min,
                                  (float(th.min()), float(th.max())), r.status, err)

@@ -22,8 +22,8 @@ from ..planning.rho import min_abs_rho_batch
 from ..util.cache import disk_cached
 from . import gravity as gc
 
-__all__ = ["RESULTANT_FAMILIES", "G0_EXACT", "ExactTask", "exact_task", "resultant_sample", "resultant_counterexample", "xi_kinds",
-           "PhaseOneEnergy", "phase_one_energy"]
+__all__ = ["RESULTANT_FAMILIES", "G0_EXACT", "ExactTask", "exact_task", "resultant_sample", "resultant_counterexample",
+           "ResultantRow", "xi_kinds", "PhaseOneEnergy", "phase_one_energy"]
 
 #: g0 = 9.81 as an exact rational.
 G0_EXACT = sp.Rational(981, 100)
