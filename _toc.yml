@@ -14,6 +14,7 @@ chapters:
   - file: book/10_robustness
   - file: book/11_other_robots
   - file: book/12_engine
+  - file: book/13_conclusions
   - file: book/errata
   - file: book/report
   - file: book/performance
