@@ -40,3 +40,17 @@ def test_report_json_lists_every_claim():
     assert [r["id"] for r in rows] == [c.id for c in claims.all_claims()]
     for r in rows:
         assert set(r) >= {"id", "claim", "where", "measured", "verdict"}
+
+
+@pytest.mark.parametrize("claim", claims.all_claims(), ids=lambda c: c.id)
+def test_every_claim_has_a_section_of_the_paper(claim):
+    assert claims.paper_section(claim.where) in claims.PAPER_SECTIONS, claim.where
+
+
+@pytest.mark.parametrize("where, section", [
+    ("sec. 5.1.1, Fig. 4", "5.1.1"), ("eq. (15), sec. 4", "4"), ("eqs. (21)-(22)", "4"), ("eq. before (20)", "4"),
+    ("eq. (25), sec. 5", "5"), ("abstract; sec. 2.1 and 5", "2.1"), ("secs. 5.1, 5.2", "5.1"),
+    ("sec. 3.1, eqs. (10)-(11)", "3.1"), ("eq. (7)", "3"), ("nowhere", ""),
+])
+def test_paper_section_reads_where(where, section):
+    assert claims.paper_section(where) == section

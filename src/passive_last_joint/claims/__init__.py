@@ -10,8 +10,10 @@ numbers and show their tables (:func:`markdown_table`), the report tabulates the
 """
 
 from .evaluation import SECTIONS, all_claims, evaluate, result
-from .registry import NOT_REPRODUCED, PARTLY, REPRODUCED, Claim, ClaimResult, symbolic_identity, within
+from .registry import (EVIDENCE, NOT_REPRODUCED, PAPER_SECTIONS, PARTLY, REPRODUCED, Claim, ClaimResult, paper_section,
+                       past, plus_small_term, scaled, symbolic_identity, within)
 from .table import cell, markdown_table
 
-__all__ = ["Claim", "ClaimResult", "NOT_REPRODUCED", "PARTLY", "REPRODUCED", "SECTIONS", "all_claims", "cell",
-           "evaluate", "markdown_table", "result", "symbolic_identity", "within"]
+__all__ = ["Claim", "ClaimResult", "EVIDENCE", "NOT_REPRODUCED", "PAPER_SECTIONS", "PARTLY", "REPRODUCED", "SECTIONS",
+           "all_claims", "cell", "evaluate", "markdown_table", "paper_section", "past", "plus_small_term", "result",
+           "scaled", "symbolic_identity", "within"]

@@ -58,7 +58,7 @@ def _evaluate(ids):
     for c in registry:
         value = c.measure()
         verdict, measured = c.judge(value)
-        out.append(ClaimResult(c.id, c.claim, c.where, measured, verdict, value, c.errata))
+        out.append(ClaimResult(c.id, c.claim, c.where, measured, verdict, value, c.errata, c.evidence))
     return tuple(out)
 
 

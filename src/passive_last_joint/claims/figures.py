@@ -9,7 +9,8 @@ import numpy as np
 
 from .. import paper
 from ..planning import LinkState, plan_transfer
-from .registry import NOT_REPRODUCED, REPRODUCED, Claim, within
+from ..studies import gravity as gravity_study
+from .registry import NOT_REPRODUCED, REPRODUCED, Claim, past, scaled
 
 __all__ = ["CLAIMS"]
 
@@ -19,21 +20,44 @@ def _case_plan(name):
     return paper.case_plan({c.name: c for c in paper.CASES}[name], check=False)
 
 
+#: "A decrease of the regularity index": min |rho| at most this fraction of |rho| at the ends.
+RHO_DECREASE = 0.5
+#: "Corresponding to a rapid rotation": the dip within this time of the peak of |dtheta| (s).
+RHO_DIP_NEAR = 0.1
+
+
 def _zero_gravity_rho_dip():
-    value, when = _case_plan(paper.ZERO_GRAVITY.name).min_abs_rho()
-    return value, when
+    """Exact min |rho|, its time, |rho| at the ends, and the time of the peak of |dtheta| (4001 times)."""
+    plan = _case_plan(paper.ZERO_GRAVITY.name)
+    value, when = plan.min_abs_rho()
+    s = plan.sample(np.linspace(0.0, plan.T, 4001))
+    ends = float(min(abs(s.rho[0]), abs(s.rho[-1])))
+    return value, when, ends, float(s.t[np.argmax(np.abs(s.dtheta))])
 
 
 def _judge_rho_dip(value):
-    v, when = value
-    ok = 5.0 <= when <= 7.0 and v < 0.1
-    return (REPRODUCED if ok else NOT_REPRODUCED), f"min |rho| = {v:.4f} m/s^2 at t = {when:.2f} s (|rho| = 0.1 at the ends)"
+    v, when, ends, t_rotation = value
+    ok = v <= RHO_DECREASE * ends and abs(when - t_rotation) <= RHO_DIP_NEAR
+    return (REPRODUCED if ok else NOT_REPRODUCED), (
+        f"|rho| falls from {ends:.2f} m/s^2 at the ends to {v:.4f} at t = {when:.2f} s ({100 * (1 - v / ends):.0f} % "
+        f"lower; a decrease means at least {100 * (1 - RHO_DECREASE):.0f} %), {abs(when - t_rotation):.3f} s from the "
+        f"peak of |dtheta| at t = {t_rotation:.2f} s (within {RHO_DIP_NEAR:g} s)")
+
+
+#: CP height: the closed loop keeps it to this (m).
+CP_HEIGHT_TOL = 1e-6
 
 
 def _inverted_cp_height():
-    plan = _case_plan(paper.INVERTED_FAST.name)
-    f = plan.flat(np.linspace(0, plan.T, 1001), 0)
-    return float(np.abs(f[:, 0, 1] - f[0, 0, 1]).max())
+    return gravity_study.closed_loop_cp_height("fast")
+
+
+def _judge_cp_height(value):
+    dev, travel, status = value
+    ok = status == "completed" and dev <= CP_HEIGHT_TOL
+    return (REPRODUCED if ok else NOT_REPRODUCED), (
+        f"closed loop (26) on the arm from the plan's start, CP from the simulated joint angles: its height stays "
+        f"within {dev:.1e} m of y = 1 + K while it travels {travel:.2f} m ({status}; tolerance {CP_HEIGHT_TOL:g} m)")
 
 
 def _inverted_slow_tilt():
@@ -52,17 +76,20 @@ def _judge_tilt(value):
         f"max |theta - 90 deg| = {slow:.2f} deg at T = 5 s vs {fast:.1f} deg at T = 1 s")
 
 
+#: The paper prints 270 degrees: agreement to its last digit.
+SWING_TOL_DEG = 0.5
+
+
 def _swing_up_swing():
-    plan = _case_plan(paper.SWING_UP.name)
-    s = plan.sample(np.linspace(0, plan.T, 4001))
-    ph2 = s.phase == 1
-    return float(np.degrees(s.theta[ph2][-1] - s.theta[ph2][0])), float(np.degrees(s.theta[-1]))
+    return gravity_study.phase_two_travel()
 
 
 def _judge_swing(value):
-    swing, final = value
-    ok = abs(swing + 270.0) < 1e-6
-    return (REPRODUCED if ok else NOT_REPRODUCED), f"phase II rotates theta by {swing:.4f} deg (ends at {final:.1f} deg)"
+    cw, ccw = value
+    ok = abs(cw - 270.0) <= SWING_TOL_DEG and ccw <= SWING_TOL_DEG
+    return (REPRODUCED if ok else NOT_REPRODUCED), (
+        f"phase II: the link travels {cw:.3f} deg clockwise and {ccw:.3f} deg counterclockwise (integral of "
+        f"max(-dtheta, 0) and max(dtheta, 0); tolerance {SWING_TOL_DEG:g} deg)")
 
 
 def _swing_up_single_phase():
@@ -98,15 +125,17 @@ def _judge_continuity(value):
 
 CLAIMS = (
     Claim("fig4-rho", "Rapid rotation near the CP around t = 6 s, where rho decreases", "sec. 5.1.1, Figs. 4-6",
-          _zero_gravity_rho_dip, _judge_rho_dip, REPRODUCED),
+          _zero_gravity_rho_dip, _judge_rho_dip, REPRODUCED, evidence="independent computation", mutate=scaled(4.0, 0)),
     Claim("fig9-cp", "Inverted transfer: the CP is always kept at the same height", "sec. 5.2.1, Fig. 9",
-          _inverted_cp_height, within(1e-12, " m"), REPRODUCED),
+          _inverted_cp_height, _judge_cp_height, REPRODUCED, evidence="simulation", mutate=past(CP_HEIGHT_TOL, 0)),
     Claim("fig11-tilt", "Slow inverted transfer: the third link hardly leaves the vertical", "sec. 5.2.1, Fig. 11",
-          _inverted_slow_tilt, _judge_tilt, REPRODUCED),
+          _inverted_slow_tilt, _judge_tilt, REPRODUCED, evidence="independent computation", mutate=scaled(10.0, 1)),
     Claim("swingup-1phase", "Swing-up with x_s = x_g: y1 stays constant and the plan meets rho = 0",
-          "sec. 5.2", _swing_up_single_phase, _judge_single_phase, REPRODUCED),
+          "sec. 5.2", _swing_up_single_phase, _judge_single_phase, REPRODUCED, evidence="independent computation",
+          mutate=past(1e-9, 1, 0)),
     Claim("fig13-swing", "Phase II: a large clockwise swing of 270 degrees", "sec. 5.2.1, Fig. 13",
-          _swing_up_swing, _judge_swing, REPRODUCED),
+          _swing_up_swing, _judge_swing, REPRODUCED, evidence="paper's number", mutate=scaled(1.1, 0)),
     Claim("fig15-knot", "The two-phase plan is continuous up to the 3rd derivative only (torque jump)",
-          "sec. 5.2.1, Fig. 15", _knot_continuity, _judge_continuity, REPRODUCED),
+          "sec. 5.2.1, Fig. 15", _knot_continuity, _judge_continuity, REPRODUCED, evidence="independent computation",
+          mutate=past(1e-9, 0)),
 )

@@ -11,7 +11,7 @@ larger than the initial one.
 from __future__ import annotations
 
 from ..studies import flatness as fl
-from .registry import Claim, REPRODUCED, PARTLY, NOT_REPRODUCED  # noqa: F401
+from .registry import Claim, REPRODUCED, PARTLY, NOT_REPRODUCED, past, scaled  # noqa: F401
 
 #: Agreement required between point_to_point and plan_transfer.
 SAME_PLAN = 1e-9
@@ -90,12 +90,15 @@ def _judge_local(value):
 CLAIMS = (
     Claim("flat-planning", "Planning through a flat output gives the same result as inverting the linearizing "
           "coordinates: control.flatsys.point_to_point reproduces plan_transfer", "sec. 2.1",
-          _planning, _judge_planning, REPRODUCED),
+          _planning, _judge_planning, REPRODUCED, evidence="independent computation",
+          mutate=past(SAME_PLAN, "coefficients")),
     Claim("flat-singular", "Singularities of the state transformation affect both techniques and must be "
-          "avoided when planning y_d(t)", "sec. 2.1", _singularity, _judge_singularity, REPRODUCED),
+          "avoided when planning y_d(t)", "sec. 2.1", _singularity, _judge_singularity, REPRODUCED,
+          evidence="independent computation", mutate=scaled(1.01, 0)),
     Claim("flat-tracking", "Dynamic feedback linearization recovers initial state errors; a flatness "
           "feed-forward with a PD in the original coordinates does not", "sec. 2.1",
-          _tracking, _judge_tracking, REPRODUCED),
+          _tracking, _judge_tracking, REPRODUCED, evidence="simulation", mutate=past(RECOVERED_CP, 0, "cp_final")),
     Claim("flat-local", "A flatness-based tracker needs a nonlinear stabilizer in the original coordinates "
-          "(often of local validity only)", "sec. 2.1", _local, _judge_local, REPRODUCED),
+          "(often of local validity only)", "sec. 2.1", _local, _judge_local, REPRODUCED, evidence="simulation",
+          mutate=scaled(1e4, 0, "cp_final")),
 )

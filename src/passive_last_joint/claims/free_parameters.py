@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 
 from ..studies import free_parameters as O
-from .registry import Claim, NOT_REPRODUCED, PARTLY, REPRODUCED  # noqa: F401
+from .registry import Claim, NOT_REPRODUCED, PARTLY, REPRODUCED, past, scaled  # noqa: F401
 
 #: An optimisation "improves" the paper's choice when the fine-grid peak drops by at least this fraction.
 GAIN = 0.10
@@ -78,12 +78,15 @@ def _judge_via(s):
 CLAIMS = (
     Claim("opt-zero-gravity", "The free compensator values (xi, eta at start and goal) leave room for torque "
           "minimization: zero-gravity transfer of 5.1.1", "sec. 6.1 (beyond the paper)", _zero, _judge_optimum,
-          REPRODUCED),
+          REPRODUCED, evidence="independent computation", mutate=scaled(5.0, "metrics", "peak")),
     Claim("opt-inverted", "The same for the fast transfer between inverted equilibria (T = 1 s)",
-          "sec. 6.1 (beyond the paper)", _fast, _judge_optimum, REPRODUCED),
+          "sec. 6.1 (beyond the paper)", _fast, _judge_optimum, REPRODUCED, evidence="independent computation",
+          mutate=scaled(5.0, "metrics", "peak")),
     Claim("time-scaling", "Separating path (low order, directional end conditions) from the timing law reduces "
           "the wandering of the 7th-degree time polynomials", "sec. 6.1 (beyond the paper)", _wander,
-          _judge_wander, NOT_REPRODUCED),
+          _judge_wander, NOT_REPRODUCED, evidence="independent computation",
+          mutate=scaled(0.5, "wandering", "scaled", "cp_length")),
     Claim("via-straight-line", "An intermediate state off the line makes a straight-line transfer regular",
-          "secs. 5.1 and 6.1 (beyond the paper)", _via, _judge_via, REPRODUCED),
+          "secs. 5.1 and 6.1 (beyond the paper)", _via, _judge_via, REPRODUCED, evidence="independent computation",
+          mutate=past(1e-12, "single_min_rho", 0)),
 )

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..studies import gravity as gc
-from .registry import Claim, REPRODUCED, PARTLY, NOT_REPRODUCED  # noqa: F401
+from .registry import Claim, REPRODUCED, PARTLY, NOT_REPRODUCED, past, scaled  # noqa: F401
 
 #: "Slight" upward motion: at most this fraction of the last link's length.
 SLIGHT = 0.25
@@ -22,12 +22,20 @@ def _reduced():
     return gc.torque_reduction()
 
 
+#: "Quite reduced" by a 5 times slower transfer: at least the factor 5^2 of its accelerations.
+REDUCED = 25.0
+
+
 def _judge_reduced(r):
-    ok = min(r.ratio) > 1.5
+    ok = min(r.step_ratio) >= REDUCED and min(r.interior_ratio) >= REDUCED
     return (REPRODUCED if ok else NOT_REPRODUCED), (
-        f"peak |tau1|, |tau2| = {r.peak_fast[0]:.0f}, {r.peak_fast[1]:.0f} N m at T = 1 s vs "
-        f"{r.peak_slow[0]:.1f}, {r.peak_slow[1]:.1f} N m at T = 5 s (ratios {r.ratio[0]:.1f}, {r.ratio[1]:.1f}); "
-        f"beyond the static gravity torques: ratios {r.dynamic_ratio[0]:.0f}, {r.dynamic_ratio[1]:.0f}")
+        f"like with like, beyond the static gravity torques: the steps at t = 0 (same rest pose, v(0) ~ T^-4) "
+        f"{r.step_fast[0]:.0f}, {r.step_fast[1]:.1f} N m at T = 1 s vs {r.step_slow[0]:.2f}, {r.step_slow[1]:.2f} "
+        f"at T = 5 s (ratios {r.step_ratio[0]:.0f}, {r.step_ratio[1]:.0f}); the peaks inside the motion "
+        f"(t / T in [{r.INTERIOR:g}, {1 - r.INTERIOR:g}]) {r.interior_fast[0]:.0f}, {r.interior_fast[1]:.1f} vs "
+        f"{r.interior_slow[0]:.2f}, {r.interior_slow[1]:.2f} N m (ratios {r.interior_ratio[0]:.0f}, "
+        f"{r.interior_ratio[1]:.0f}; at least 5^2 = {REDUCED:g} required); total peaks {r.peak_fast[0]:.0f}, "
+        f"{r.peak_fast[1]:.0f} vs {r.peak_slow[0]:.1f}, {r.peak_slow[1]:.1f} N m")
 
 
 def _growth():
@@ -116,21 +124,28 @@ def _judge_regular(value):
 
 CLAIMS = (
     Claim("fig12-reduced", "Slow inverted transfer (T = 5 s): the necessary torques are quite reduced",
-          "sec. 5.2.1, Figs. 10 and 12", _reduced, _judge_reduced, REPRODUCED),
+          "sec. 5.2.1, Figs. 10 and 12", _reduced, _judge_reduced, REPRODUCED, evidence="independent computation",
+          mutate=scaled(10.0, "interior_slow")),
     Claim("inverted-open-loop", "Nominal torques alone realize the motion only in nominal conditions: the slow "
           "inverted transfer is open-loop unstable, at the rate of its linearization",
-          "sec. 5 (tracking), Figs. 11-12", _growth, _judge_growth, REPRODUCED),
+          "sec. 5 (tracking), Figs. 11-12", _growth, _judge_growth, REPRODUCED, evidence="simulation",
+          mutate=scaled(1.1, 0)),
     Claim("inverted-tracking", "Feedback (26) removes an initial state error: the slow inverted transfer is "
           "tracked from a perturbed start", "sec. 5 (tracking), Figs. 11-12", _tracking, _judge_tracking,
-          REPRODUCED),
+          REPRODUCED, evidence="simulation", mutate=past(1e-5, 1)),
     Claim("fig13-oscillation", "Swing-up phase I: an initial small oscillation before the counterclockwise "
-          "rotation to the horizontal", "sec. 5.2.1, Fig. 13", _oscillation, _judge_oscillation, REPRODUCED),
+          "rotation to the horizontal", "sec. 5.2.1, Fig. 13", _oscillation, _judge_oscillation, REPRODUCED,
+          evidence="independent computation", mutate=scaled(3.0, "theta_min")),
     Claim("fig13-upward", "Swing-up phase I: the rotation to the horizontal is obtained with a slight upward "
-          "motion", "sec. 5.2.1, Fig. 13", _oscillation, _judge_upward, PARTLY),
+          "motion", "sec. 5.2.1, Fig. 13", _oscillation, _judge_upward, PARTLY, evidence="independent computation",
+          mutate=scaled(0.5, "base_rise")),
     Claim("fig13-invert", "Swing-up phase II: the third link inverts its angular velocity at the start and "
-          "swings clockwise", "sec. 5.2.1, Fig. 13", _invert, _judge_invert, REPRODUCED),
+          "swings clockwise", "sec. 5.2.1, Fig. 13", _invert, _judge_invert, REPRODUCED,
+          evidence="independent computation", mutate=scaled(-1.0, "dtheta_after")),
     Claim("fig15-jump", "The nominal torques jump at the phase transition, because the 4th CP derivative does",
-          "sec. 5.2.1, Fig. 15", _jump, _judge_jump, REPRODUCED),
+          "sec. 5.2.1, Fig. 15", _jump, _judge_jump, REPRODUCED, evidence="independent computation",
+          mutate=scaled(1e-3, "jump")),
     Claim("swingup-regular", "The two-phase swing-up through the horizontal state avoids rho = 0",
-          "sec. 5.2 and 5.2.1", gc.swing_up_min_rho, _judge_regular, REPRODUCED),
+          "sec. 5.2 and 5.2.1", gc.swing_up_min_rho, _judge_regular, REPRODUCED, evidence="independent computation",
+          mutate=scaled(0.1, 0)),
 )

@@ -16,9 +16,9 @@ import numpy as np
 from .. import paper
 from ..derivation import boundary
 from ..derivation import linearization as S
-from ..planning import LinkState, SingularPlanError, plan_transfer
+from ..planning import LinkState, plan_transfer
 from ..studies import regularity as study
-from .registry import Claim, NOT_REPRODUCED, PARTLY, REPRODUCED, symbolic_identity
+from .registry import Claim, NOT_REPRODUCED, PARTLY, REPRODUCED, past, plus_small_term, scaled, symbolic_identity
 
 # The paper's task of 5.1.1 and the compensator choices of chapter 3 (exact values there):
 #   B: ydd1 = ydd2 = 0 at t = 7 s, yet (27)-(29) all hold;  C: (27) = 0, (28) != 0, yet regular.
@@ -55,30 +55,17 @@ def _judge_27(value):
                      f"{pcC.c27:.1e} yet min |rho| = {vC:.4f}")
 
 
-def _straight_lines(n=60, seed=5):
-    """Fraction of random straight-line transfers (theta_g = theta_s mod pi, CP along the link) that are singular."""
-
-    rng = np.random.default_rng(seed)
-    K = paper.K_PAPER
-    singular = 0
-    for _ in range(n):
-        th = rng.uniform(-math.pi, math.pi)
-        d = rng.uniform(0.2, 2.0) * rng.choice([-1, 1])
-        s = LinkState(rng.uniform(-1, 1), rng.uniform(-1, 1), th)
-        g = LinkState(s.x + d * math.cos(th), s.y + d * math.sin(th), th + math.pi * rng.integers(0, 2))
-        xi = -rng.uniform(0.05, 2.0, size=2)
-        if math.cos(g.theta - th) < 0:        # link reversed: rho must keep its sign
-            xi = (xi[0], -xi[1])
-        try:
-            plan_transfer(s, g, rng.uniform(1, 10), K=K, g0=0.0, xi=xi)
-        except SingularPlanError:
-            singular += 1
-    return singular, n
+def _straight_lines():
+    return study.straight_line_survey()
 
 
-def _judge_straight(value):
-    singular, n = value
-    return (REPRODUCED if singular == n else NOT_REPRODUCED), f"{singular} of {n} random straight-line tasks singular"
+def _judge_straight(v):
+    n = v["n"]
+    ok = v["interior_zero"] == n and v["sign_change"] == 0 and v["generic_singular"] < n
+    return (REPRODUCED if ok else NOT_REPRODUCED), (
+        f"{v['interior_zero']} of {n} random straight-line tasks singular by a zero of rho inside (0, T) "
+        f"({v['reversed_interior_zero']} of the {v['reversed']} that reverse the link), with xi_s xi_g > 0 on all "
+        f"({v['sign_change']} sign changes at the ends); {v['generic_singular']} of {n} generic tasks singular")
 
 
 def _boundary_conditions():
@@ -87,13 +74,13 @@ def _boundary_conditions():
 
     checks = (("rest_zero_gravity", S.theta, False, 0), ("inverted", sp.pi / 2, False, S.g0),
               ("hanging", -sp.pi / 2, False, S.g0), ("intermediate_theta0", 0, True, S.g0))
-    ok = True
+    out = {}
     for kind, theta, moving, g0 in checks:
         rates = (S.dx, S.dy, S.dtheta) if moving else (0, 0, 0)
         derived = boundary.derived_boundary_conditions(S.x, S.y, theta, *rates, g0=g0)
         printed = paper.printed_boundary_conditions(kind).subs(S.theta, theta)
-        ok &= sp.expand(derived - printed) == sp.zeros(4, 2)
-    return bool(ok)
+        out[kind] = sp.expand(derived - printed)
+    return out
 
 
 def _y1_constant():
@@ -113,29 +100,32 @@ def _judge_y1(value):
 
 
 def _same_sign():
-    """xi_s, xi_g of opposite signs (zero gravity): the planner must refuse (rho changes sign)."""
+    return study.opposite_sign_survey()
 
-    start, goal, T = _task()
-    try:
-        plan_transfer(start, goal, T, K=paper.K_PAPER, g0=0.0, xi=(-0.1, 0.1))
-    except SingularPlanError as exc:
-        return "changes sign" in str(exc)
-    return False
+
+def _judge_same_sign(v):
+    n = v["n"]
+    ok = v["opposite_ends"] == n and v["zero_inside"] + v["reversed_end"] == n and v["end_error"] < 1e-9
+    return (REPRODUCED if ok else NOT_REPRODUCED), (
+        f"{n} random tasks with xi_s xi_g < 0: rho = xi_s at t = 0 and xi_g at T on the planned CP "
+        f"(to {v['end_error']:.0e}), opposite on {v['opposite_ends']}; {v['zero_inside']} plans meet rho = 0 inside "
+        f"(0, T), the other {v['reversed_end']} keep |rho| > 0 and, followed with rho of one sign, end with the "
+        f"link reversed (theta(T) = theta_g + 180 deg): the goal is reached only through rho = 0")
 
 
 CLAIMS = (
     Claim("bc-5.1-5.2", "Boundary vectors of the flat output for rest states (5.1), inverted and hanging "
           "equilibria and the intermediate state at theta = 0 (5.2)", "secs. 5.1, 5.2",
-          _boundary_conditions, symbolic_identity, REPRODUCED),
+          _boundary_conditions, symbolic_identity, REPRODUCED, evidence="derivation", mutate=plus_small_term),
     Claim("xi-same-sign", "With g0 = 0, xi_s and xi_g must be nonzero and of the same sign", "sec. 5.1",
-          _same_sign, lambda ok: (REPRODUCED if ok else NOT_REPRODUCED,
-                                  "opposite signs: planner refuses, rho changes sign" if ok else "accepted"),
-          REPRODUCED),
+          _same_sign, _judge_same_sign, REPRODUCED, evidence="independent computation",
+          mutate=scaled(0.9, "reversed_end")),
     Claim("eq27-29", "The plan is regular iff (27) != 0, provided (28) != 0 or (29) != 0 (from the resultant)",
           "sec. 5.1, eqs. (27)-(29)", _counterexamples, _judge_27, NOT_REPRODUCED,
-          errata="Regularity conditions (27)-(29)"),
+          errata="Regularity conditions (27)-(29)", evidence="independent computation",
+          mutate=past(1e-9, "B", 1, 0)),
     Claim("straight-line", "Straight-line transfers are always singular", "sec. 5.1", _straight_lines,
-          _judge_straight, REPRODUCED),
+          _judge_straight, REPRODUCED, evidence="independent computation", mutate=scaled(0.9, "interior_zero")),
     Claim("swingup-y1", "With x_s = x_g the interpolation gives y1(t) = 0", "sec. 5.2", _y1_constant, _judge_y1,
-          PARTLY, errata="Swing-up with x_s = x_g"),
+          PARTLY, errata="Swing-up with x_s = x_g", evidence="independent computation", mutate=scaled(1.01, 1)),
 )

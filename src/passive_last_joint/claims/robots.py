@@ -16,7 +16,8 @@ import numpy as np
 
 from .. import paper, robots
 from ..studies import other_robots as orb
-from .registry import Claim, REPRODUCED, NOT_REPRODUCED
+from ..derivation import tilted_plane
+from .registry import Claim, REPRODUCED, NOT_REPRODUCED, past
 
 #: Tolerances: torque-route agreement (N m or N), passive torque (N m), prediction of the error (m).
 ROUTE_TOL = 1e-8
@@ -167,39 +168,56 @@ def _judge_tracking(value):
     return (REPRODUCED if ok else NOT_REPRODUCED), text
 
 
+#: Agreement of ``robots.g0_tilted`` with the gravity derived from the tilted plane's geometry (m/s^2).
+G0_TOL = 1e-12
+
+
 def _tilted_g0():
-    return robots.g0_tilted(orb.TILT_DEG, degrees=True), robots.g0_tilted(90.0, degrees=True)
+    """``robots.g0_tilted`` against the in-plane gravity derived by rotating the plane (91 angles in [0, 90] deg)."""
+    import sympy as sp
+
+    derived = sp.lambdify(tilted_plane.psi, tilted_plane.in_plane_gravity().subs(tilted_plane.g, robots.G))
+    angles = np.linspace(0.0, 90.0, 91)
+    diff = max(abs(robots.g0_tilted(a, degrees=True) - float(derived(np.radians(a)))) for a in angles)
+    return float(diff), robots.g0_tilted(orb.TILT_DEG, degrees=True), robots.g0_tilted(90.0, degrees=True)
 
 
 def _judge_tilted_g0(value):
-    g60, g90 = value
-    ok = g60 == 4.905 and g90 == 0.0
-    return (REPRODUCED if ok else NOT_REPRODUCED), f"g0(60 deg) = {g60!r} m/s^2, g0(90 deg) = {g90!r} (exact)"
+    diff, g60, g90 = value
+    ok = diff <= G0_TOL and g90 == 0.0
+    return (REPRODUCED if ok else NOT_REPRODUCED), (
+        f"g0_tilted(psi) within {diff:.1e} m/s^2 of the gravity along the tilted plane derived from its rotation "
+        f"about the x axis, at 91 angles in [0, 90] deg (tolerance {G0_TOL:g}); g0(60 deg) = {g60!r}, "
+        f"g0(90 deg) = {g90!r} (exact)")
 
 
 CLAIMS = (
     Claim("robots-eq7", "In q' = (q_1..q_{n-3}, x, y, theta) the dynamics of any (n-1)X_a-R_u robot take the "
           "partitioned form (7): a PPR gantry and a 4R arm", "sec. 3, eq. (7)", structure_of_eq7,
-          _judge_structure, REPRODUCED),
+          _judge_structure, REPRODUCED, evidence="independent computation", mutate=past(1e-10, "PPR")),
     Claim("robots-eq11", "The PFL (10) reduces any such arm to (11): ddq_a = a and K ddtheta = s a_x - "
           "c (a_y + g0), whatever the active joints", "sec. 3.1, eqs. (10)-(11)", reduced_model_eq11, _judge_eq11,
-          REPRODUCED),
+          REPRODUCED, evidence="independent computation", mutate=past(1e-10, "PPR (g0 = 9.81)")),
     Claim("robots-gantry", "The method holds for a PPR gantry: the plan of sec. 5.1.1 is executed with forces "
           "from (10) and (8) equal to joint-space inverse dynamics, passive torque ~0", "sec. 3, sec. 1 (Imura "
-          "et al. 1996)", _nominal("gantry"), _judge_nominal("N"), REPRODUCED),
+          "et al. 1996)", _nominal("gantry"), _judge_nominal("N"), REPRODUCED, evidence="independent computation",
+          mutate=past(ROUTE_TOL, 0)),
     Claim("robots-gantry-tracking", "Tracking on the gantry from the off-path start of sec. 5.1.1: the CP error "
-          "decays as (s+2)^4 predicts", "sec. 5, eq. (26)", _tracking("gantry"), _judge_tracking, REPRODUCED),
+          "decays as (s+2)^4 predicts", "sec. 5, eq. (26)", _tracking("gantry"), _judge_tracking, REPRODUCED,
+          evidence="simulation", mutate=past(PREDICTION_TOL, 3)),
     Claim("robots-4r", "4R arm with one redundant joint planned independently: q1 follows its own trajectory, "
           "the accelerations a_1 enter (10) as footnote 2 says", "sec. 3.1, footnote 2", _redundant,
-          _judge_redundant, REPRODUCED),
+          _judge_redundant, REPRODUCED, evidence="independent computation", mutate=past(1e-12, 0)),
     Claim("robots-4r-tracking", "Tracking on the 4R under gravity (slow inverted transfer): CP error as "
           "(s+2)^4 predicts, joint 1 recovers its own trajectory", "sec. 3.1, sec. 5", _tracking("4r"),
-          _judge_tracking, REPRODUCED),
+          _judge_tracking, REPRODUCED, evidence="simulation", mutate=past(PREDICTION_TOL, 3)),
     Claim("robots-tilted-g0", "A plane tilted by psi has g0 = 9.81 cos(psi); psi = 90 deg is zero gravity",
-          "sec. 3, after (7)", _tilted_g0, _judge_tilted_g0, REPRODUCED),
+          "sec. 3, after (7)", _tilted_g0, _judge_tilted_g0, REPRODUCED, evidence="derivation",
+          mutate=past(G0_TOL, 0)),
     Claim("robots-tilted", "3R arm on a plane tilted by psi = 60 deg: an inverted transfer with torques from "
           "(10) and (8) = inverse dynamics, passive torque ~0", "sec. 3, sec. 5.2", _nominal("tilted"),
-          _judge_nominal("N m"), REPRODUCED),
+          _judge_nominal("N m"), REPRODUCED, evidence="independent computation", mutate=past(ROUTE_TOL, 0)),
     Claim("robots-tilted-tracking", "Tracking on the tilted plane: the CP error decays as (s+2)^4 predicts",
-          "sec. 5, eq. (26)", _tracking("tilted"), _judge_tracking, REPRODUCED),
+          "sec. 5, eq. (26)", _tracking("tilted"), _judge_tracking, REPRODUCED, evidence="simulation",
+          mutate=past(PREDICTION_TOL, 3)),
 )

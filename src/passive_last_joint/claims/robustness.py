@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..studies import robustness as rb
-from .registry import Claim, REPRODUCED, PARTLY, NOT_REPRODUCED  # noqa: F401
+from .registry import Claim, REPRODUCED, PARTLY, NOT_REPRODUCED, past, scaled  # noqa: F401
 
 #: "Small" error after the transient: 1 cm.
 SMALL = 0.01
@@ -88,14 +88,14 @@ def _judge_saturation(value):
 CLAIMS = (
     Claim("robust-mismatch-zero-g", "Feedback alleviates perturbations: the zero-gravity tracking of sec. 5.1.1 "
           "tolerates plant mass and l3 (K) mismatch", "sec. 5 (tracking); sec. 2.1", _mismatch("zero-gravity"),
-          _judge_mismatch, PARTLY),
+          _judge_mismatch, PARTLY, evidence="simulation", mutate=scaled(0.5, 0, 1)),
     Claim("robust-mismatch-inverted", "Feedback alleviates perturbations, with or without gravity: the slow "
           "inverted transfer tolerates plant mass and l3 (K) mismatch", "sec. 5 (tracking), 5.2.1",
-          _mismatch("inverted-slow"), _judge_mismatch, PARTLY),
+          _mismatch("inverted-slow"), _judge_mismatch, PARTLY, evidence="simulation", mutate=scaled(0.5, 0, 1)),
     Claim("robust-noise", "Measurement noise on the joint readings leaves a bounded tracking error, in "
           "proportion to the noise", "sec. 5 (tracking): 'different kinds of perturbations'", _noise,
-          _judge_noise, REPRODUCED),
+          _judge_noise, REPRODUCED, evidence="simulation", mutate=scaled(10.0, 0, 1, 1, 2)),
     Claim("robust-saturation", "Convergence needs rho != 0 along the actual closed-loop motion, not only along "
           "the plan: torque saturation drives rho to 0", "sec. 5, before 5.1", _saturation, _judge_saturation,
-          REPRODUCED),
+          REPRODUCED, evidence="simulation", mutate=past(1e-5, 2)),
 )

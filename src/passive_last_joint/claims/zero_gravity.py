@@ -11,7 +11,7 @@ import numpy as np
 
 from ..studies import zero_gravity as zg
 from ..tracking import error_dynamics as ed
-from .registry import Claim, REPRODUCED, PARTLY, NOT_REPRODUCED, within  # noqa: F401
+from .registry import Claim, REPRODUCED, PARTLY, NOT_REPRODUCED, past, scaled  # noqa: F401
 
 # ----------------------------------------------------------------- Figs. 4-6 (the plan)
 
@@ -95,9 +95,29 @@ def _judge_rate(value):
     return (REPRODUCED if ok else NOT_REPRODUCED), f"fitted rate {value:.6f} 1/s (prescribed 2, tolerance 0.1 %)"
 
 
+#: Agreement required between the simulated CP error and the linear prediction (m).
+PREDICTION_TOL = 1e-6
+
+
 def linear_prediction_gap():
-    """Max |simulated - predicted| CP error: nonlinear closed loop vs ``ct.initial_response``."""
-    return zg.paper_tracking().prediction_error
+    """Max |simulated - predicted| CP error (nonlinear closed loop vs ``ct.initial_response``), and the tube.
+
+    The tube is what the gap implies: every point of the link is within K of its CP, so within
+    K + |e(t)| of the desired CP; ``margin`` is the largest excess over K + |e_predicted(t)|.
+    """
+    c = zg.paper_tracking()
+    bound = c.arm.K + np.linalg.norm(c.predicted, axis=1)
+    tb = zg.link_tube(c.arm, c.result.q, c.desired.flat[:, 0], bound)
+    return c.prediction_error, tb["margin"], float(c.arm.K)
+
+
+def _judge_prediction(value):
+    gap, margin, K = value
+    ok = gap <= PREDICTION_TOL
+    return (REPRODUCED if ok else NOT_REPRODUCED), (
+        f"{gap:.2e} m (tolerance {PREDICTION_TOL:g} m); so the link stays in the tube of radius K + |e_pred(t)| "
+        f"around the desired CP, known before the simulation (K = {K:.4f} m; max (distance - radius) = {margin:.1e} m, "
+        f"at most the gap by the triangle inequality)")
 
 
 def final_pose_error():
@@ -114,22 +134,6 @@ def _judge_final_pose(value):
     ok = err < 1e-4
     return (REPRODUCED if ok else NOT_REPRODUCED), (
         f"final pose error {err:.1e} (m, rad), tolerance 1e-4; the start is {th0:.0f} deg and 0.1 m off")
-
-
-def tube():
-    """The last link within K + |e_predicted(t)| of the desired CP."""
-    c = zg.paper_tracking()
-    bound = c.arm.K + np.linalg.norm(c.predicted, axis=1)
-    tb = zg.link_tube(c.arm, c.result.q, c.desired.flat[:, 0], bound)
-    return tb["margin"], float(tb["base"].max()), float(bound.max()), float(c.arm.K)
-
-
-def _judge_tube(value):
-    margin, base, bound, K = value
-    ok = margin <= 1e-8
-    return (REPRODUCED if ok else NOT_REPRODUCED), (
-        f"max (distance - (K + |e_pred|)) = {margin:.2e} m; base at most {base:.4f} m from the desired CP "
-        f"(K + max |e| = {bound:.4f} m, K = {K:.4f} m)")
 
 
 def flipped_branch():
@@ -156,22 +160,25 @@ def _judge_flipped(value):
 
 CLAIMS = (
     Claim("fig6-torques", "Peak torques around t = 6 s", "sec. 5.1.1, Fig. 6", torque_peaks,
-          _judge_torque_peaks, REPRODUCED),
+          _judge_torque_peaks, REPRODUCED, evidence="independent computation", mutate=scaled(0.5, 0, 1)),
     Claim("fig5-speeds", "High joint velocities around t = 6 s", "sec. 5.1.1, Fig. 5", joint_speed_peaks,
-          _judge_joint_speeds, REPRODUCED),
+          _judge_joint_speeds, REPRODUCED, evidence="independent computation", mutate=scaled(0.5, 0, 1)),
     Claim("fig4-cp-rotation", "Around t = 6 s the third link rotates rapidly, approximately around its CP",
-          "sec. 5.1.1, Fig. 4", rotation_about_cp, _judge_rotation, REPRODUCED),
+          "sec. 5.1.1, Fig. 4", rotation_about_cp, _judge_rotation, REPRODUCED, evidence="independent computation",
+          mutate=scaled(2.0, 0)),
     Claim("fn3-open-loop", "The nominal torques, replayed on the robot dynamics, realise the planned motion",
-          "sec. 5.1.1, footnote 3", open_loop_goal_error, _judge_open_loop, REPRODUCED),
+          "sec. 5.1.1, footnote 3", open_loop_goal_error, _judge_open_loop, REPRODUCED, evidence="simulation",
+          mutate=past(1e-6, 0)),
     Claim("fig7-rate", "The CP errors decay at the prescribed exponential rate (poles at -2)",
-          "sec. 5.1.1, Fig. 7", decay_rate, _judge_rate, REPRODUCED),
-    Claim("fig7-linear", "The CP errors obey the linear error dynamics (26): max |simulated - predicted|",
-          "sec. 5, (22) and (26); Fig. 7", linear_prediction_gap,
-          within(1e-6, " m"), REPRODUCED),
+          "sec. 5.1.1, Fig. 7", decay_rate, _judge_rate, REPRODUCED, evidence="simulation", mutate=scaled(1.01)),
+    Claim("fig7-linear", "The CP errors obey the linear error dynamics (26): max |simulated - predicted|; hence the "
+          "passive link stays in a tube of width 2K around the CP, its motion predictable",
+          "sec. 5, (22) and (26); Fig. 7", linear_prediction_gap, _judge_prediction, REPRODUCED,
+          evidence="simulation", mutate=past(PREDICTION_TOL, 0)),
     Claim("fig8-converge", "From the off-path start the link converges to the planned motion",
-          "sec. 5.1.1, Fig. 8", final_pose_error, _judge_final_pose, REPRODUCED),
-    Claim("tube", "The passive link stays in a tube of width 2K around the CP: its motion is predictable",
-          "sec. 5, after (26)", tube, _judge_tube, REPRODUCED),
+          "sec. 5.1.1, Fig. 8", final_pose_error, _judge_final_pose, REPRODUCED, evidence="simulation",
+          mutate=past(1e-4, 0)),
     Claim("global-tracking", "The tracking is globally exponentially convergent (for any initial state with rho != 0)",
-          "abstract; sec. 2.1 and 5", flipped_branch, _judge_flipped, PARTLY),
+          "abstract; sec. 2.1 and 5", flipped_branch, _judge_flipped, PARTLY, evidence="simulation",
+          mutate=scaled(0.5, 2)),
 )

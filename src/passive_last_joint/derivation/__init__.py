@@ -5,6 +5,7 @@
 - :mod:`.septic`: the 7th-degree interpolation (25), its exact coefficient map;
 - :mod:`.arm3r`: the 3R arm's equations of motion (sympy.physics.mechanics);
 - :mod:`.chain`: any planar R/P chain's equations of motion;
+- :mod:`.tilted_plane`: the gravity ``g0 = 9.81 cos(psi)`` of a tilted plane of motion;
 - :mod:`.closed_loop`: compositions of the above (PFL (10) + (8), the closed loop) for code generation.
 
 Nothing is derived at import time; each derivation is cached per process.

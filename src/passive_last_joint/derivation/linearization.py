@@ -33,7 +33,8 @@ import sympy as sp
 __all__ = [
     "K", "g0", "x", "y", "theta", "dx", "dy", "dtheta", "xi", "eta",
     "ax", "ay", "sigma1", "sigma2", "v1", "v2", "Y", "sgn",
-    "rotation", "time_derivative", "trig_equal", "reduced_model", "Derivation", "derivation",
+    "rotation", "time_derivative", "trig_difference", "trig_equal", "reduced_model", "passive_link_acceleration",
+    "Derivation", "derivation", "inverse_round_trip",
 ]
 
 K = sp.Symbol("K", positive=True)
@@ -77,6 +78,33 @@ def time_derivative(expr, rates):
 def reduced_model():
     """Right-hand side of the PFL model (12): ``(ddx, ddy, ddtheta)`` in terms of ``(ax, ay)``."""
     return sp.Matrix([ax, ay, (sp.sin(theta) * ax - sp.cos(theta) * (ay + g0)) / K])
+
+
+@lru_cache(maxsize=None)
+def passive_link_acceleration():
+    """``ddtheta`` of the last link from its own Lagrangian, not from (11)-(12).
+
+    A link of mass ``m``, baricentral inertia ``I`` and centre of mass at ``d`` from its base,
+    the base moving in the plane with accelerations ``(ax, ay)``, gravity ``g0`` along ``-y``,
+    no torque at the passive joint.  Lagrange's equation for ``theta`` is solved for
+    ``ddtheta`` and ``I`` eliminated through the distance of the centre of percussion,
+    ``K = d + I / (m d)``.
+
+    Returns
+    -------
+    sympy expression in ``theta, ax, ay, g0, K``
+    """
+    t = sp.Symbol("t", real=True)
+    m, d = sp.symbols("m d", positive=True)
+    inertia = sp.Symbol("I", positive=True)
+    bx, by, th = (sp.Function(n)(t) for n in ("x", "y", "theta"))
+    cx, cy = bx + d * sp.cos(th), by + d * sp.sin(th)
+    lagrangian = (m * (sp.diff(cx, t)**2 + sp.diff(cy, t)**2) / 2 + inertia * sp.diff(th, t)**2 / 2
+                  - m * g0 * cy)
+    eq = sp.diff(sp.diff(lagrangian, sp.diff(th, t)), t) - sp.diff(lagrangian, th)
+    ddth = sp.solve(eq, sp.diff(th, t, 2))[0]
+    ddth = ddth.subs({sp.diff(bx, t, 2): ax, sp.diff(by, t, 2): ay}).subs(th, theta)
+    return sp.simplify(ddth.subs(inertia, m * d * (K - d)))
 
 
 @dataclass(frozen=True)
@@ -138,6 +166,10 @@ class Derivation:
         """Derivatives 0..3 of the output as functions of robot + compensator state."""
         return (self.output, self.d1, self.d2, self.d3)
 
+    def on_state(self, expr):
+        """``expr`` of the flat coordinates ``Y`` with each ``Y[k][i]`` replaced by its derived value in the state."""
+        return expr.subs({Y[k][i]: self.flat[k][i] for k in range(4) for i in range(2)})
+
 
 _C, _S = sp.symbols("_c _s", real=True)
 
@@ -161,12 +193,17 @@ def _trig_simplify(m):
     return m.applyfunc(_canonical)
 
 
+def trig_difference(a, b):
+    """``a - b`` in canonical form modulo the Pythagorean identity: exactly 0 (entrywise) iff ``a = b``."""
+    if isinstance(a, sp.MatrixBase) or isinstance(b, sp.MatrixBase):
+        return (sp.Matrix(a) - sp.Matrix(b)).applyfunc(_canonical)
+    return _canonical(a - b)
+
+
 def trig_equal(a, b):
     """True when ``a - b`` vanishes identically (modulo the Pythagorean identity)."""
-    if isinstance(a, sp.MatrixBase) or isinstance(b, sp.MatrixBase):
-        diff = sp.Matrix(a) - sp.Matrix(b)
-        return all(_canonical(e) == 0 for e in diff)
-    return _canonical(a - b) == 0
+    diff = trig_difference(a, b)
+    return all(e == 0 for e in diff) if isinstance(diff, sp.MatrixBase) else diff == 0
 
 
 @lru_cache(maxsize=None)
@@ -227,3 +264,32 @@ def derivation() -> Derivation:
         ddtheta=ddtheta, d2=d2, d3=d3, d4=d4, A=A, b=b, rho=rho, control=control,
         rho_squared_flat=rho_squared_flat, inverse=inverse,
     )
+
+
+def inverse_round_trip(inverse):
+    """The residuals of an inverse map of the flat coordinates composed with the derived forward map.
+
+    Each row of ``inverse`` (a dict like :attr:`Derivation.inverse`, e.g. the printed (23)) is
+    evaluated on the derived flat coordinates (13), (14), (16), (19) of a state, with the rows
+    before it (``theta``, then ``xi``, ...) taken at their round-trip value, the state itself;
+    the round trip holds when every residual ``row - state variable`` is exactly 0.  The row of
+    ``theta`` (an angle: ``atan2``) is compared through its cosine and sine, with ``sgn`` the
+    sign of rho: ``xi = sgn r - g0 sin(theta)``, ``r > 0``, for ``sgn = +1`` and ``-1``.
+
+    Returns
+    -------
+    dict
+        symbol -> residual; ``theta`` -> Matrix ``(cos, sin)`` residuals for ``sgn = +1, -1``.
+    """
+    d = derivation()
+    out = {}
+    r = sp.Symbol("r", positive=True)
+    rows = []
+    for sign in (1, -1):
+        back = d.on_state(inverse[theta]).subs(sgn, sign).subs(xi, sign * r - g0 * sp.sin(theta))
+        rows += [sp.simplify(sp.cos(back) - sp.cos(theta)), sp.simplify(sp.sin(back) - sp.sin(theta))]
+    out[theta] = sp.Matrix(rows)
+    for var, row in inverse.items():
+        if var != theta:
+            out[var] = trig_difference(d.on_state(row), var)
+    return out

@@ -37,7 +37,7 @@ __all__ = [
     "CASES", "case", "trajectory", "torque_peaks", "torque_reduction", "open_loop", "goal_errors",
     "fixed_torque_jacobian", "growth_rate", "tracking_from_perturbed", "single_phase_swing_up",
     "single_phase_error", "phase_one_motion", "phase_two_inversion", "torque_map_in_v", "knot_torque_jump",
-    "swing_up_min_rho", "PERTURBATION", "RTOLS",
+    "swing_up_min_rho", "PERTURBATION", "RTOLS", "closed_loop_cp_height", "phase_two_travel",
 ]
 
 CASES = {"fast": paper.INVERTED_FAST, "slow": paper.INVERTED_SLOW, "swing": paper.SWING_UP}
@@ -105,13 +105,23 @@ class TorqueReduction:
 
     ``peak_*``: max |tau_j| per joint (N m); ``dynamic_*``: max |tau_j - tau_static_j|,
     the part not needed to hold the arm against gravity; ``ratio``,
-    ``dynamic_ratio``: fast over slow, per joint.
+    ``dynamic_ratio``: fast over slow, per joint.  Like with like: ``step_*`` is
+    |tau_j - tau_static_j| at t = 0, the step from rest (same pose in both cases, and
+    ``v(0)`` scales as ``T^-4``); ``interior_*`` the largest |tau_j - tau_static_j| over
+    ``t / T`` in [``INTERIOR``, 1 - ``INTERIOR``], the motion without the steps at its ends.
     """
 
     peak_fast: tuple
     peak_slow: tuple
     dynamic_fast: tuple
     dynamic_slow: tuple
+    step_fast: tuple = ()
+    step_slow: tuple = ()
+    interior_fast: tuple = ()
+    interior_slow: tuple = ()
+
+    #: The ends left out of ``interior_*``, in normalised time.
+    INTERIOR = 0.02
 
     @property
     def ratio(self):
@@ -121,16 +131,28 @@ class TorqueReduction:
     def dynamic_ratio(self):
         return tuple(f / s for f, s in zip(self.dynamic_fast, self.dynamic_slow))
 
+    @property
+    def step_ratio(self):
+        return tuple(f / s for f, s in zip(self.step_fast, self.step_slow))
+
+    @property
+    def interior_ratio(self):
+        return tuple(f / s for f, s in zip(self.interior_fast, self.interior_slow))
+
 
 @lru_cache(maxsize=None)
 def torque_reduction():
     """How much smaller the torques of the slow transfer are (Figs. 10 and 12)."""
     def peaks(name):
         tr = trajectory(name)
-        return (tuple(float(v) for v in np.abs(tr.tau).max(axis=0)),
-                tuple(float(v) for v in np.abs(tr.tau - tr.tau_static).max(axis=0)))
-    (pf, df), (ps, ds) = peaks("fast"), peaks("slow")
-    return TorqueReduction(pf, ps, df, ds)
+        dyn = np.abs(tr.tau - tr.tau_static)
+        lam = tr.t / tr.t[-1]
+        inside = (lam >= TorqueReduction.INTERIOR) & (lam <= 1.0 - TorqueReduction.INTERIOR)
+        as_tuple = lambda a: tuple(float(v) for v in a)  # noqa: E731
+        return (as_tuple(np.abs(tr.tau).max(axis=0)), as_tuple(dyn.max(axis=0)), as_tuple(dyn[0]),
+                as_tuple(dyn[inside].max(axis=0)))
+    (pf, df, sf, inf), (ps, ds, ss, ins) = peaks("fast"), peaks("slow")
+    return TorqueReduction(pf, ps, df, ds, sf, ss, inf, ins)
 
 
 # ------------------------------------------------------------------ open loop
@@ -243,6 +265,23 @@ def tracking_from_perturbed(name="slow", dq3=PERTURBATION, poles=(-2.0, -2.0, -2
     t = np.linspace(0.0, plan.T, _SIM_POINTS[name])
     return simulate_tracking(arm, plan, q0 + np.array([0.0, 0.0, dq3]), dq0, xi0=xi0, eta0=eta0,
                              poles=poles, t_eval=t)
+
+
+@lru_cache(maxsize=None)
+def closed_loop_cp_height(name="fast"):
+    """The CP height of the arm along the closed loop (26) from the plan's exact start.
+
+    The CP is computed from the simulated joint angles (forward kinematics), not from the plan.
+
+    Returns
+    -------
+    (max |y_cp(t) - y_cp(0)|, x_cp(T) - x_cp(0), status) : (float, float, str)
+    """
+    _, arm = case(name)
+    r = tracking_from_perturbed(name, dq3=0.0)
+    x, y, th = arm.forward_kinematics(r.q)
+    cx, cy = x + arm.K * np.cos(th), y + arm.K * np.sin(th)
+    return float(np.abs(cy - cy[0]).max()), float(cx[-1] - cx[0]), r.status
 
 
 # ------------------------------------------------------------------ swing-up
@@ -367,6 +406,21 @@ def phase_two_inversion(delta=0.01):
     rot = float(np.degrees(tr.sample.theta[-1] - plan.sample([tm]).theta[0]))
     return PhaseTwo(delta, float(before), float(knot), float(after), float(left), float(right),
                     float(dth.max()), float(dth[k]), float(tr.t[m][k]), rot)
+
+
+@lru_cache(maxsize=None)
+def phase_two_travel(n=4001):
+    """Clockwise and counterclockwise angles travelled by the link in phase II of the swing-up (degrees).
+
+    ``int max(-dtheta, 0) dt`` and ``int max(dtheta, 0) dt`` over [T_m, T] (trapezoids on ``n``
+    times): the rotation itself, not the difference of the end angles.
+    """
+    plan, _ = case("swing")
+    t = np.linspace(plan.times[1], plan.T, n)
+    dth = plan.sample(t).dtheta
+    cw, ccw = np.maximum(-dth, 0.0), np.maximum(dth, 0.0)
+    area = lambda f: float(np.degrees(np.sum((f[1:] + f[:-1]) * np.diff(t)) / 2))  # noqa: E731
+    return area(cw), area(ccw)
 
 
 def torque_map_in_v(arm, plan, t):

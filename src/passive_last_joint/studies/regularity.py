@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import NamedTuple
 
 import numpy as np
@@ -26,7 +27,7 @@ from ..util.checks import one_of
 
 __all__ = ["PaperConditions", "paper_conditions", "paper_line_xi_g", "SingularityMap", "singularity_map",
            "goal_position_map", "Task", "FAMILIES", "sample_tasks", "task_verdicts", "batch_verdicts",
-           "agreement_table"]
+           "agreement_table", "straight_line_survey", "opposite_sign_survey"]
 
 
 class PaperConditions(NamedTuple):
@@ -414,3 +415,69 @@ def agreement_table(n_per_family=400, seed=0, *, K=paper.K_PAPER, with_plan=True
             "direct_equals_plan": int((truth == plan_sing).sum()),
         })
     return rows
+
+
+@lru_cache(maxsize=None)
+def straight_line_survey(n=200, seed=5, *, K=paper.K_PAPER):
+    """How random straight-line tasks are singular, against generic tasks (exact min |rho|, zero gravity).
+
+    Family ``"straight line"`` of :func:`sample_tasks`: ``xi_s xi_g > 0``, so rho = xi has one
+    sign at both ends and only a zero inside (0, T) can make a plan singular; half of the tasks
+    reverse the link (``theta_g = theta_s + pi``).  The same number of ``"generic"`` tasks shows
+    how often a task of that kind is singular when it is not a straight line.
+
+    Returns
+    -------
+    dict
+        ``n``; ``interior_zero`` (exact min |rho| <= RHO_RTOL max |rho| at a time in (0, T));
+        ``sign_change`` (``xi_s xi_g <= 0``); ``reversed`` and ``reversed_interior_zero``
+        (the tasks that reverse the link); ``generic_singular`` (of ``n`` generic tasks).
+    """
+    rng = np.random.default_rng(seed)
+    tasks = sample_tasks("straight line", n, rng, K=K)
+    verdicts = batch_verdicts(tasks, K=K)
+    inside = [v["batch_singular"] and 0.0 < v["t_min"] < t.T for t, v in zip(tasks, verdicts)]
+    rev = [math.cos(t.goal.theta - t.start.theta) < 0 for t in tasks]
+    generic = batch_verdicts(sample_tasks("generic", n, rng, K=K), K=K)
+    return {"n": n, "interior_zero": sum(inside), "sign_change": sum(v["sign_change"] for v in verdicts),
+            "reversed": sum(rev), "reversed_interior_zero": sum(i and r for i, r in zip(inside, rev)),
+            "generic_singular": sum(v["batch_singular"] for v in generic)}
+
+
+@lru_cache(maxsize=None)
+def opposite_sign_survey(n=200, seed=6, *, K=paper.K_PAPER):
+    """Random zero-gravity tasks with ``xi_s``, ``xi_g`` of opposite signs: what the sign change of rho does.
+
+    Family ``"generic"`` of :func:`sample_tasks` with the sign of ``xi_g`` flipped.  On each plan
+    (``check=False``) rho = xi (g0 = 0) is measured at the ends as the CP acceleration along the
+    link, ``ddy . (cos theta, sin theta)``, from the plan's flat outputs; then either |rho| meets 0
+    inside (0, T) (exact minimum), or the motion, followed with rho of the start's sign (the
+    plan's ``theta``, continuous), ends with the link reversed, ``theta(T) = theta_g + pi``: with
+    no zero of rho on the way the goal state is not reached.
+
+    Returns
+    -------
+    dict
+        ``n``; ``opposite_ends`` (rho(0) rho(T) < 0 on the flat outputs); ``zero_inside`` (exact
+        min |rho| <= RHO_RTOL max |rho| at a time in (0, T)); ``reversed_end`` (no such zero, and
+        theta(T) = theta_g + pi to 1e-9 rad); ``end_error`` (max |rho(0) - xi_s|, |rho(T) - xi_g|).
+    """
+    rng = np.random.default_rng(seed)
+    opposite = crossing = reversed_end = 0
+    end_error = 0.0
+    for t in sample_tasks("generic", n, rng, K=K):
+        xi = (t.xi[0], -t.xi[1])
+        plan = plan_transfer(t.start, t.goal, t.T, K=K, g0=0.0, xi=xi, check=False)
+        ydd = plan.flat([0.0, t.T], 2)[:, 2]
+        r0 = float(ydd[0] @ (math.cos(t.start.theta), math.sin(t.start.theta)))
+        r1 = float(ydd[1] @ (math.cos(t.goal.theta), math.sin(t.goal.theta)))
+        end_error = max(end_error, abs(r0 - xi[0]), abs(r1 - xi[1]))
+        opposite += r0 * r1 < 0
+        (value, when, top), = plan.rho_extrema()
+        if value <= RHO_RTOL * top and 0.0 < when < t.T:
+            crossing += 1
+        else:
+            off = (float(plan.sample([t.T]).theta[0]) - t.goal.theta) % (2 * math.pi)
+            reversed_end += abs(off - math.pi) < 1e-9
+    return {"n": n, "opposite_ends": int(opposite), "zero_inside": crossing, "reversed_end": int(reversed_end),
+            "end_error": float(end_error)}
