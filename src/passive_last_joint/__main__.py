@@ -1,7 +1,8 @@
 """Command line: ``python -m passive_last_joint report|plan ...``.
 
 ``report [--json]``
-    Run every claim of the paper and print the reproduction table.
+    Run every claim of the paper and print the reproduction table, grouped by the paper's
+    section, each claim with what its verdict rests on (``--json``: a list of records).
 ``plan --start X,Y,THETA_DEG --goal X,Y,THETA_DEG --T 10 --xi XS,XG [--eta ES,EG] [--g0 G] [--K K]
 [--csv FILE --rate HZ [--arm L1,L2,L3 --masses M1,M2,M3]]``
     Plan one rest-to-rest transfer; print min |rho| and its time; optionally
@@ -42,11 +43,12 @@ def _report(args):
     if args.json:
         print(json.dumps([r.as_dict() for r in results], indent=2, ensure_ascii=False))
         return 0
-    rows = [("id", "verdict", "where", "claim", "measured")] + [
-        (r.id, r.verdict, r.where, r.claim, r.measured) for r in results]
-    widths = [max(len(r[i]) for r in rows) for i in range(3)]
-    for r in rows:
-        print("  ".join(r[i].ljust(widths[i]) for i in range(3)) + "  " + r[3] + "  --  " + r[4])
+    width = max(len(r.id) for r in results)
+    for _, title, group in claims.by_section(results):
+        print(f"\n== {'Section ' if title[0].isdigit() else ''}{title}")
+        for r in group:
+            print(f"{r.id.ljust(width)}  {r.verdict}  {r.where}  [rests on: {r.evidence or 'not stated'}]")
+            print(f"{'':{width}}  {r.claim}  --  {r.measured}")
     counts = {v: sum(r.verdict == v for r in results) for v in (claims.REPRODUCED, claims.PARTLY,
                                                                  claims.NOT_REPRODUCED)}
     print("\n" + ", ".join(f"{n} {v}" for v, n in counts.items()) + f" of {len(results)} claims")

@@ -54,3 +54,25 @@ def test_every_claim_has_a_section_of_the_paper(claim):
 ])
 def test_paper_section_reads_where(where, section):
     assert claims.paper_section(where) == section
+
+
+def test_report_groups_by_section_in_the_papers_order_and_names_the_evidence(results):
+    ordered = list(results.values())
+    groups = claims.by_section(ordered)
+    keys = [k for k, _, _ in groups]
+    assert keys == [k for k in claims.PAPER_SECTIONS if k in keys]
+    assert sorted(r.id for _, _, rows in groups for r in rows) == sorted(results)
+    text = claims.report_markdown(ordered)
+    for _, title, rows in groups:
+        assert title in text
+        for r in rows:
+            assert f"| `{r.id}` |" in text and r.evidence in claims.EVIDENCE
+
+
+def test_report_text_is_grouped_by_section(capsys):
+    from passive_last_joint.__main__ import main
+
+    assert main(["report"]) == 0
+    out = capsys.readouterr().out
+    assert "== Section 4. Design of a linearizing dynamic feedback" in out
+    assert out.count("[rests on: ") == len(claims.all_claims())

@@ -12,8 +12,8 @@ numbers and show their tables (:func:`markdown_table`), the report tabulates the
 from .evaluation import SECTIONS, all_claims, evaluate, result
 from .registry import (EVIDENCE, NOT_REPRODUCED, PAPER_SECTIONS, PARTLY, REPRODUCED, Claim, ClaimResult, paper_section,
                        past, plus_small_term, scaled, symbolic_identity, within)
-from .table import cell, markdown_table
+from .table import by_section, cell, markdown_table, report_markdown
 
 __all__ = ["Claim", "ClaimResult", "EVIDENCE", "NOT_REPRODUCED", "PAPER_SECTIONS", "PARTLY", "REPRODUCED", "SECTIONS",
-           "all_claims", "cell", "evaluate", "markdown_table", "paper_section", "past", "plus_small_term", "result",
+           "all_claims", "by_section", "cell", "evaluate", "markdown_table", "report_markdown", "paper_section", "past", "plus_small_term", "result",
            "scaled", "symbolic_identity", "within"]

@@ -75,7 +75,8 @@ class ClaimResult:
 
     def as_dict(self):
         return {"id": self.id, "claim": self.claim, "where": self.where, "measured": self.measured,
-                "verdict": self.verdict, "errata": self.errata, "evidence": self.evidence}
+                "verdict": self.verdict, "errata": self.errata, "evidence": self.evidence,
+                "section": paper_section(self.where)}
 
 
 def _entries(value):
