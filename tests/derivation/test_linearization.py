@@ -116,3 +116,35 @@ def test_output_derivatives_against_numerical_differentiation(d):
     for k, expr in enumerate((d.output, d.d1, d.d2, d.d3, d.d4)):
         exact = np.array(expr.subs(sub).evalf(), dtype=float).ravel()
         np.testing.assert_allclose(numeric[k], exact, rtol=1e-5, atol=1e-5 * (1 + abs(exact).max()))
+
+
+def test_passive_link_acceleration_from_the_lagrangian_is_the_third_row_of_12():
+    assert S.trig_equal(S.passive_link_acceleration(), S.reduced_model()[2])
+    assert not S.trig_equal(S.passive_link_acceleration(), -S.reduced_model()[2])
+
+
+def test_trig_difference_is_exactly_zero_only_for_equal_expressions():
+    c, s = sp.cos(S.theta), sp.sin(S.theta)
+    assert S.trig_difference(c**2 + s**2, 1) == 0
+    assert S.trig_difference(c, s) != 0
+    assert S.trig_difference(sp.Matrix([c**2, 1]), sp.Matrix([1 - s**2, 1])) == sp.zeros(2, 1)
+
+
+def test_on_state_substitutes_the_derived_flat_coordinates(d):
+    assert d.on_state(S.Y[0][0]) == d.output[0]
+    assert S.trig_equal(d.on_state(S.Y[2][1]), d.d2[1])
+
+
+def test_round_trip_of_23_holds_for_the_printed_map_and_fails_for_wrong_ones(printed):
+    def zero(residuals):
+        return all(e == 0 for r in residuals.values() for e in (r if isinstance(r, sp.MatrixBase) else [r]))
+
+    p = printed["23"]
+    assert zero(S.inverse_round_trip(p))
+    no_sign = {**p, S.theta: sp.atan2(S.Y[2][1] + S.g0, S.Y[2][0])}        # the branch of rho dropped
+    rt = S.inverse_round_trip(no_sign)
+    assert rt[S.theta][:2, :] == sp.zeros(2, 1) and rt[S.theta][2:, :] != sp.zeros(2, 1)
+    swapped = {**p, S.theta: sp.atan2(S.sgn * S.Y[2][0], S.sgn * (S.Y[2][1] + S.g0))}
+    assert not zero(S.inverse_round_trip(swapped))
+    shifted = {**p, S.x: p[S.x] + S.K * sp.cos(S.theta)}
+    assert not zero(S.inverse_round_trip(shifted))

@@ -130,3 +130,27 @@ def test_knot_jump_is_the_jump_of_the_fourth_derivative():
 def test_bad_case_name():
     with pytest.raises(ValueError, match="case must be one of"):
         gc.case("medium")
+
+
+def test_closed_loop_keeps_the_cp_level_while_it_travels():
+    dev, travel, status = gc.closed_loop_cp_height("fast")
+    c = gc.CASES["fast"]
+    assert status == "completed" and dev < 1e-6
+    assert travel == pytest.approx(c.states[1][0] - c.states[0][0], abs=1e-6)
+
+
+def test_phase_two_travel_adds_up_to_the_change_of_theta():
+    plan, _ = gc.case("swing")
+    cw, ccw = gc.phase_two_travel()
+    th = plan.sample([plan.times[1], plan.T]).theta
+    assert ccw - cw == pytest.approx(math.degrees(th[1] - th[0]), abs=1e-3)   # an independent route: end angles
+    assert ccw < 1e-6
+
+
+def test_torque_steps_at_the_start_scale_as_T_to_the_minus_4():
+    """At rest, theta = 90 deg, xi = eta = 0: the torque beyond the static one is linear in v(0) ~ T^-4."""
+    red = gc.torque_reduction()
+    T_fast, T_slow = gc.CASES["fast"].T, gc.CASES["slow"].T
+    for r in red.step_ratio:
+        assert r == pytest.approx((T_slow / T_fast) ** 4, rel=1e-6)
+    assert all(f <= d + 1e-9 for f, d in zip(red.interior_fast, red.dynamic_fast))
