@@ -1,17 +1,7 @@
-"""The engine claims can fail: each one's mutation changes its verdict, and the judges read what they claim."""
-
-import pytest
+"""The engine claims' judges read what they claim (their mutations are checked with every claim's in test_mutation.py)."""
 
 from passive_last_joint.claims import engine
-from passive_last_joint.claims.registry import EVIDENCE, NOT_REPRODUCED, PARTLY, REPRODUCED
-
-
-@pytest.mark.parametrize("claim", engine.CLAIMS, ids=lambda c: c.id)
-def test_mutation_changes_the_verdict(claim):
-    assert claim.evidence in EVIDENCE and claim.mutate is not None
-    value = claim.measure()
-    assert claim.judge(value)[0] == claim.expected
-    assert claim.judge(claim.mutate(value))[0] != claim.judge(value)[0]
+from passive_last_joint.claims.registry import NOT_REPRODUCED, PARTLY, REPRODUCED
 
 
 def test_tracking_judge_grades():
