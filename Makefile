@@ -8,8 +8,9 @@
 #   make lab     JupyterLab on book/, the MyST .md chapters open as notebooks
 #   make clean   remove _build and .nbmake
 #
-# Needs Python 3.11, make and npm (and the package registries for the first set-up);
-# the browser test needs Chromium (Debian: apt-get install chromium).
+# Needs Python 3.11, 3.12 or 3.13, make and npm (and the package registries for the first
+# set-up); the browser test needs Chromium. tools/setup-system.sh finds them (and, as root with
+# apt-get, installs npm and Chromium); `make test` checks all of them before any test runs.
 # `make -k test` runs every part of the test even when one fails.
 
 SHELL := /bin/bash
@@ -29,6 +30,9 @@ BUILD     := _build
 NBDIR     := .nbmake
 REPORTS   := $(BUILD)/test-reports
 JB_BUILD  := $(VENV)/bin/jupyter-book build --all -W -n --keep-going
+# Programs from outside the venv: found, or installed, or one line naming the command to run.
+SETUP     := tools/setup-system.sh
+PY_SUPPORTED := import sys; sys.exit(not ((3, 11) <= sys.version_info[:2] <= (3, 13)))
 
 # Parallel workers for pytest (pytest-xdist); `make test XDIST=` runs serially.
 XDIST        ?= -n 2
@@ -61,16 +65,9 @@ venv: $(STAMP)
 
 # Re-run only when the pins or the package metadata change.
 $(STAMP): requirements.txt pyproject.toml
-	@py="$$(command -v python3.11 || true)"; \
-	if [ -z "$$py" ] && command -v python3 >/dev/null 2>&1 \
-	   && python3 -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))'; then \
-	  py="$$(command -v python3)"; \
-	fi; \
-	if [ -z "$$py" ]; then \
-	  echo "error: Python 3.11 is needed (python3.11, or a python3 that is 3.11)" >&2; exit 1; \
-	fi; \
-	if [ -x $(PY) ] && ! $(PY) -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))' 2>/dev/null; then \
-	  echo "$(VENV) is not a working Python 3.11 environment: recreating it"; rm -rf $(VENV); \
+	@py="$$($(SETUP) python)"; \
+	if [ -x $(PY) ] && ! $(PY) -c '$(PY_SUPPORTED)' 2>/dev/null; then \
+	  echo "$(VENV) is not a working Python 3.11-3.13 environment: recreating it"; rm -rf $(VENV); \
 	fi; \
 	if [ ! -x $(PY) ]; then echo "creating $(VENV) with $$py"; "$$py" -m venv $(VENV); fi
 	$(PIP) install --quiet -r requirements.txt
@@ -79,8 +76,7 @@ $(STAMP): requirements.txt pyproject.toml
 
 # MathJax, pinned by package-lock.json; `npm ci` takes about a second.
 $(NPM_STAMP): package.json package-lock.json
-	@command -v npm >/dev/null 2>&1 || { \
-	  echo "error: npm is needed to install MathJax (Debian: apt-get install npm)" >&2; exit 1; }
+	@$(SETUP) npm
 	npm ci --no-audit --no-fund --loglevel=error
 	@touch $@
 
@@ -109,9 +105,12 @@ define run_pytest
 	exit $$rc
 endef
 
-# In this order: unit tests, every chapter under nbmake and the -W build from those
-# executions (book), then the browser test on that build.
-test: test-unit book test-browser
+# First the programs every stage needs (Python, npm, Chromium: found, installed, or one line
+# and stop), then in this order: unit tests, every chapter under nbmake and the -W build from
+# those executions (book), then the browser test on that build. (`make -k test` passes -k on.)
+test:
+	@$(SETUP) python npm chromium >/dev/null
+	@$(MAKE) --no-print-directory test-unit book test-browser
 
 # The layers of ARCHITECTURE.md (import-linter contracts in pyproject.toml), then the tests.
 test-unit: $(STAMP) $(NPM_STAMP)
