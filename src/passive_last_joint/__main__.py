@@ -7,7 +7,14 @@
     Plan one rest-to-rest transfer; print min |rho| and its time; optionally
     write the sampled plan (and the arm's joint motion and torques) as CSV.
 
-Bad input gets one line on stderr and exit status 2, never a traceback.
+Bad input gets one line on stderr and exit status 2, never a traceback: malformed or
+non-finite numbers, a singular plan, and numbers that double precision cannot plan
+(:mod:`planning.precision`: the message gives the range of durations that would pass).
+
+Angles (``THETA_DEG``) are used as given within +-1e6 degrees and refused beyond: a plan
+keeps theta continuous from the start's value (the flat output sees theta only modulo 360
+degrees), so reducing a larger angle would quietly change the printed and written theta,
+and beyond 1e6 degrees a double no longer holds an angle to 1e-10 degrees.
 """
 
 from __future__ import annotations
@@ -33,6 +40,17 @@ def _floats(text, n, name):
     if not all(math.isfinite(v) for v in values):
         raise ValueError(f"--{name} must be finite, got {text!r}")
     return values
+
+
+#: Largest |angle| in degrees the command line takes (module docstring).
+MAX_ANGLE_DEG = 1e6
+
+
+def _angle(value, name):
+    if abs(value) > MAX_ANGLE_DEG:
+        raise ValueError(f"--{name} THETA_DEG = {value:g} is beyond +-{MAX_ANGLE_DEG:g} degrees: give the angle "
+                         f"within +-360 degrees (the plan sees it modulo 360)")
+    return math.radians(value)
 
 
 def _report(args):
@@ -61,7 +79,7 @@ def _plan(args):
     xi = _floats(args.xi, 2, "xi")
     eta = _floats(args.eta, 2, "eta")
     K = args.K
-    start, goal = LinkState(xs, ys, math.radians(ths)), LinkState(xg, yg, math.radians(thg))
+    start, goal = LinkState(xs, ys, _angle(ths, "start")), LinkState(xg, yg, _angle(thg, "goal"))
     try:
         plan = plan_transfer(start, goal, args.T, K=K, g0=args.g0, xi=xi, eta=eta)
     except SingularPlanError as exc:

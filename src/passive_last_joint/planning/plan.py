@@ -17,6 +17,7 @@ import numpy as np
 from ..maps import flat as F
 from ..maps.septic import septic_derivatives, septic_solve
 from ..util.checks import check_K_g0, duration, finite, vector
+from .precision import PLAN_LIMIT, check_plannable, check_rho_representable
 from .rho import RHO_RTOL, certainly_regular, min_abs_rho
 
 __all__ = [
@@ -213,7 +214,7 @@ class Plan:
             raise ValueError(f"t must be a scalar or a 1-D array, got shape {t.shape}")
         if not np.all(np.isfinite(t)):
             raise ValueError("t must be finite")
-        eps = 1e-12 * max(1.0, self.T)
+        eps = 1e-12 * self.T
         if t.size and (t.min() < -eps or t.max() > self.T + eps):
             raise ValueError(f"t must lie in [0, T] = [0, {self.T:g}] s, got [{t.min():g}, {t.max():g}]")
         starts = np.array(self.times[:-1])
@@ -301,9 +302,11 @@ class Plan:
             raise ValueError(f"rate must be a number of samples per second, got {rate!r}") from None
         if not math.isfinite(rate) or rate <= 0:
             raise ValueError(f"rate must be finite and > 0 (samples per second), got {rate}")
-        n = int(math.floor(self.T * rate + 1e-9)) + 1
-        if n > 10_000_000:
-            raise ValueError(f"rate {rate:g} Hz over T = {self.T:g} s gives {n} rows; choose a lower rate")
+        rows = math.floor(self.T * rate + 1e-9) + 1.0 if self.T * rate < 1e8 else math.inf
+        if rows > 10_000_000:
+            raise ValueError(f"rate {rate:g} Hz over T = {self.T:g} s gives more than 10^7 rows "
+                             f"({self.T * rate:.3g}); choose a rate <= {1e7 / self.T:.3g} Hz")
+        n = int(rows)
         t = np.arange(n) / rate
         if t[-1] < self.T - 1e-12:
             t = np.append(t, self.T)
@@ -311,8 +314,15 @@ class Plan:
         names = ["t", "x", "y", "theta", "dx", "dy", "dtheta", "xi", "eta", "rho"]
         cols = [getattr(s, k) for k in names]
         if arm is not None:
-            q, dq, _ = arm.joint_trajectory(self, t)
-            tau = arm.nominal_torques(self, t, sample=s)
+            with np.errstate(all="ignore"):
+                q, dq, _ = arm.joint_trajectory(self, t)
+                tau = arm.nominal_torques(self, t, sample=s)
+            bad = ~(np.all(np.isfinite(q), axis=1) & np.all(np.isfinite(dq), axis=1) & np.all(np.isfinite(tau), axis=1))
+            if bad.any():
+                raise ValueError(
+                    f"the arm's joint motion or torques are not finite in double precision at {int(bad.sum())} "
+                    f"of {t.size} samples (first t = {t[bad][0]:g} s): its lengths and masses are too far "
+                    f"from the scale of the plan")
             n = q.shape[1]
             names += [f"q{i}" for i in range(1, n + 1)] + [f"dq{i}" for i in range(1, n + 1)]
             names += [f"tau{i}" for i in range(1, tau.shape[1] + 1)]
@@ -363,6 +373,29 @@ def _vector(name, values, n):
     return vector(name, values, n, "values (one per knot)")
 
 
+def _knot_flat(state, xi, eta, K, g0):
+    """Flat coordinates of a knot (the unchecked fast path); inf where a term overflows."""
+    try:
+        with np.errstate(all="ignore"):
+            return F.flat_from_state_scalar(*state.as_tuple(), xi, eta, K, g0)
+    except OverflowError:          # a Python float power (x ** 2) beyond the largest double
+        return np.full((4, 2), np.inf)
+
+
+def _singular_message(i, times, value, when, top, floor):
+    tol = RHO_RTOL * max(top, floor)
+    return (f"rho vanishes at t = {when:.6g} s on phase {i} [{times[i]:g}, {times[i + 1]:g}] s, within "
+            f"the tolerance: min |rho| = {value:.3g} m/s^2 is not above {tol:.3g} m/s^2 "
+            f"(RHO_RTOL = {RHO_RTOL:g} times the larger of max |rho| = {top:.3g} and K / T^2 = {floor:.3g}); "
+            f"change the compensator values xi (and eta) at the knots, the duration, or add an "
+            f"intermediate state with plan_via; pass check=False to inspect the plan")
+
+
+def _rho_floor(K, D):
+    """``K / D^2`` (m/s^2): the scale of rho in the units of the problem, capped at PLAN_LIMIT."""
+    return min(K / D / D, PLAN_LIMIT)
+
+
 def plan_via(states, times, *, K, g0, xi, eta=None, check=True):
     """Plan a multi-phase motion through knot states at given times.
 
@@ -402,8 +435,9 @@ def plan_via(states, times, *, K, g0, xi, eta=None, check=True):
     times = times.tolist()
 
     # arguments are checked: the unchecked fast paths of boundary_conditions and (25)
-    bc = [F.flat_from_state_scalar(*s.as_tuple(), a, b, K, g0) for s, a, b in zip(states, xi, eta)]
+    bc = [_knot_flat(s, a, b, K, g0) for s, a, b in zip(states, xi, eta)]
     rho_knots = [a + g0 * math.sin(s.theta) for s, a in zip(states, xi)]
+    check_plannable(bc, times)   # numbers double precision cannot plan: one line, the range
     phases = []
     for i in range(n - 1):
         duration = times[i + 1] - times[i]
@@ -420,18 +454,19 @@ def plan_via(states, times, *, K, g0, xi, eta=None, check=True):
                 f"rho = {r0:.4g} at the start and {r1:.4g} at the end; choose xi at the knots so "
                 f"that xi + g0 sin(theta) has one sign, or add a knot")
         phases.append(_Phase(float(times[i]), duration, coeffs, sign))
+    if check:
+        check_rho_representable(times, rho_knots)
 
     plan = Plan(phases, states, times, xi, eta, K, g0)
     # The exact test (roots of a degree-9 polynomial per phase) only when the cheap
     # certificate cannot prove regularity: it does on regular plans, in ~20 us.
-    if check and not all(certainly_regular(*ph.rho_vector_polys(g0)) for ph in phases):
+    # The tolerance is relative to max |rho| and, in the units of the problem, to K / T^2
+    # (positions scaled by K, time by T): the verdict does not depend on the units.
+    floors = [_rho_floor(K, ph.T) for ph in phases]
+    if check and not all(certainly_regular(*ph.rho_vector_polys(g0), floor=f) for ph, f in zip(phases, floors)):
         for i, (value, when, top) in enumerate(plan.rho_extrema()):
-            if value <= RHO_RTOL * max(top, 1.0):
-                raise SingularPlanError(
-                    f"rho vanishes at t = {when:.6g} s on phase {i} "
-                    f"[{times[i]:g}, {times[i + 1]:g}] s (min |rho| = {value:.3g}): change the "
-                    f"compensator values xi (and eta) at the knots, the duration, or add an "
-                    f"intermediate state with plan_via; pass check=False to inspect the plan")
+            if value <= RHO_RTOL * max(top, floors[i]):
+                raise SingularPlanError(_singular_message(i, times, value, when, top, floors[i]))
     return plan
 
 

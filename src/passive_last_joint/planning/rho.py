@@ -54,10 +54,18 @@ def min_abs_rho(w1, w2):
     for many phases, with a companion-matrix root finder; the two agree to round-off (they
     differ by about 1e-17 m/s^2 where min |rho| is itself round-off).
     """
+    e = _exponent(w1, w2)                 # |w|^2 of coefficients near 1e300 would overflow:
+    w1, w2 = np.ldexp(w1, -e), np.ldexp(w2, -e)     # scale by 2^-e (exact), scale back at the end
     lam = np.concatenate([[0.0, 1.0], _stationary_points(w1, w2)])
     vals = np.hypot(np.polyval(w1[::-1], lam), np.polyval(w2[::-1], lam))
     i = int(np.argmin(vals))
-    return float(vals[i]), float(lam[i]), float(vals.max())
+    return math.ldexp(float(vals[i]), e), float(lam[i]), math.ldexp(float(vals.max()), e)
+
+
+def _exponent(w1, w2):
+    """The binary exponent of the largest coefficient (0 for a zero curve): ``2^-e w`` is of order 1."""
+    top = max(float(np.abs(w1).max()), float(np.abs(w2).max()))
+    return math.frexp(top)[1] if 0 < top < math.inf else 0
 
 
 _TO_BERNSTEIN = np.array([[math.comb(j, i) / math.comb(5, i) if i <= j else 0.0 for i in range(6)]
@@ -68,8 +76,8 @@ _TO_BERNSTEIN = np.array([[math.comb(j, i) / math.comb(5, i) if i <= j else 0.0 
 _GRIDS = tuple(np.vander(np.linspace(0.0, 1.0, n), 6, increasing=True) for n in (257, 4097))
 
 
-def certainly_regular(w1, w2, rtol=RHO_RTOL):
-    """A cheap sufficient test that ``|w| = |rho|`` stays above ``rtol * max(max |w|, 1)`` on [0, 1].
+def certainly_regular(w1, w2, rtol=RHO_RTOL, floor=1.0):
+    """A cheap sufficient test that ``|w| = |rho|`` stays above ``rtol * max(max |w|, floor)`` on [0, 1].
 
     ``w(lambda) = (w1, w2)`` is a planar curve of degree 5 (low order first).  The speed
     ``|w'|`` is at most ``L``, the largest of its Bernstein control points (convex hull), so
@@ -77,11 +85,12 @@ def certainly_regular(w1, w2, rtol=RHO_RTOL):
     nearest grid value.  ``True`` proves regularity (the exact test of
     :meth:`Plan.rho_extrema` would pass); ``False`` proves nothing: run the exact test.
     """
-    w = np.stack([w1, w2], axis=-1)                                       # (6, 2)
+    e = _exponent(w1, w2)                         # scaled by 2^-e: exact, and no overflow below
+    w = np.ldexp(np.stack([w1, w2], axis=-1), -e)                        # (6, 2)
     ctrl = _TO_BERNSTEIN @ w
     step = ctrl[1:] - ctrl[:-1]
     speed = 5.0 * float(np.hypot(step[:, 0], step[:, 1]).max())
-    threshold = rtol * max(float(np.hypot(ctrl[:, 0], ctrl[:, 1]).max()), 1.0)   # top >= max |w|
+    threshold = rtol * max(float(np.hypot(ctrl[:, 0], ctrl[:, 1]).max()), math.ldexp(floor, -e))   # top >= max |w|
     for grid in _GRIDS:
         values = grid @ w
         low = float(np.hypot(values[:, 0], values[:, 1]).min()) - 0.5 * speed / (grid.shape[0] - 1)
