@@ -59,6 +59,9 @@ sphinx:
   # a warning (so, with -W, a failed build) for any asset a page loads from the web.
   local_extensions:
     offline_assets: book/_ext
+    # book/_ext/notebook_downloads.py: each chapter as a downloadable .ipynb (no outputs),
+    # with the library's wheel and the pins beside it.
+    notebook_downloads: book/_ext
   config:
     numfig: true
     math_numfig: true

@@ -521,3 +521,85 @@ def test_search_finds_a_word_of_the_book(book, browser):
     for url in page["results"]:
         path = _local_path(url)
         assert path is not None and path.is_file(), f"a search result links to a missing page: {url}"
+
+
+# ---------------------------------------------------------------- notebooks to download
+
+CHAPTERS = [d for d in DOCNAMES if re.fullmatch(r"book/\d\d_\w+", d)]
+NOTEBOOK_LINK_PROBE = """
+(() => [...document.querySelectorAll("a.notebook-download-link")].map(a => a.href))()
+"""
+
+
+def _follow_notebook_link(browser: Chromium, url: str, folder: Path, timeout: float = PAGE_TIMEOUT) -> Path:
+    """Open ``url``, click its notebook link as a reader would, return the notebook it gives.
+
+    Served over http the link downloads (its ``download`` attribute): Chromium saves the file
+    into ``folder``. Opened from disk (``file://``) Chromium ignores the attribute and shows the
+    file in the tab: its text is what a reader saves, written to ``folder`` here.
+    """
+    browser.send("Browser.setDownloadBehavior",
+                 {"behavior": "allow", "downloadPath": str(folder), "eventsEnabled": True})
+    target = browser.send("Target.createTarget", {"url": "about:blank"})["targetId"]
+    session = browser.send("Target.attachToTarget", {"targetId": target, "flatten": True})["sessionId"]
+    try:
+        browser.send("Page.enable", session=session)
+        browser.send("Page.navigate", {"url": url}, session=session)
+        browser.wait_event("Page.loadEventFired", session, timeout)
+        first = len(browser.events)
+        href = _evaluate(browser, session, """(() => { const a = document.querySelector("a.notebook-download-link");
+            a.click(); return a.href; })()""")
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            events = browser.events[first:]
+            done = [e["params"] for e in events if e.get("method") == "Browser.downloadProgress"
+                    and e["params"].get("state") in ("completed", "canceled")]
+            if done:
+                assert done[0]["state"] == "completed", done[0]
+                begun = [e["params"] for e in events if e.get("method") == "Browser.downloadWillBegin"]
+                return folder / begun[0]["suggestedFilename"]
+            mine = [e.get("method") for e in events if e.get("sessionId") == session and (
+                e.get("method") == "Page.loadEventFired" or e.get("method") == "Page.frameNavigated"
+                and e["params"]["frame"]["url"] == href)]
+            if "Page.frameNavigated" in mine and "Page.loadEventFired" in mine[mine.index("Page.frameNavigated"):]:
+                saved = folder / unquote(urlsplit(href).path).rsplit("/", 1)[-1]
+                saved.write_text(_evaluate(browser, session, "document.body.innerText"), encoding="utf-8")
+                return saved
+            try:   # browser-level events carry no session: read them here
+                browser.events.append(browser._receive(min(deadline, time.monotonic() + 1.0)))
+            except TimeoutError:
+                pass
+        raise AssertionError(f"clicking the notebook link of {url} gave nothing")
+    finally:
+        browser.send("Target.closeTarget", {"targetId": target})
+
+
+def _check_notebook(path: Path):
+    import nbformat
+
+    nb = nbformat.read(path, as_version=4)
+    nbformat.validate(nb)
+    code = [c for c in nb.cells if c.cell_type == "code"]
+    assert code and all(not c.outputs and c.execution_count is None for c in code), f"{path.name} has outputs"
+    assert "pip" in code[0].source and ".whl" in code[0].source, "the first code cell does not install the library"
+    wheel = re.search(r"(passive_last_joint-\S+\.whl)", code[0].source).group(1)
+    return nb, wheel
+
+
+@pytest.mark.parametrize("docname", CHAPTERS)
+def test_chapter_offers_its_notebook(pages, book, docname):
+    links = pages(docname)["links"]
+    notebooks = [u for u in links if u.endswith(".ipynb")]
+    assert notebooks, f"{docname}: no link to a notebook"
+    path = _local_path(notebooks[0])
+    assert path is not None and path.is_file(), f"{docname}: the notebook link {notebooks[0]} is broken"
+    assert path.stem == docname.split("/")[-1]
+    _, wheel = _check_notebook(path)
+    assert (path.parent / wheel).is_file() and (path.parent / "requirements.txt").is_file()
+
+
+def test_clicking_the_notebook_link_gives_a_valid_notebook(book, browser, tmp_path):
+    docname = CHAPTERS[0]
+    saved = _follow_notebook_link(browser, (book / f"{docname}.html").as_uri(), tmp_path)
+    assert saved.is_file() and saved.name == docname.split("/")[-1] + ".ipynb", saved
+    _check_notebook(saved)
