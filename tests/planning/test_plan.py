@@ -65,7 +65,13 @@ def test_regular_plans_reach_the_states_with_continuous_theta(s, g, T, g0, xs, x
     step = np.abs(np.diff(smp.theta))
     bound = np.maximum(np.abs(smp.dtheta[:-1]), np.abs(smp.dtheta[1:])) * (smp.t[1] - smp.t[0])
     assume(np.isfinite(bound).all())
-    assert np.all(step <= 2 * bound + 1e-3)
+    # Near a small |rho| the rate peaks between samples (1434 rad/s inside a 4 ms step whose ends
+    # have 0.9 rad of rate-times-step, for one plan hypothesis found): there theta's change must
+    # be the integral of its rate on a fine grid, i.e. no jump of 2 pi.
+    for i in np.flatnonzero(step > 2 * bound + 1e-3):
+        fine = plan.sample(np.linspace(smp.t[i], smp.t[i + 1], 20001))
+        assert np.abs(np.diff(fine.theta)).max() < 0.1
+        assert abs(fine.theta[-1] - fine.theta[0] - np.trapezoid(fine.dtheta, fine.t)) < 1e-3
     assert np.all(np.sign(smp.rho) == plan.rho_signs[0])
 
 

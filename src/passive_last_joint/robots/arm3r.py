@@ -32,7 +32,7 @@ from ..util.cache import lambdified
 from ..util.checks import broadcast_scalars, trailing_vector
 from .base import _REACH_TOL, PassiveLastJointArm, _check_g0_and_elbow, _evaluate_matrix
 
-__all__ = ["Arm3R"]
+__all__ = ["ARM_RANGE", "Arm3R"]
 
 
 @lru_cache(maxsize=None)
@@ -63,6 +63,11 @@ def _evaluate(name, q, dq, params):
     return _evaluate_matrix(*_numeric()[name], q, dq, params)
 
 
+#: Lengths (m) and masses (kg) of an :class:`Arm3R` lie in this range: ``l1 l2``, ``m l^2`` and
+#: the torques stay far from overflow and underflow.
+ARM_RANGE = (1e-50, 1e50)
+
+
 def _positive_triple(value, name):
     try:
         vals = tuple(float(v) for v in value)
@@ -70,6 +75,9 @@ def _positive_triple(value, name):
         raise ValueError(f"{name} must be three positive numbers, got {value!r}") from None
     if len(vals) != 3 or not all(math.isfinite(v) and v > 0 for v in vals):
         raise ValueError(f"{name} must be three finite numbers > 0, got {value!r}")
+    if not all(ARM_RANGE[0] <= v <= ARM_RANGE[1] for v in vals):
+        raise ValueError(f"{name} {value!r} are outside [{ARM_RANGE[0]:g}, {ARM_RANGE[1]:g}] (SI): the kinematics "
+                         f"and dynamics multiply up to four of them, beyond what double precision holds")
     return vals
 
 
