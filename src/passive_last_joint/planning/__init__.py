@@ -6,7 +6,8 @@
 - :mod:`.resultant`: the quintics ``ydd1``, ``ydd2 + g0`` of a phase, their resultant, their common
   real roots (the decision behind (27)-(29));
 - :mod:`.zero_gravity`: the zero-gravity rest-to-rest family of section 5.1 in closed form;
-- :mod:`.time_scaling`: a path with a timing law (section 6.1).
+- :mod:`.time_scaling`: a path with a timing law (section 6.1);
+- :mod:`.precision`: the bounds of what double precision can plan, checked before planning.
 """
 
 from .plan import (RHO_RTOL, LinkState, Plan, PlanSample, SingularPlanError, boundary_conditions, plan_transfer,
