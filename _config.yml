@@ -64,6 +64,9 @@ sphinx:
     offline_assets: book/_ext
     figure_numbers: book/_ext
     rendered_text: book/_ext
+    # book/_ext/notebook_downloads.py: each chapter as a downloadable .ipynb (no outputs),
+    # with the library's wheel and the pins beside it.
+    notebook_downloads: book/_ext
   config:
     numfig: true
     math_numfig: true
