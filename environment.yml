@@ -35,4 +35,7 @@ dependencies:
       - sympy==1.14.0
       - control==0.10.2
       - matplotlib==3.11.2
+      - numba==0.68.1
+      - dask==2026.8.0
+      - distributed==2026.8.0
       - -e .

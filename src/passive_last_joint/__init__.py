@@ -8,7 +8,7 @@ dynamic feedback, so planning reduces to interpolating it.
 Public API (see the book and ARCHITECTURE.md)::
 
     LinkState, plan_transfer, plan_via, Plan, PlanSample, SingularPlanError, Arm3R, tracking_gains,
-    simulate_tracking, simulate_open_loop, SimulationResult
+    simulate_tracking, simulate_open_loop, SimulationResult, simulate_tracking_batch, BatchResult
 
 and for other robots with a passive last joint (``robots``)::
 
@@ -19,7 +19,7 @@ from .planning import LinkState, Plan, PlanSample, SingularPlanError, plan_trans
 from .robots import Arm3R, PassiveLastJointArm, PlanarChain, RestToRest, g0_tilted
 from .tracking import tracking_gains
 
-_LAZY = {"SimulationResult", "simulate_open_loop", "simulate_tracking"}
+_LAZY = {"SimulationResult", "simulate_open_loop", "simulate_tracking", "simulate_tracking_batch", "BatchResult"}
 
 
 def __getattr__(name):
@@ -29,7 +29,7 @@ def __getattr__(name):
         return getattr(simulation, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
-__all__ = ["Arm3R", "LinkState", "PassiveLastJointArm", "Plan", "PlanSample", "PlanarChain", "RestToRest",
+__all__ = ["Arm3R", "BatchResult", "LinkState", "PassiveLastJointArm", "Plan", "PlanSample", "PlanarChain", "RestToRest",
            "SimulationResult", "SingularPlanError", "g0_tilted", "plan_transfer", "plan_via", "simulate_open_loop",
-           "simulate_tracking", "tracking_gains"]
+           "simulate_tracking", "simulate_tracking_batch", "tracking_gains"]
 __version__ = "0.1.0"

@@ -13,7 +13,8 @@ from ..derivation.closed_loop import (closed_loop_expressions, flat_to_motion_ex
                                       forward_dynamics_expressions, pfl_expressions, task_space_torque_expressions)
 from ..util.cache import lambdified
 
-__all__ = ["task_space_torque_arrays", "open_loop_functions", "closed_loop_function"]
+__all__ = ["task_space_torque_arrays", "open_loop_functions", "closed_loop_function", "closed_loop_arrays",
+           "forward_dynamics_arrays"]
 
 
 @lru_cache(maxsize=None)
@@ -60,3 +61,15 @@ def closed_loop_function():
         (scalars), where ``yd_ki`` is the k-th derivative of the desired output i.
     """
     return lambdified("fused.closed_loop", closed_loop_expressions, modules="math")
+
+
+@lru_cache(maxsize=None)
+def closed_loop_arrays():
+    """:func:`closed_loop_function` lambdified for numpy arrays (the same expressions; one call for many runs)."""
+    return lambdified("fused.closed_loop", closed_loop_expressions, modules="numpy")
+
+
+@lru_cache(maxsize=None)
+def forward_dynamics_arrays():
+    """The forward dynamics of :func:`open_loop_functions` lambdified for numpy arrays."""
+    return lambdified("fused.forward_dynamics", forward_dynamics_expressions, modules="numpy")

@@ -23,7 +23,7 @@ from pathlib import Path
 
 ENV = "PASSIVE_LAST_JOINT_CACHE"
 
-__all__ = ["ENV", "disk_cached", "fingerprint_files", "lambdified"]
+__all__ = ["ENV", "disk_cached", "fingerprint_files", "lambdified", "lambdified_source", "source_key"]
 
 
 def fingerprint_files(files, root):
@@ -147,6 +147,35 @@ def lambdified(name, build, *, modules, cse=True):
             tmp.write_text(source, encoding="utf-8")
             os.replace(tmp, path)
     return func
+
+
+def lambdified_source(name, build, *, modules, cse=True):
+    """The source text of :func:`lambdified` ``(name, build, modules=..., cse=...)``.
+
+    For code generators that compile the same generated function another way (numba): the
+    text is the one :func:`lambdified` executes, read from the disk cache when it is there.
+    """
+    import inspect
+
+    folder = os.environ.get(ENV)
+    if folder:
+        key = hashlib.sha256(f"{name}|{modules}|{cse}|{_environment_key()}".encode()).hexdigest()[:20]
+        path = Path(folder) / "lambdified" / f"{name}-{key}.py"
+        if not path.exists():
+            lambdified(name, build, modules=modules, cse=cse)
+        try:
+            return path.read_text(encoding="utf-8")
+        except OSError:
+            pass
+    import sympy as sp
+
+    args, exprs = build()
+    return inspect.getsource(sp.lambdify(args, exprs, modules=modules, cse=cse))
+
+
+def source_key():
+    """A hash of the package's sources and the numeric packages' versions (the key of every cache entry)."""
+    return hashlib.sha256(_environment_key().encode()).hexdigest()[:20]
 
 
 @functools.lru_cache(maxsize=None)

@@ -1,0 +1,306 @@
+"""The compiled batch integrator: one Dormand-Prince 5(4) run per closed loop, the runs over ``numba.prange``.
+
+Plain Python over float arrays.  :func:`maps.compiled.compiled_module` copies this module's source
+(without the block of plain bindings below) under the numba-compiled generated closed loop and
+compiles it with ``cache=True``; imported as it is, the same functions run as plain Python on the
+math-lambdified closed loop (slow, but the very same algorithm).
+
+Each run is integrated as ``scipy.integrate.solve_ivp(method="RK45")`` inside
+:func:`simulation.integrate.integrate_phases` integrates it, step for step: the same tableau
+(Dormand & Prince 1980, Shampine's dense output), the same error norm (RMS over the state of
+``err / (atol + rtol max(|y|, |y_new|))``, a step accepted when it is below 1), the same step
+control (safety 0.9, factors in [0.2, 10], no growth right after a rejection, the minimum step
+``10 ulp(t)``), the same initial step (Hairer, Norsett & Wanner, II.4), a restart at each knot of
+the plan from the dense output there, the same terminal events (located on the dense output to
+4 eps) and the same evaluation budget.  The tolerances therefore mean what they mean for
+``simulate_tracking(method="RK45")``, and the tests compare the two run by run.
+
+Status codes: 0 completed, 1 singular, 2 elbow singular, 3 diverged, 4 stalled.
+"""
+
+import math
+
+import numpy as np
+
+# --- plain bindings (the compiled copy replaces this block) ---
+from ..maps.generated import closed_loop_function, open_loop_functions
+
+closed_loop = closed_loop_function()
+forward_dynamics = open_loop_functions()[2]
+prange = range
+
+
+def kernel(func):
+    return func
+
+
+kernel_parallel = kernel
+# --- end of plain bindings ---
+
+SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
+EPS = 2.220446049250313e-16
+RK_C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0])
+RK_A = np.array([
+    [0.0, 0.0, 0.0, 0.0, 0.0],
+    [1 / 5, 0.0, 0.0, 0.0, 0.0],
+    [3 / 40, 9 / 40, 0.0, 0.0, 0.0],
+    [44 / 45, -56 / 15, 32 / 9, 0.0, 0.0],
+    [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0.0],
+    [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656]])
+RK_B = np.array([35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84])
+RK_E = np.array([-71 / 57600, 0.0, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525, 1 / 40])
+RK_P = np.array([
+    [1.0, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
+    [0.0, 0.0, 0.0, 0.0],
+    [0.0, 131558114200 / 32700410799, -68118460800 / 10900136933, 87487479700 / 32700410799],
+    [0.0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
+    [0.0, 127303824393 / 49829197408, -318862633887 / 49829197408, 701980252875 / 199316789632],
+    [0.0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
+    [0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423]])
+ELBOW = 1e-6
+
+
+@kernel
+def desired(t, D, starts, durations, T, yd):
+    """The plan's flat coordinates 0..4 at ``t`` into ``yd`` (:func:`simulation.reference.desired_flat_function`)."""
+    k = starts.shape[0] - 1
+    while k > 0 and t < starts[k]:
+        k -= 1
+    lam = (min(max(t, 0.0), T) - starts[k]) / durations[k]
+    for r in range(10):
+        s = 0.0
+        for j in range(8):
+            s += D[k, r, j] * lam ** j
+        yd[r] = s
+
+
+@kernel
+def rhs(t, z, D, starts, durations, T, c, p, limit, yd, f, tau):
+    """The closed loop's state derivative into ``f``, the applied torques into ``tau``; returns rho."""
+    desired(t, D, starts, durations, T, yd)
+    out = closed_loop(z[0], z[1], z[2], z[3], z[4], z[5], z[6], z[7],
+                      yd[0], yd[1], yd[2], yd[3], yd[4], yd[5], yd[6], yd[7], yd[8], yd[9],
+                      c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10], c[11],
+                      p[0], p[1], p[2], p[3], p[4], p[5], p[6])
+    for i in range(8):
+        f[i] = out[i]
+    t1 = min(max(out[8], -limit[0]), limit[0])
+    t2 = min(max(out[9], -limit[1]), limit[1])
+    if t1 != out[8] or t2 != out[9]:          # saturated: the plant gets the clipped torques
+        dd = forward_dynamics(z[0], z[1], z[2], z[3], z[4], z[5], t1, t2, p[0], p[1], p[2], p[3], p[4], p[5], p[6])
+        f[3], f[4], f[5] = dd[0], dd[1], dd[2]
+    tau[0], tau[1] = t1, t2
+    return out[10]
+
+
+@kernel
+def event_values(z, sign0, rho_min, g0, blowup, g):
+    """The terminal events of :func:`simulation.integrate.stop_events` (singular, elbow, diverged) into ``g``."""
+    g[0] = sign0 * (z[6] + g0 * math.sin(z[0] + z[1] + z[2])) - rho_min
+    g[1] = abs(math.sin(z[1])) - ELBOW
+    m = 0.0
+    for v in z:
+        if v != v:
+            m = v
+            break
+        m = max(m, abs(v))
+    g[2] = blowup - m
+
+
+@kernel
+def interpolate(tt, t_old, h, y_old, Q, out):
+    """Shampine's dense output of the last step at ``tt``."""
+    x = (tt - t_old) / h
+    p2 = x * x
+    p3 = p2 * x
+    p4 = p3 * x
+    for i in range(y_old.shape[0]):
+        out[i] = h * (Q[i, 0] * x + Q[i, 1] * p2 + Q[i, 2] * p3 + Q[i, 3] * p4) + y_old[i]
+
+
+@kernel
+def rms(v):
+    s = 0.0
+    for x in v:
+        s += x * x
+    return math.sqrt(s / v.shape[0])
+
+
+@kernel
+def event_root(e, t_old, t_new, h, y_old, Q, sign0, rho_min, g0, blowup, y, g):
+    """Event ``e``'s zero in ``[t_old, t_new]`` on the dense output, by bisection to 4 eps (as brentq's)."""
+    lo, hi = t_old, t_new
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if hi - lo <= 2.0 * (4 * EPS + 4 * EPS * abs(mid)):
+            break
+        interpolate(mid, t_old, h, y_old, Q, y)
+        event_values(y, sign0, rho_min, g0, blowup, g)
+        if g[e] > 0:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+@kernel
+def store(j, tt, y, D, starts, durations, T, c, p, limit, yd, f, tau, zs, taus, rhos):
+    """Output row ``j``: the state, the applied torques and rho at ``tt``."""
+    rho = rhs(tt, y, D, starts, durations, T, c, p, limit, yd, f, tau)
+    for i in range(8):
+        zs[j, i] = y[i]
+    taus[j, 0], taus[j, 1] = tau[0], tau[1]
+    rhos[j] = rho
+
+
+@kernel
+def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, rtol, atol, rho_min, g0, blowup, max_nfev,
+            sign0, zs, taus, rhos):
+    """One closed loop from ``z0``; fills the output rows; returns ``(status, stop time, evaluations)``."""
+    n = z0.shape[0]
+    nt = t_out.shape[0]
+    z = z0.copy()
+    y_old = np.empty(n)
+    y_new = np.empty(n)
+    y = np.empty(n)
+    f = np.empty(n)
+    f1 = np.empty(n)
+    K = np.empty((7, n))
+    Q = np.empty((n, 4))
+    yd = np.empty(10)
+    tau = np.empty(2)
+    g_old = np.empty(3)
+    g_new = np.empty(3)
+    g = np.empty(3)
+    nfev = 0
+    j = 0
+    n_phases = knots.shape[0] - 1
+    for ph in range(n_phases):
+        a, b = knots[ph], knots[ph + 1]
+        last = ph == n_phases - 1
+        rhs(a, z, D, starts, durations, T, c, p, limit, yd, f, tau)
+        nfev += 1
+        # initial step (scipy.integrate._ivp.common.select_initial_step, error order 4)
+        interval = abs(b - a)
+        for i in range(n):
+            y[i] = z[i] / (atol + abs(z[i]) * rtol)
+        d0 = rms(y)
+        for i in range(n):
+            y[i] = f[i] / (atol + abs(z[i]) * rtol)
+        d1 = rms(y)
+        h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+        h0 = min(h0, interval)
+        for i in range(n):
+            y[i] = z[i] + h0 * f[i]
+        rhs(a + h0, y, D, starts, durations, T, c, p, limit, yd, f1, tau)
+        nfev += 1
+        for i in range(n):
+            y[i] = (f1[i] - f[i]) / (atol + abs(z[i]) * rtol)
+        d2 = rms(y) / h0
+        if d1 <= 1e-15 and d2 <= 1e-15:
+            h1 = max(1e-6, h0 * 1e-3)
+        else:
+            h1 = (0.01 / max(d1, d2)) ** (1 / 5)
+        h_abs = min(100 * h0, h1, interval)
+        event_values(z, sign0, rho_min, g0, blowup, g_old)
+        t = a
+        t_prev = a
+        h = 0.0
+        while t < b:
+            min_step = 10 * abs(np.nextafter(t, np.inf) - t)
+            if h_abs < min_step:
+                h_abs = min_step
+            rejected = False
+            while True:
+                if h_abs < min_step:       # scipy's "step size too small": the integrator failed
+                    for jj in range(j, nt):
+                        store(jj, t, z, D, starts, durations, T, c, p, limit, yd, y, tau, zs, taus, rhos)
+                    return 3, t, nfev
+                t_new = t + h_abs
+                if t_new - b > 0:
+                    t_new = b
+                h = t_new - t
+                h_abs = abs(h)
+                for i in range(n):
+                    K[0, i] = f[i]
+                for s in range(1, 6):
+                    for i in range(n):
+                        acc = 0.0
+                        for k in range(s):
+                            acc += K[k, i] * RK_A[s, k]
+                        y[i] = z[i] + acc * h
+                    rhs(t + RK_C[s] * h, y, D, starts, durations, T, c, p, limit, yd, K[s], tau)
+                for i in range(n):
+                    acc = 0.0
+                    for k in range(6):
+                        acc += K[k, i] * RK_B[k]
+                    y_new[i] = z[i] + h * acc
+                rhs(t + h, y_new, D, starts, durations, T, c, p, limit, yd, K[6], tau)
+                nfev += 6
+                for i in range(n):
+                    acc = 0.0
+                    for k in range(7):
+                        acc += K[k, i] * RK_E[k]
+                    y[i] = acc * h / (atol + max(abs(z[i]), abs(y_new[i])) * rtol)
+                error_norm = rms(y)
+                if error_norm < 1:
+                    if error_norm == 0:
+                        factor = MAX_FACTOR
+                    else:
+                        factor = min(MAX_FACTOR, SAFETY * error_norm ** -0.2)
+                    if rejected:
+                        factor = min(1.0, factor)
+                    h_abs *= factor
+                    break
+                shrink = SAFETY * error_norm ** -0.2
+                h_abs *= shrink if shrink > MIN_FACTOR else MIN_FACTOR       # NaN error: the smallest factor
+                rejected = True
+            for i in range(n):
+                for m in range(4):
+                    acc = 0.0
+                    for k in range(7):
+                        acc += K[k, i] * RK_P[k, m]
+                    Q[i, m] = acc
+            event_values(y_new, sign0, rho_min, g0, blowup, g_new)
+            which, t_end = -1, t_new
+            for e in range(3):
+                if g_old[e] >= 0 and g_new[e] <= 0:
+                    root = event_root(e, t, t_new, h, z, Q, sign0, rho_min, g0, blowup, y, g)
+                    if which < 0 or root < t_end:
+                        which, t_end = e, root
+            if nfev > max_nfev:           # the budget event of integrate_phases
+                root = t_new - 1e-12 * (1.0 + abs(t_new))
+                if which < 0 or root < t_end:
+                    which, t_end = 3, root
+            while j < nt and t_out[j] <= t_end and (last or t_out[j] < b):
+                interpolate(t_out[j], t, h, z, Q, y)
+                store(j, t_out[j], y, D, starts, durations, T, c, p, limit, yd, f1, tau, zs, taus, rhos)
+                j += 1
+            if which >= 0:
+                interpolate(t_end, t, h, z, Q, y)
+                for jj in range(j, nt):
+                    store(jj, t_end, y, D, starts, durations, T, c, p, limit, yd, f1, tau, zs, taus, rhos)
+                return which + 1, t_end, nfev
+            for i in range(n):
+                y_old[i] = z[i]
+                z[i] = y_new[i]
+                f[i] = K[6, i]
+            for e in range(3):
+                g_old[e] = g_new[e]
+            t_prev = t
+            t = t_new
+        if not last:       # the next phase starts from the dense output at the knot, as in integrate_phases
+            interpolate(b, t_prev, h, y_old, Q, z)
+    return 0, T, nfev
+
+
+@kernel_parallel
+def run_batch(z0, t_out, knots, D, starts, durations, T, c, plants, limits, rtol, atol, rho_min, g0, blowup,
+              max_nfev, sign0, zs, taus, rhos, status, stop_time, nfev):
+    """Every run of the batch (rows of ``z0``, ``plants``, ``limits``, ``sign0``), in parallel."""
+    for i in prange(z0.shape[0]):
+        s, ts, nf = run_one(z0[i], t_out, knots, D, starts, durations, T, c, plants[i], limits[i], rtol, atol,
+                            rho_min, g0, blowup, max_nfev, sign0[i], zs[i], taus[i], rhos[i])
+        status[i] = s
+        stop_time[i] = ts
+        nfev[i] = nf
