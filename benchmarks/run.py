@@ -544,6 +544,64 @@ def bench_import(repeat):
     return out
 
 
+# ---------------------------------------------------------------- batched closed loops
+
+BATCH_RUNS = 10_000
+BATCH_SINGLE_RUNS = 10
+BATCH_LEVEL = 0.05
+
+_BATCH = r"""
+import json, resource, sys, time
+import numpy as np
+mode, n, n_single, level = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), float(sys.argv[4])
+import passive_last_joint as plj
+from passive_last_joint.simulation.batch import batch_memory, compiled_kernel
+from passive_last_joint.studies import robustness as rb
+s = rb.setup("zero-gravity")
+plants = [rb.perturbed_arm(s.arm, f) for f in rb.mismatch_factors(level, n, 1)]
+kw = dict(xi0=s.xi0, eta0=s.eta0, rtol=1e-7, atol=1e-7)
+plj.simulate_tracking(s.arm, s.plan, s.q0, s.dq0, t_eval=s.t_eval, **kw)     # the generated code, not timed
+t0 = time.perf_counter()
+compiled_kernel()
+plj.simulate_tracking_batch(s.arm, s.plan, s.q0, s.dq0, plants=plants[:2], t_eval=s.t_eval, **kw)
+out = {"first_call_s": time.perf_counter() - t0}
+if mode == "measure":
+    rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    t0 = time.perf_counter()
+    r = plj.simulate_tracking_batch(s.arm, s.plan, s.q0, s.dq0, plants=plants, t_eval=s.t_eval, **kw)
+    out["batch_s"] = time.perf_counter() - t0
+    out["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    out["rss_before_mb"] = rss0 / 1024
+    out["estimate_mb"] = batch_memory(n, s.t_eval.size) / 2**20
+    out["statuses"] = {k: int(v) for k, v in zip(*np.unique(r.status, return_counts=True))}
+    for method in ("DOP853", "RK45"):
+        t0 = time.perf_counter()
+        for p in plants[:n_single]:
+            plj.simulate_tracking(s.arm, s.plan, s.q0, s.dq0, plant=p, t_eval=s.t_eval, method=method, **kw)
+        out[f"single_{method}_s"] = (time.perf_counter() - t0) / n_single
+json.dump(out, sys.stdout)
+"""
+
+
+def bench_batch(runs=BATCH_RUNS, single=BATCH_SINGLE_RUNS, level=BATCH_LEVEL):
+    """simulate_tracking_batch against a loop of simulate_tracking (the 10 s zero-gravity case, rtol = atol =
+    1e-7, ``runs`` plants at +-``level``): in fresh processes, the first with an empty cache (numba compiles),
+    the second finding the compiled code on disk (loads, then measures)."""
+    with tempfile.TemporaryDirectory(prefix="plj-cache-") as folder:
+        env = dict(os.environ, PASSIVE_LAST_JOINT_CACHE=folder)
+        out = {}
+        for mode in ("compile", "measure"):
+            p = subprocess.run([sys.executable, "-c", _BATCH, mode, str(runs), str(single), str(level)], cwd=ROOT,
+                               capture_output=True, text=True, check=True, env=env)
+            out[mode] = json.loads(p.stdout)
+    m = out["measure"]
+    return {"runs": runs, "single_runs": single, "level": level, "compile_s": out["compile"]["first_call_s"],
+            "load_s": m["first_call_s"], "batch_s": m["batch_s"], "per_run_s": m["batch_s"] / runs,
+            "runs_per_s": runs / m["batch_s"], "single_DOP853_s": m["single_DOP853_s"],
+            "single_RK45_s": m["single_RK45_s"], "peak_rss_mb": m["peak_rss_mb"], "rss_before_mb": m["rss_before_mb"],
+            "estimate_mb": m["estimate_mb"], "statuses": m["statuses"]}
+
+
 # ---------------------------------------------------------------- book and test (opt-in)
 
 _SKIP_COPY = shutil.ignore_patterns(".git", ".venv", "node_modules", "_build", ".nbmake", ".hypothesis",
@@ -676,6 +734,23 @@ def build_report(r):
     im = r["import"]
     rows.append(_row("import", "import passive_last_joint (fresh process)", im, "import",
                      f"interpreter start alone {fmt_time(im['interpreter_start_median_s'])}"))
+    b = r.get("batch")
+    if b:
+        one = {"median_s": b["per_run_s"], "number": b["runs"], "peak_rss_mb": b["peak_rss_mb"]}
+        rows.append(_row("simulate_tracking_batch", f"simulate_tracking_batch, 10 s, rtol=atol=1e-7, per run "
+                         f"({b['runs']} runs)", one,
+                         notes=f"{b['runs_per_s']:.0f} runs/s on {os.cpu_count()} cores ({b['batch_s']:.1f} s for "
+                               f"{b['runs']} plants at +-{100 * b['level']:g} %; statuses {b['statuses']}); peak RSS "
+                               f"{b['peak_rss_mb']:.0f} MB (result arrays {b['estimate_mb']:.0f} MB); numba compile "
+                               f"{b['compile_s']:.1f} s once, then {b['load_s']:.2f} s from the disk cache"))
+        for method in ("DOP853", "RK45"):
+            rows.append(_row(f"simulate_tracking_loop_{method}", f"simulate_tracking loop, {method}, rtol=atol=1e-7, "
+                             "per run", {"median_s": b[f"single_{method}_s"], "number": b["single_runs"]},
+                             notes=f"the first {b['single_runs']} plants of the batch, one call each"))
+            ratios.append({"id": f"loop_{method}_over_batch", "label": f"loop of single runs ({method}) / batch, "
+                           "per run", "value": b[f"single_{method}_s"] / b["per_run_s"]})
+        ratios.append({"id": "batch_compile_over_load", "label": "batch: numba compile / load from disk cache",
+                       "value": b["compile_s"] / b["load_s"]})
     for key, label in (("book", "make book from clean"), ("test", "make test after set-up")):
         b = r.get("slow", {}).get(key)
         if b:
@@ -754,6 +829,7 @@ def _fast_steps(repeat, first_call_repeat, flatsys=True):
     steps += [("sampling", lambda: bench_sampling(repeat)),
               ("tracking", lambda: bench_tracking(repeat, first_call_repeat)),
               ("import", lambda: bench_import(repeat))]
+    steps.append(("batch", bench_batch))
     return steps
 
 
