@@ -19,6 +19,7 @@ No NaN is ever returned.
 from __future__ import annotations
 
 import os
+import threading
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -38,6 +39,9 @@ STATUSES = ("completed", "singular", "elbow singular", "diverged", "stalled")
 #: them), the CP error (2) and the temporaries of the forward kinematics (7): 160 B, so 10^4 runs x 201
 #: output times take 0.32 GB.
 BYTES_PER_SAMPLE = 8 * (11 + 2 + 7)
+#: numba's default threading layer (workqueue) must not be entered by two threads at once (a Dask worker
+#: with several threads, say): one batch at a time per process.
+_KERNEL_LOCK = threading.Lock()
 
 
 @dataclass(frozen=True)
@@ -222,7 +226,9 @@ def simulate_tracking_batch(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=(-2
     stop = np.zeros(n)
     nfev = np.zeros(n, dtype=np.int64)
     if engine == "numba":
-        compiled_kernel().run_batch(*args, zs, taus, rhos, code, stop, nfev)
+        kernel = compiled_kernel()
+        with _KERNEL_LOCK:
+            kernel.run_batch(*args, zs, taus, rhos, code, stop, nfev)
     else:
         from .batch_numpy import run_batch
 

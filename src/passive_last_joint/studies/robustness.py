@@ -1,17 +1,18 @@
 """Chapter 10: robustness of the tracking law (26) to model mismatch, measurement noise and torque limits.
 
-A seeded Monte Carlo study of :func:`simulation.simulate_tracking` on two of the paper's
-cases (chapter 10 and :mod:`claims.robustness` read it from here): ``"zero-gravity"``, the
-tracking test of section 5.1.1 from ``paper.TRACKING_START``, and ``"inverted-slow"``, the
-slow inverted transfer of section 5.2.1 started on the plan.  One perturbation at a time:
+A seeded Monte Carlo study on the two cases of :mod:`.perturbation` (chapter 10 and
+:mod:`claims.robustness` read it from here).  One perturbation at a time:
 
 (a) model mismatch: the plant's ``m1, m2, m3`` and ``l3`` (which moves its centre of mass,
     inertia and ``K`` together: thin rods) each scaled by a factor uniform on
-    ``[1 - level, 1 + level]``, the controller keeping the paper's model;
+    ``[1 - level, 1 + level]``, the controller keeping the paper's model: batches of
+    :func:`simulation.simulate_tracking_batch` (:mod:`.monte_carlo`), spread over any
+    ``concurrent.futures.Executor``;
 (b) measurement noise on ``(q, dq)``: :class:`simulation.SensorNoise`, as a cubic B-spline
     through seeded samples, since a zero-order hold makes an adaptive solver reject steps at
     every jump (:func:`zoh_cost` measures it);
-(c) torque limits at a fraction of the unperturbed run's peak torques.
+(c) torque limits at a fraction of the unperturbed run's peak torques: single runs of
+    :func:`simulation.simulate_tracking` (for the plots) and batches on slightly perturbed plants.
 
 Everything is seeded and cached: :func:`study` runs once per process (and once per source
 tree with the disk cache), and the chapter and the claims read the same object.
@@ -27,27 +28,17 @@ from functools import lru_cache
 import numpy as np
 
 from ..planning import plan_window
-from ..robots import Arm3R
-from ..simulation import SensorNoise, initial_state_on_plan, simulate_tracking
+from ..simulation import SensorNoise, simulate_tracking
 from ..util.cache import disk_cached
-from ..util.checks import one_of
-from . import gravity as gc
-from . import zero_gravity as zg
+from . import monte_carlo as mc
+from .perturbation import CASES, PARAMETERS, Setup, mismatch_factors, perturbed_arm, setup
 
 __all__ = [
-    "CASES", "MISMATCH_LEVELS", "MISMATCH_SAMPLES", "NOISE_LEVELS", "NOISE_SEEDS", "LIMIT_LEVELS", "RTOL",
+    "CASES", "NOISE_LEVELS", "NOISE_SEEDS", "LIMIT_LEVELS", "RTOL",
     "SENSOR_RATE", "PARAMETERS", "SensorNoise", "Setup", "RunSummary", "Study", "setup", "perturbed_arm",
     "mismatch_factors", "run", "summarize", "study", "tolerance_check", "zoh_cost", "Progress",
 ]
 
-#: The study's cases (names of :func:`setup`).
-CASES = ("zero-gravity", "inverted-slow")
-#: Perturbed plant parameters, in the order of a factor vector.
-PARAMETERS = ("m1", "m2", "m3", "l3")
-#: Half-widths of the uniform mismatch distributions (relative).
-MISMATCH_LEVELS = (0.01, 0.02, 0.05, 0.10, 0.20)
-#: Monte Carlo samples per case and mismatch level.
-MISMATCH_SAMPLES = 20
 #: Noise standard deviations on the joint angles (rad); the rates get ``DQ_RATIO`` times as much (rad/s).
 NOISE_LEVELS = (1e-4, 1e-3)
 DQ_RATIO = 10.0
@@ -65,68 +56,6 @@ SENSOR_RATE = 100.0
 SEED = 20020501
 #: Evaluation budget of a study run (a run that has not finished by then is near a singularity).
 MAX_NFEV = 20_000
-#: Output points per run.
-_POINTS = {"zero-gravity": 201, "inverted-slow": 101}
-#: The late part of a run, where the initial error has decayed (s from the start).
-_LATE = {"zero-gravity": 5.0, "inverted-slow": 0.0}
-
-
-# ----------------------------------------------------------------------------- noise
-
-
-# ----------------------------------------------------------------------------- cases
-
-@dataclass(frozen=True)
-class Setup:
-    """A case of the study: plan, controller model, start state and output times."""
-
-    name: str
-    plan: object
-    arm: object
-    q0: np.ndarray
-    dq0: np.ndarray
-    xi0: float
-    eta0: float
-    t_eval: np.ndarray
-    late: float
-
-
-@lru_cache(maxsize=None)
-def setup(name):
-    """The case ``"zero-gravity"`` (chapter 5's tracking test) or ``"inverted-slow"`` (cached)."""
-    one_of("case", name, CASES)
-    if name == "zero-gravity":
-        plan, arm = zg.case()
-        q0, dq0, xi0, eta0 = zg.tracking_start(arm), np.zeros(3), -0.1, 0.0
-    else:
-        plan, arm = gc.case("slow")
-        q0, dq0, xi0, eta0 = initial_state_on_plan(arm, plan)
-    t = np.linspace(0.0, plan.T, _POINTS[name])
-    return Setup(name, plan, arm, np.asarray(q0, float), np.asarray(dq0, float), float(xi0), float(eta0), t,
-                 _LATE[name])
-
-
-def perturbed_arm(arm, factors):
-    """The plant: ``arm`` with ``m1, m2, m3, l3`` multiplied by ``factors`` (order :data:`PARAMETERS`).
-
-    ``l1``, ``l2``, ``g0`` and the elbow branch are kept.  With thin rods the
-    factor on ``l3`` scales the last link's centre of mass, its CP distance
-    ``K = 2 l3 / 3`` and the square root of its inertia about its centre.
-    """
-
-    f = np.asarray(factors, dtype=float)
-    if f.shape != (4,) or not np.all(np.isfinite(f) & (f > 0)):
-        raise ValueError(f"factors must be 4 positive numbers (m1, m2, m3, l3), got {factors!r}")
-    l1, l2, l3 = arm.lengths
-    m1, m2, m3 = arm.masses
-    return Arm3R(lengths=(l1, l2, l3 * f[3]), masses=(m1 * f[0], m2 * f[1], m3 * f[2]), g0=arm.g0,
-                 elbow=arm.elbow)
-
-
-def mismatch_factors(level, n, seed):
-    """``n`` factor vectors, each entry uniform on ``[1 - level, 1 + level]`` (seeded), shape (n, 4)."""
-    rng = np.random.default_rng(seed)
-    return 1.0 + level * rng.uniform(-1.0, 1.0, size=(n, 4))
 
 
 # ----------------------------------------------------------------------------- one run
@@ -275,29 +204,31 @@ class Study:
         Case name -> unperturbed :class:`simulation.SimulationResult`.
     free_peak : dict
         Case name -> peak |tau_1|, |tau_2| of the nominal run (N m): the base of the limits.
-    mismatch, noise, limits : tuple of RunSummary
+    noise, limits : tuple of RunSummary
     limit_results : dict
         ``(case, fraction)`` -> SimulationResult of the torque-limit runs (for plots of rho and xi).
     seconds : float
         Wall time of the study.
+    batch : monte_carlo.MonteCarlo
+        The batched studies (failure curves, the (m3, l3) map, torque-limit curves).
     """
 
     nominal: dict
     free_peak: dict
-    mismatch: tuple
     noise: tuple
     limits: tuple
     limit_results: dict
     seconds: float
     settings: dict = field(default_factory=dict)
+    batch: object = None
 
     @property
     def n_runs(self):
-        return len(self.mismatch) + len(self.noise) + len(self.limits)
+        return len(self.noise) + len(self.limits) + (self.batch.n_runs if self.batch is not None else 0)
 
     def select(self, kind, case, level=None):
-        """Runs of one kind (``"mismatch"``, ``"noise"``, ``"limit"``) and case, optionally at one level."""
-        rows = getattr(self, {"mismatch": "mismatch", "noise": "noise", "limit": "limits"}[kind])
+        """Single runs of one kind (``"noise"``, ``"limit"``) and case, optionally at one level."""
+        rows = getattr(self, {"noise": "noise", "limit": "limits"}[kind])
         return [r for r in rows if r.case == case and (level is None or r.level == level)]
 
     def rate(self, kind, case, level, what="completed"):
@@ -333,28 +264,31 @@ class Study:
 _STUDY = {}
 
 
-def study(progress=False):
+def study(progress=False, executor=None):
     """The whole study, run once per process (seeded, deterministic) and cached.
 
-    Per case: the nominal run; ``MISMATCH_SAMPLES`` plants per level of
-    :data:`MISMATCH_LEVELS` (rtol :data:`RTOL`); ``NOISE_SEEDS`` noise
-    sequences per level of :data:`NOISE_LEVELS` (band-limited
-    :class:`SensorNoise` at :data:`SENSOR_RATE`, ``NOISE_METHOD`` at
-    ``NOISE_RTOL``); one run per torque limit of :data:`LIMIT_LEVELS` (a
-    fraction of the nominal run's peak torques).
+    Per case: the nominal run; ``NOISE_SEEDS`` noise sequences per level of
+    :data:`NOISE_LEVELS` (band-limited :class:`SensorNoise` at :data:`SENSOR_RATE`,
+    ``NOISE_METHOD`` at ``NOISE_RTOL``); one run per torque limit of :data:`LIMIT_LEVELS` (a
+    fraction of the nominal run's peak torques); and the batched studies of
+    :func:`monte_carlo.study` (failure curves of 10^4 runs, the (m3, l3) map, the torque-limit
+    curves), in ``Study.batch``.
 
     Parameters
     ----------
     progress : bool
         Print a one-line progress indicator on stderr while it runs (only the
         first call runs anything).
+    executor : concurrent.futures.Executor, optional
+        Where the batches run (a ``ProcessPoolExecutor``, Dask's ``client.get_executor()``);
+        the result is the same, byte for byte, as without one.
 
     Returns
     -------
     Study
     """
     if "study" not in _STUDY:
-        _STUDY["study"] = _run_study(progress=progress)
+        _STUDY["study"] = _run_study(progress=progress, executor=executor)
     return _STUDY["study"]
 
 
@@ -362,24 +296,18 @@ def _seed(*parts):
     return [SEED, *parts]
 
 
-@disk_cached(ignore=("progress",))     # the chapter, the claims and the tests share one run
-def _run_study(*, progress):
+@disk_cached(ignore=("progress", "executor"))     # the chapter, the claims and the tests share one run
+def _run_study(*, progress, executor=None):
     start = time.perf_counter()
-    total = len(CASES) * (1 + len(MISMATCH_LEVELS) * MISMATCH_SAMPLES + len(NOISE_LEVELS) * NOISE_SEEDS
-                          + len(LIMIT_LEVELS))
-    bar = Progress(total, progress)
-    nominal, free_peak, mismatch, noise, limits, limit_results = {}, {}, [], [], [], {}
+    single = len(CASES) * (1 + len(NOISE_LEVELS) * NOISE_SEEDS + len(LIMIT_LEVELS))
+    bar = Progress(single + len(CASES) * (mc.CURVE_RUNS + len(mc.MAP_FACTORS) ** 2 + mc.LIMIT_RUNS), progress)
+    nominal, free_peak, noise, limits, limit_results = {}, {}, [], [], {}
     for ci, name in enumerate(CASES):
         s = setup(name)
         nom = run(name)
         bar.step()
         nominal[name] = nom
         free_peak[name] = tuple(float(v) for v in np.abs(nom.tau).max(axis=0))
-        for li, level in enumerate(MISMATCH_LEVELS):
-            for k, f in enumerate(mismatch_factors(level, MISMATCH_SAMPLES, _seed(ci, 1, li))):
-                mismatch.append(summarize(name, run(name, factors=f), kind="mismatch", level=level, sample=k,
-                                          factors=f))
-                bar.step()
         for li, sigma in enumerate(NOISE_LEVELS):
             for k in range(NOISE_SEEDS):
                 n = SensorNoise(sigma, DQ_RATIO * sigma, SENSOR_RATE, s.plan.T, _seed(ci, 2, li, k))
@@ -391,11 +319,12 @@ def _run_study(*, progress):
             limit_results[(name, frac)] = r
             limits.append(summarize(name, r, kind="limit", level=frac))
             bar.step()
+    batch = mc.study(free_peak, executor=executor, progress=bar.step)
     bar.close()
     settings = {"rtol": RTOL, "noise_method": NOISE_METHOD, "noise_rtol": NOISE_RTOL, "sensor_rate": SENSOR_RATE,
                 "dq_ratio": DQ_RATIO, "seed": SEED}
-    return Study(nominal, free_peak, tuple(mismatch), tuple(noise), tuple(limits), limit_results,
-                 time.perf_counter() - start, settings)
+    return Study(nominal, free_peak, tuple(noise), tuple(limits), limit_results, time.perf_counter() - start,
+                 settings, batch)
 
 
 # ----------------------------------------------------------------------------- checks
@@ -403,12 +332,12 @@ def _run_study(*, progress):
 @lru_cache(maxsize=None)
 @disk_cached
 def tolerance_check(n_mismatch=3, n_noise=1, rtol_ref=1e-9):
-    """Rerun a few study runs at ``rtol_ref`` and compare their numbers with the study's.
+    """Rerun a few study runs with :func:`simulation.simulate_tracking` at ``rtol_ref`` and compare.
 
-    The first ``n_mismatch`` plants at the smallest mismatch level of each case (where every run
-    completes; near a singularity the status itself depends on the tolerance)
-    (DOP853 at ``rtol_ref``) and the first ``n_noise`` noise sequences at the
-    largest noise level of the zero-gravity case (DOP853 at ``100 * rtol_ref``:
+    The first ``n_mismatch`` batch plants at the smallest mismatch level of each case (where every
+    run completes; near a singularity the status itself depends on the tolerance), DOP853 at
+    ``rtol_ref`` against the batch (RK45 at :data:`RTOL`), and the first ``n_noise`` noise
+    sequences at the largest noise level of the zero-gravity case (DOP853 at ``100 * rtol_ref``:
     the band-limited noise at 1e-9 would cost seconds).
 
     Returns
@@ -419,15 +348,19 @@ def tolerance_check(n_mismatch=3, n_noise=1, rtol_ref=1e-9):
         ``status``: whether every status agreed; ``n``: runs compared.
     """
     st = study()
-    level = MISMATCH_LEVELS[0]
     pairs = []
-    for ci, name in enumerate(CASES):
-        rows = st.select("mismatch", name, level)[:n_mismatch]
-        for r in rows:
-            ref = summarize(name, run(name, factors=r.factors, rtol=rtol_ref, max_nfev=10**6), kind="mismatch",
-                            level=level,
-                            factors=r.factors)
-            pairs.append((r, ref))
+    for name in CASES:
+        b = st.batch.curves[name]
+        level = float(b.level.min())
+        for k in np.flatnonzero(b.level == level)[:n_mismatch]:
+            ref = summarize(name, run(name, factors=b.factors[k], rtol=rtol_ref, max_nfev=10**6), kind="mismatch",
+                            level=level, factors=b.factors[k])
+            mine = RunSummary(case=name, kind="mismatch", level=level, sample=int(k), factors=tuple(b.factors[k]),
+                              status=mc.STATUSES[b.status[k]], t_stop=float(b.stop_time[k]),
+                              final_error=float(b.final_error[k]), peak_error=float("nan"),
+                              late_error=float(b.late_error[k]), peak_torque=tuple(b.peak_tau[k]),
+                              min_abs_rho=float(b.min_abs_rho[k]), nfev=0)
+            pairs.append((mine, ref))
     sigma = NOISE_LEVELS[-1]
     ci = CASES.index("zero-gravity")
     for r in st.select("noise", "zero-gravity", sigma)[:n_noise]:

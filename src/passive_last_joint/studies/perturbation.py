@@ -1,0 +1,85 @@
+"""The cases and the perturbed plants of chapter 10's robustness studies.
+
+``"zero-gravity"``, the tracking test of section 5.1.1 from ``paper.TRACKING_START``, and
+``"inverted-slow"``, the slow inverted transfer of section 5.2.1 started on the plan; the plant
+is the controller's arm with ``m1, m2, m3, l3`` scaled (:func:`perturbed_arm`), the factors drawn
+seeded (:func:`mismatch_factors`).  :mod:`.robustness` (single runs) and :mod:`.monte_carlo`
+(batches) share them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from ..robots import Arm3R
+from ..simulation import initial_state_on_plan
+from ..util.checks import one_of
+from . import gravity as gc
+from . import zero_gravity as zg
+
+__all__ = ["CASES", "PARAMETERS", "Setup", "setup", "perturbed_arm", "mismatch_factors"]
+
+#: The study's cases (names of :func:`setup`).
+CASES = ("zero-gravity", "inverted-slow")
+#: Perturbed plant parameters, in the order of a factor vector.
+PARAMETERS = ("m1", "m2", "m3", "l3")
+#: Output points per run.
+_POINTS = {"zero-gravity": 201, "inverted-slow": 101}
+#: The late part of a run, where the initial error has decayed (s from the start).
+_LATE = {"zero-gravity": 5.0, "inverted-slow": 0.0}
+
+
+@dataclass(frozen=True)
+class Setup:
+    """A case of the study: plan, controller model, start state and output times."""
+
+    name: str
+    plan: object
+    arm: object
+    q0: np.ndarray
+    dq0: np.ndarray
+    xi0: float
+    eta0: float
+    t_eval: np.ndarray
+    late: float
+
+
+@lru_cache(maxsize=None)
+def setup(name):
+    """The case ``"zero-gravity"`` (chapter 5's tracking test) or ``"inverted-slow"`` (cached)."""
+    one_of("case", name, CASES)
+    if name == "zero-gravity":
+        plan, arm = zg.case()
+        q0, dq0, xi0, eta0 = zg.tracking_start(arm), np.zeros(3), -0.1, 0.0
+    else:
+        plan, arm = gc.case("slow")
+        q0, dq0, xi0, eta0 = initial_state_on_plan(arm, plan)
+    t = np.linspace(0.0, plan.T, _POINTS[name])
+    return Setup(name, plan, arm, np.asarray(q0, float), np.asarray(dq0, float), float(xi0), float(eta0), t,
+                 _LATE[name])
+
+
+def perturbed_arm(arm, factors):
+    """The plant: ``arm`` with ``m1, m2, m3, l3`` multiplied by ``factors`` (order :data:`PARAMETERS`).
+
+    ``l1``, ``l2``, ``g0`` and the elbow branch are kept.  With thin rods the
+    factor on ``l3`` scales the last link's centre of mass, its CP distance
+    ``K = 2 l3 / 3`` and the square root of its inertia about its centre.
+    """
+
+    f = np.asarray(factors, dtype=float)
+    if f.shape != (4,) or not np.all(np.isfinite(f) & (f > 0)):
+        raise ValueError(f"factors must be 4 positive numbers (m1, m2, m3, l3), got {factors!r}")
+    l1, l2, l3 = arm.lengths
+    m1, m2, m3 = arm.masses
+    return Arm3R(lengths=(l1, l2, l3 * f[3]), masses=(m1 * f[0], m2 * f[1], m3 * f[2]), g0=arm.g0,
+                 elbow=arm.elbow)
+
+
+def mismatch_factors(level, n, seed):
+    """``n`` factor vectors, each entry uniform on ``[1 - level, 1 + level]`` (seeded), shape (n, 4)."""
+    rng = np.random.default_rng(seed)
+    return 1.0 + level * rng.uniform(-1.0, 1.0, size=(n, 4))
