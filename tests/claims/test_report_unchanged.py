@@ -18,7 +18,14 @@ from passive_last_joint import claims
 REFERENCE = Path(__file__).resolve().parents[1] / "data" / "report-165a309.json"
 
 #: claim id -> why its record differs from the reference.
-CHANGED: dict[str, str] = {}
+CHANGED: dict[str, str] = {
+    "robust-mismatch-zero-g": "issue 14: the curve is measured on 2000 batched runs per level instead of 20 single "
+                              "runs, with Wilson 95 % intervals; the judge asks for rare failures (upper bound < 1 in "
+                              "20) instead of no failure among 20",
+    "robust-mismatch-inverted": "issue 14: the curve is measured on 2000 batched runs per level instead of 20 single "
+                                "runs, with Wilson 95 % intervals; the judge asks for rare failures (upper bound < 1 "
+                                "in 20) instead of no failure among 20",
+}
 
 #: claim id -> why it left the registry.
 DROPPED: dict[str, str] = {}

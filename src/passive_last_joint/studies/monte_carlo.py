@@ -54,7 +54,9 @@ def wilson(k, n, z=Z95):
     d = 1 + z * z / n
     centre = (p + z * z / (2 * n)) / d
     half = z / d * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
-    return np.clip(centre - half, 0.0, 1.0), np.clip(centre + half, 0.0, 1.0)
+    # exact ends at k = 0 and k = n (the formula leaves round-off there)
+    return (np.where(k == 0, 0.0, np.clip(centre - half, 0.0, 1.0)),
+            np.where(k == n, 1.0, np.clip(centre + half, 0.0, 1.0)))
 
 
 @dataclass(frozen=True)

@@ -180,7 +180,7 @@ class Progress:
 
     def step(self, n=1):
         self.done += n
-        if self.enabled and (self.done == self.total or self.done % 10 == 0):
+        if self.enabled and (self.done == self.total or self.done // 10 != (self.done - n) // 10):
             self.stream.write(f"\r{self.label}: {self.done}/{self.total} runs, "
                               f"{time.perf_counter() - self.start:.1f} s")
             self.stream.flush()
