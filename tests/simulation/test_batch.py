@@ -137,6 +137,33 @@ def test_property_rk45_equivalence(factors, tol):
         compare(r, i, ref, cp_tol=1e-8, t_tol=1e-8)
 
 
+def test_measurement_noise_against_simulate_tracking():
+    """Spline noise on the readings: the same closed loop as simulate_tracking(measurement_noise=...)."""
+    from passive_last_joint.planning import plan_window
+    from passive_last_joint.simulation import SensorNoise
+
+    arm, plan, start = zero_g()
+    w = plan_window(plan, 1.0)
+    noises = [SensorNoise(1e-3, 1e-2, 100.0, 1.0, [7, k]) for k in range(3)]
+    plants = [arm, *mix(arm, n=2, level=0.01)]
+    t = np.linspace(0, 1.0, 11)
+    r = plj.simulate_tracking_batch(arm, w, **start, plants=plants, measurement_noise=noises, t_eval=t, rtol=1e-9,
+                                    atol=1e-9)
+    b = plj.simulate_tracking_batch(arm, w, **start, plants=plants, measurement_noise=noises, t_eval=t, rtol=1e-9,
+                                    atol=1e-9, engine="numpy")
+    quiet = plj.simulate_tracking_batch(arm, w, **start, plants=plants, t_eval=t, rtol=1e-9, atol=1e-9)
+    for i, p in enumerate(plants):
+        ref = single(arm, w, start, p, t, measurement_noise=noises[i])
+        compare(r, i, ref, cp_tol=1e-6, t_tol=1e-6)
+        compare(b, i, ref, cp_tol=1e-6, t_tol=1e-6)
+        assert np.abs(r.rho[i] - ref.rho).max() < 1e-6
+    assert np.abs(quiet.cp_error - r.cp_error).max() > 1e-5       # the noise does act
+    with pytest.raises(ValueError, match="spline"):
+        plj.simulate_tracking_batch(arm, w, **start, plants=[arm], measurement_noise=[SensorNoise(1e-3, 1e-2, 100.0, 1.0, 0, hold="zoh")])
+    with pytest.raises(ValueError, match="one per plant"):
+        plj.simulate_tracking_batch(arm, w, **start, plants=[arm, arm], measurement_noise=noises[:1])
+
+
 # ----------------------------------------------------------------------------- bad input
 
 @pytest.mark.parametrize("plants, match", [([], "empty"), ((None,), "Arm3R"), (plj.Arm3R(), "sequence")])

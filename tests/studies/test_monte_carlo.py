@@ -12,7 +12,7 @@ from passive_last_joint.studies import monte_carlo as mc
 from passive_last_joint.studies import robustness as rb
 
 SMALL = dict(curve_levels=(0.01, 0.1), curve_runs=24, map_factors=(0.9, 1.0, 1.1), limit_fractions=(0.8, 1.0),
-             limit_runs=10, chunk=8)
+             limit_runs=10, noise_runs=4, chunk=8)
 FREE_PEAK = {"zero-gravity": (120.0, 30.0), "inverted-slow": (150.0, 40.0)}
 
 
@@ -33,6 +33,7 @@ def test_small_study_shapes(serial):
         assert serial.curves[case].status.size == 24
         assert serial.maps[case]["status"].shape == (3, 3)
         assert serial.limits[case].status.size == 10
+        assert serial.noise[case].status.size == 4
         assert [r["n"] for r in serial.curves[case].curve()] == [12, 12]
     # the map's centre cell is the unperturbed plant: it completes
     assert serial.maps["zero-gravity"]["status"][1, 1] == 0

@@ -148,9 +148,27 @@ def _check_plants(plants):
     return np.array([(*p.lengths, *p.masses, p.g0) for p in plants], dtype=float)
 
 
+def _noise_arrays(noise, n):
+    """Per-run spline coefficients (n, 4, intervals, 6) and ``(T, hold)`` (n, 2); zeros without noise."""
+    if noise is None:
+        return np.zeros((n, 4, 1, 6)), np.zeros((n, 2))
+    from .noise import SensorNoise
+
+    if not hasattr(noise, "__len__") or len(noise) != n:
+        raise ValueError(f"measurement_noise must be a sequence of {n} SensorNoise (one per plant)")
+    if not all(isinstance(x, SensorNoise) and x.hold == "spline" for x in noise):
+        raise ValueError("measurement_noise must hold SensorNoise(..., hold='spline') only (a zero-order hold "
+                         "needs a capped step: use simulate_tracking)")
+    shapes = {x.spline_coefficients().shape for x in noise}
+    if len(shapes) != 1:
+        raise ValueError("measurement_noise: every SensorNoise needs the same rate and horizon")
+    return (np.stack([x.spline_coefficients() for x in noise]),
+            np.array([(x.T, 1.0 / x.rate) for x in noise], dtype=float))
+
+
 def simulate_tracking_batch(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=(-2, -2, -2, -2), plants,
                             t_eval=None, rtol=1e-7, atol=1e-7, torque_limit=None, rho_min=1e-6, blowup=1e6,
-                            max_nfev=50_000, engine="numba"):
+                            max_nfev=50_000, measurement_noise=None, engine="numba"):
     """N closed loops of :func:`simulate_tracking` at once: the controller built on ``arm``, the plants ``plants``.
 
     Parameters
@@ -173,6 +191,10 @@ def simulate_tracking_batch(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=(-2
         Actuator limits (clipped torques), one for all runs or one pair per run.
     rho_min, blowup, max_nfev :
         As for :func:`simulate_tracking`.
+    measurement_noise : sequence of N SensorNoise, optional
+        Per run, spline-held noise on the measured ``(q, dq)`` (``hold="spline"``, one sample rate and
+        horizon for all), as ``simulate_tracking(..., measurement_noise=...)``: the controller reads
+        the noisy state, the plant moves on the true one; ``rho`` and the CP are of the true state.
     engine : ``"numba"`` or ``"numpy"``
 
     Returns
@@ -195,7 +217,8 @@ def simulate_tracking_batch(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=(-2
     plant_params = _check_plants(plants)
     n = plant_params.shape[0]
     t_out = output_times(plan, t_eval, 201)
-    need, have = batch_memory(n, t_out.size), _available_memory()
+    noise_c, noise_h = _noise_arrays(measurement_noise, n)
+    need, have = batch_memory(n, t_out.size) + noise_c.nbytes, _available_memory()
     if need > have:
         raise ValueError(f"{n} runs x {t_out.size} output times need {need / 2**30:.2f} GiB, "
                          f"only {have / 2**30:.2f} GiB available: split the batch")
@@ -217,7 +240,7 @@ def simulate_tracking_batch(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=(-2
                          "singular there; choose xi0 with |rho| > rho_min")
     ctrl = np.array([*tracking_gains(poles).tolist(), plan.K, *arm.lengths, *arm.masses, arm.g0], dtype=float)
     knots, D, starts, durations = plan_arrays(plan)
-    args = (z0, t_out, knots, D, starts, durations, float(plan.T), ctrl, plant_params, limits, float(rtol),
+    args = (z0, t_out, knots, D, starts, durations, float(plan.T), ctrl, plant_params, limits, noise_c, noise_h, float(rtol),
             float(atol), float(rho_min), float(plan.g0), float(blowup), int(max_nfev), np.sign(rho0))
     zs = np.empty((n, t_out.size, 8))
     taus = np.empty((n, t_out.size, 2))

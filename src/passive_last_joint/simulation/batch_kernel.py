@@ -75,10 +75,27 @@ def desired(t, D, starts, durations, T, yd):
 
 
 @kernel
-def rhs(t, z, D, starts, durations, T, c, p, limit, yd, f, tau):
-    """The closed loop's state derivative into ``f``, the applied torques into ``tau``; returns rho."""
+def rhs(t, z, D, starts, durations, T, c, p, limit, nc, nh, yd, f, tau):
+    """The closed loop's state derivative into ``f``, the applied torques into ``tau``; returns rho.
+
+    ``nh = (T_noise, hold)``: with ``hold > 0`` the controller reads the joint state plus the
+    cubic-spline noise of :class:`simulation.SensorNoise` (per-interval coefficients ``nc``,
+    shape (4, intervals, 6)) and the plant moves on its true state, as in :func:`simulate_tracking`.
+    """
     desired(t, D, starts, durations, T, yd)
-    out = closed_loop(z[0], z[1], z[2], z[3], z[4], z[5], z[6], z[7],
+    m0, m1, m2, m3, m4, m5 = z[0], z[1], z[2], z[3], z[4], z[5]
+    noisy = nh[1] > 0
+    if noisy:
+        s = min(max(t, 0.0), nh[0]) / nh[1]
+        k = min(int(s), nc.shape[1] - 1)
+        u = s - k
+        m0 += nc[0, k, 0] + u * (nc[1, k, 0] + u * (nc[2, k, 0] + u * nc[3, k, 0]))
+        m1 += nc[0, k, 1] + u * (nc[1, k, 1] + u * (nc[2, k, 1] + u * nc[3, k, 1]))
+        m2 += nc[0, k, 2] + u * (nc[1, k, 2] + u * (nc[2, k, 2] + u * nc[3, k, 2]))
+        m3 += nc[0, k, 3] + u * (nc[1, k, 3] + u * (nc[2, k, 3] + u * nc[3, k, 3]))
+        m4 += nc[0, k, 4] + u * (nc[1, k, 4] + u * (nc[2, k, 4] + u * nc[3, k, 4]))
+        m5 += nc[0, k, 5] + u * (nc[1, k, 5] + u * (nc[2, k, 5] + u * nc[3, k, 5]))
+    out = closed_loop(m0, m1, m2, m3, m4, m5, z[6], z[7],
                       yd[0], yd[1], yd[2], yd[3], yd[4], yd[5], yd[6], yd[7], yd[8], yd[9],
                       c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10], c[11],
                       p[0], p[1], p[2], p[3], p[4], p[5], p[6])
@@ -86,10 +103,13 @@ def rhs(t, z, D, starts, durations, T, c, p, limit, yd, f, tau):
         f[i] = out[i]
     t1 = min(max(out[8], -limit[0]), limit[0])
     t2 = min(max(out[9], -limit[1]), limit[1])
-    if t1 != out[8] or t2 != out[9]:          # saturated: the plant gets the clipped torques
+    if noisy or t1 != out[8] or t2 != out[9]:     # the plant's own dynamics under the applied torques
         dd = forward_dynamics(z[0], z[1], z[2], z[3], z[4], z[5], t1, t2, p[0], p[1], p[2], p[3], p[4], p[5], p[6])
+        f[0], f[1], f[2] = z[3], z[4], z[5]
         f[3], f[4], f[5] = dd[0], dd[1], dd[2]
     tau[0], tau[1] = t1, t2
+    if noisy:
+        return z[6] + c[11] * math.sin(z[0] + z[1] + z[2])     # rho of the true state
     return out[10]
 
 
@@ -144,9 +164,9 @@ def event_root(e, t_old, t_new, h, y_old, Q, sign0, rho_min, g0, blowup, y, g):
 
 
 @kernel
-def store(j, tt, y, D, starts, durations, T, c, p, limit, yd, f, tau, zs, taus, rhos):
+def store(j, tt, y, D, starts, durations, T, c, p, limit, nc, nh, yd, f, tau, zs, taus, rhos):
     """Output row ``j``: the state, the applied torques and rho at ``tt``."""
-    rho = rhs(tt, y, D, starts, durations, T, c, p, limit, yd, f, tau)
+    rho = rhs(tt, y, D, starts, durations, T, c, p, limit, nc, nh, yd, f, tau)
     for i in range(8):
         zs[j, i] = y[i]
     taus[j, 0], taus[j, 1] = tau[0], tau[1]
@@ -154,7 +174,7 @@ def store(j, tt, y, D, starts, durations, T, c, p, limit, yd, f, tau, zs, taus, 
 
 
 @kernel
-def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, rtol, atol, rho_min, g0, blowup, max_nfev,
+def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, nc, nh, rtol, atol, rho_min, g0, blowup, max_nfev,
             sign0, zs, taus, rhos):
     """One closed loop from ``z0``; fills the output rows; returns ``(status, stop time, evaluations)``."""
     n = z0.shape[0]
@@ -178,7 +198,7 @@ def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, rtol, atol, 
     for ph in range(n_phases):
         a, b = knots[ph], knots[ph + 1]
         last = ph == n_phases - 1
-        rhs(a, z, D, starts, durations, T, c, p, limit, yd, f, tau)
+        rhs(a, z, D, starts, durations, T, c, p, limit, nc, nh, yd, f, tau)
         nfev += 1
         # initial step (scipy.integrate._ivp.common.select_initial_step, error order 4)
         interval = abs(b - a)
@@ -192,7 +212,7 @@ def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, rtol, atol, 
         h0 = min(h0, interval)
         for i in range(n):
             y[i] = z[i] + h0 * f[i]
-        rhs(a + h0, y, D, starts, durations, T, c, p, limit, yd, f1, tau)
+        rhs(a + h0, y, D, starts, durations, T, c, p, limit, nc, nh, yd, f1, tau)
         nfev += 1
         for i in range(n):
             y[i] = (f1[i] - f[i]) / (atol + abs(z[i]) * rtol)
@@ -214,7 +234,7 @@ def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, rtol, atol, 
             while True:
                 if h_abs < min_step:       # scipy's "step size too small": the integrator failed
                     for jj in range(j, nt):
-                        store(jj, t, z, D, starts, durations, T, c, p, limit, yd, y, tau, zs, taus, rhos)
+                        store(jj, t, z, D, starts, durations, T, c, p, limit, nc, nh, yd, y, tau, zs, taus, rhos)
                     return 3, t, nfev
                 t_new = t + h_abs
                 if t_new - b > 0:
@@ -229,13 +249,13 @@ def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, rtol, atol, 
                         for k in range(s):
                             acc += K[k, i] * RK_A[s, k]
                         y[i] = z[i] + acc * h
-                    rhs(t + RK_C[s] * h, y, D, starts, durations, T, c, p, limit, yd, K[s], tau)
+                    rhs(t + RK_C[s] * h, y, D, starts, durations, T, c, p, limit, nc, nh, yd, K[s], tau)
                 for i in range(n):
                     acc = 0.0
                     for k in range(6):
                         acc += K[k, i] * RK_B[k]
                     y_new[i] = z[i] + h * acc
-                rhs(t + h, y_new, D, starts, durations, T, c, p, limit, yd, K[6], tau)
+                rhs(t + h, y_new, D, starts, durations, T, c, p, limit, nc, nh, yd, K[6], tau)
                 nfev += 6
                 for i in range(n):
                     acc = 0.0
@@ -274,12 +294,12 @@ def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, rtol, atol, 
                     which, t_end = 3, root
             while j < nt and t_out[j] <= t_end and (last or t_out[j] < b):
                 interpolate(t_out[j], t, h, z, Q, y)
-                store(j, t_out[j], y, D, starts, durations, T, c, p, limit, yd, f1, tau, zs, taus, rhos)
+                store(j, t_out[j], y, D, starts, durations, T, c, p, limit, nc, nh, yd, f1, tau, zs, taus, rhos)
                 j += 1
             if which >= 0:
                 interpolate(t_end, t, h, z, Q, y)
                 for jj in range(j, nt):
-                    store(jj, t_end, y, D, starts, durations, T, c, p, limit, yd, f1, tau, zs, taus, rhos)
+                    store(jj, t_end, y, D, starts, durations, T, c, p, limit, nc, nh, yd, f1, tau, zs, taus, rhos)
                 return which + 1, t_end, nfev
             for i in range(n):
                 y_old[i] = z[i]
@@ -295,11 +315,12 @@ def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, rtol, atol, 
 
 
 @kernel_parallel
-def run_batch(z0, t_out, knots, D, starts, durations, T, c, plants, limits, rtol, atol, rho_min, g0, blowup,
+def run_batch(z0, t_out, knots, D, starts, durations, T, c, plants, limits, noise_c, noise_h, rtol, atol, rho_min, g0, blowup,
               max_nfev, sign0, zs, taus, rhos, status, stop_time, nfev):
-    """Every run of the batch (rows of ``z0``, ``plants``, ``limits``, ``sign0``), in parallel."""
+    """Every run of the batch (rows of ``z0``, ``plants``, ``limits``, ``noise_c``, ``noise_h``, ``sign0``), in parallel."""
     for i in prange(z0.shape[0]):
-        s, ts, nf = run_one(z0[i], t_out, knots, D, starts, durations, T, c, plants[i], limits[i], rtol, atol,
+        s, ts, nf = run_one(z0[i], t_out, knots, D, starts, durations, T, c, plants[i], limits[i], noise_c[i],
+                            noise_h[i], rtol, atol,
                             rho_min, g0, blowup, max_nfev, sign0[i], zs[i], taus[i], rhos[i])
         status[i] = s
         stop_time[i] = ts

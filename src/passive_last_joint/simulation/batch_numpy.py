@@ -31,25 +31,38 @@ def _desired(t, D, starts, durations, T):
 class _Loop:
     """The closed loop of a set of runs: state derivative, applied torques, rho."""
 
-    def __init__(self, D, starts, durations, T, ctrl, plants, limits):
+    def __init__(self, D, starts, durations, T, ctrl, plants, limits, noise_c, noise_h):
         self.D, self.starts, self.durations, self.T = D, starts, durations, T
         self.ctrl, self.plants, self.limits = tuple(ctrl.tolist()), plants, limits
+        self.noise_c, self.noise_h, self.g0 = noise_c, noise_h, float(ctrl[-1])
         self.loop, self.forward = closed_loop_arrays(), forward_dynamics_arrays()
 
     def __call__(self, t, Z, idx):
         """``(f, tau, rho)`` for the runs ``idx`` at states ``Z`` (len(idx), 8)."""
         yd = _desired(t, self.D, self.starts, self.durations, self.T)
         P = self.plants[idx]
-        out = self.loop(*Z.T, *yd.tolist(), *self.ctrl, *P.T)
+        noisy = self.noise_h[idx, 1] > 0
+        M = Z
+        if noisy.any():          # the controller reads the state plus the spline noise (SensorNoise)
+            h = np.where(noisy, self.noise_h[idx, 1], 1.0)
+            s = np.minimum(np.maximum(t, 0.0), self.noise_h[idx, 0]) / h
+            k = np.minimum(s.astype(int), self.noise_c.shape[2] - 1)
+            u = (s - k)[:, None]
+            c = self.noise_c[idx[:, None], :, k[:, None], np.arange(6)[None]]        # (m, 6, 4)
+            M = Z.copy()
+            M[noisy, :6] += (c[..., 0] + u * (c[..., 1] + u * (c[..., 2] + u * c[..., 3])))[noisy]
+        out = self.loop(*M.T, *yd.tolist(), *self.ctrl, *P.T)
         out = [np.broadcast_to(np.asarray(o, dtype=float), (Z.shape[0],)) for o in out]
         f = np.stack(out[:8], axis=1)
         lim = self.limits[idx]
         tau = np.clip(np.stack(out[8:10], axis=1), -lim, lim)
-        sat = (tau[:, 0] != out[8]) | (tau[:, 1] != out[9])
+        sat = (tau[:, 0] != out[8]) | (tau[:, 1] != out[9]) | noisy
         if sat.any():
             dd = self.forward(*Z[sat, :6].T, *tau[sat].T, *P[sat].T)
             f[sat, 3:6] = np.stack([np.broadcast_to(np.asarray(v, dtype=float), (sat.sum(),)) for v in dd], axis=1)
-        return f, tau, out[10].copy()
+            f[sat, :3] = Z[sat, 3:6]
+        rho = np.where(noisy, Z[:, 6] + self.g0 * np.sin(Z[:, :3].sum(axis=1)), out[10])
+        return f, tau, rho
 
 
 def _events(Z, sign0, rho_min, g0, blowup):
@@ -69,10 +82,10 @@ def _interp(tt, t_old, h, Y_old, Q):
     return h * np.einsum("rim,rm->ri", Q, p) + Y_old
 
 
-def run_batch(z0, t_out, knots, D, starts, durations, T, ctrl, plants, limits, rtol, atol, rho_min, g0, blowup,
+def run_batch(z0, t_out, knots, D, starts, durations, T, ctrl, plants, limits, noise_c, noise_h, rtol, atol, rho_min, g0, blowup,
               max_nfev, sign0, zs, taus, rhos, status, stop_time, nfev):
     """Integrate every run; fills ``zs`` (N, nt, 8), ``taus``, ``rhos``, ``status``, ``stop_time``, ``nfev``."""
-    loop = _Loop(D, starts, durations, T, ctrl, plants, limits)
+    loop = _Loop(D, starts, durations, T, ctrl, plants, limits, noise_c, noise_h)
     n, nt = z0.shape[0], t_out.size
     active = np.arange(n)
     Z = z0.copy()

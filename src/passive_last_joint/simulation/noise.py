@@ -61,6 +61,13 @@ class SensorNoise:
         """Hold time ``1 / rate`` for ``"zoh"`` (the solver's step cap), ``None`` for the smooth spline."""
         return self._h if self.hold == "zoh" else None
 
+    def spline_coefficients(self):
+        """The spline's per-interval coefficients ``c`` (4, intervals, 6): ``c0 + c1 u + c2 u^2 + c3 u^3`` on
+        ``[k h, (k + 1) h)``, ``u = t / h - k``, ``h = 1 / rate`` (``"spline"`` only)."""
+        if self.hold != "spline":
+            raise ValueError("spline_coefficients: this noise is held as a zero-order hold, not a spline")
+        return self._coef
+
     def __call__(self, t):
         s = min(max(float(t), 0.0), self.T) / self._h
         k = int(s)

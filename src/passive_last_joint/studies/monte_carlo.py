@@ -7,11 +7,11 @@ per run; :func:`run_chunks` maps the chunks over any ``concurrent.futures.Execut
 in the parent from seeds of their own, so the outcome does not depend on where or in which order
 the chunks run: the same seeded study gives the same bytes on one core or on a cluster.
 
-Three studies per case (:func:`study`): the failure probability against the mismatch level
+Four studies per case (:func:`study`): the failure probability against the mismatch level
 (:data:`CURVE_RUNS` runs per curve, Wilson 95 % intervals, :func:`wilson`); a map of min |rho|
 and of failure over the factors on ``m3`` and ``l3`` (:data:`MAP_FACTORS`); the failure
 probability against the torque limit, as a fraction of the free peak, on plants off by up to
-+-:data:`LIMIT_MISMATCH`.
++-:data:`LIMIT_MISMATCH`; seeded measurement noise (:data:`NOISE_RUNS` sequences).
 """
 
 from __future__ import annotations
@@ -20,12 +20,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..simulation import simulate_tracking_batch
+from ..simulation import SensorNoise, simulate_tracking_batch
 from ..simulation.batch import STATUSES
-from .perturbation import CASES, mismatch_factors, perturbed_arm, setup
+from .perturbation import (CASES, DQ_RATIO, NOISE_LEVELS, NOISE_RTOL, SENSOR_RATE, mismatch_factors, perturbed_arm,
+                           setup)
 
 __all__ = ["STATUSES", "RTOL", "MAX_NFEV", "SEED", "CHUNK", "CURVE_LEVELS", "CURVE_RUNS", "MAP_FACTORS", "LIMIT_FRACTIONS",
-           "LIMIT_RUNS", "LIMIT_MISMATCH", "Chunk", "Sample", "MonteCarlo", "wilson", "run_chunk", "run_chunks",
+           "LIMIT_RUNS", "LIMIT_MISMATCH", "NOISE_RUNS", "noise_chunks", "Chunk", "Sample", "MonteCarlo", "wilson", "run_chunk", "run_chunks",
            "mismatch_chunks", "map_chunks", "limit_chunks", "study"]
 
 #: Integration tolerance (rtol = atol) and evaluation budget of every run, as in :mod:`.robustness`.
@@ -43,6 +44,9 @@ MAP_FACTORS = tuple(float(v) for v in np.round(np.linspace(0.8, 1.2, 41), 12))
 LIMIT_FRACTIONS = tuple(float(v) for v in np.round(np.linspace(0.5, 1.0, 21), 12))
 LIMIT_RUNS = 10_500
 LIMIT_MISMATCH = 0.01
+#: Noise sequences per case (split over :data:`perturbation.NOISE_LEVELS`): a noisy zero-gravity run costs about
+#: 15 times the evaluations of a noise-free one, so 10^3, not 10^4, keep the chapter's compute near 2 minutes.
+NOISE_RUNS = 1000
 #: z of a two-sided 95 % interval.
 Z95 = 1.959963984540054
 
@@ -61,13 +65,15 @@ def wilson(k, n, z=Z95):
 
 @dataclass(frozen=True)
 class Chunk:
-    """One batch: ``factors`` (n, 4) on ``(m1, m2, m3, l3)``, one common ``limits`` pair or ``None``."""
+    """One batch: ``factors`` (n, 4) on ``(m1, m2, m3, l3)``, one common ``limits`` pair or ``None``, and
+    ``noise = (sigma_q, seeds)`` (one :class:`simulation.SensorNoise` seed per run) or ``None``."""
 
     case: str
     kind: str
     level: float
     factors: np.ndarray
     limits: tuple | None = None
+    noise: tuple | None = None
 
 
 @dataclass(frozen=True)
@@ -116,7 +122,7 @@ class Sample:
 
 @dataclass(frozen=True)
 class MonteCarlo:
-    """The batched studies: per case, ``curves`` and ``limits`` (:class:`Sample`) and ``maps``
+    """The batched studies: per case, ``curves``, ``limits`` and ``noise`` (:class:`Sample`) and ``maps``
     (dict: ``m3``, ``l3`` factors, ``status`` and ``min_abs_rho`` of shape (len(m3), len(l3)))."""
 
     curves: dict
@@ -124,16 +130,18 @@ class MonteCarlo:
     limits: dict
     free_peak: dict
     settings: dict = field(default_factory=dict)
+    noise: dict = field(default_factory=dict)
 
     @property
     def n_runs(self):
-        return (sum(s.status.size for s in (*self.curves.values(), *self.limits.values()))
+        return (sum(s.status.size for s in (*self.curves.values(), *self.limits.values(), *self.noise.values()))
                 + sum(m["status"].size for m in self.maps.values()))
 
     def summary(self):
         """Everything but the per-run factors, as plain Python and arrays (to compare two computations)."""
         return {"curves": {c: s.curve() for c, s in self.curves.items()},
                 "limits": {c: s.curve() for c, s in self.limits.items()},
+                "noise": {c: s.curve() for c, s in self.noise.items()},
                 "maps": {c: {k: np.asarray(v) for k, v in m.items()} for c, m in self.maps.items()},
                 "runs": {c: (s.status.tobytes(), s.min_abs_rho.tobytes(), s.late_error.tobytes())
                          for c, s in self.curves.items()}}
@@ -143,8 +151,14 @@ def run_chunk(chunk):
     """Integrate one chunk as one batch; the numbers of :class:`Sample` per run (a dict of arrays)."""
     s = setup(chunk.case)
     plants = [perturbed_arm(s.arm, f) for f in chunk.factors]
+    noise, tol = None, RTOL
+    if chunk.noise is not None:
+        sigma, seeds = chunk.noise
+        noise = [SensorNoise(sigma, DQ_RATIO * sigma, SENSOR_RATE, s.plan.T, list(seed)) for seed in seeds]
+        tol = NOISE_RTOL
     r = simulate_tracking_batch(s.arm, s.plan, s.q0, s.dq0, xi0=s.xi0, eta0=s.eta0, plants=plants, t_eval=s.t_eval,
-                                rtol=RTOL, atol=RTOL, torque_limit=chunk.limits, max_nfev=MAX_NFEV)
+                                rtol=tol, atol=tol, torque_limit=chunk.limits, max_nfev=MAX_NFEV,
+                                measurement_noise=noise)
     err = np.linalg.norm(r.cp_error, axis=2)
     late = s.t_eval >= s.late
     return {"status": np.array([STATUSES.index(x) for x in r.status], dtype=np.int8), "stop_time": r.stop_time,
@@ -197,8 +211,22 @@ def limit_chunks(case, free_peak, fractions=LIMIT_FRACTIONS, runs=LIMIT_RUNS, ch
                             tuple(float(fr * p) for p in free_peak), chunk)]
 
 
+def noise_chunks(case, levels=NOISE_LEVELS, runs=NOISE_RUNS, chunk=CHUNK, seed=SEED):
+    """The noise curve's chunks: per level, ``runs // len(levels)`` seeded sequences on the exact plant."""
+    ci = CASES.index(case)
+    per = runs // len(levels)
+    out = []
+    for li, sigma in enumerate(levels):
+        seeds = [(seed, ci, 2, li, k) for k in range(per)]
+        for k in range(0, per, chunk):
+            part = seeds[k:k + chunk]
+            out.append(Chunk(case, "noise", float(sigma), np.ones((len(part), 4)), None, (float(sigma), tuple(part))))
+    return out
+
+
 def study(free_peak, *, executor=None, cases=CASES, curve_levels=CURVE_LEVELS, curve_runs=CURVE_RUNS,
-          map_factors=MAP_FACTORS, limit_fractions=LIMIT_FRACTIONS, limit_runs=LIMIT_RUNS, chunk=CHUNK, progress=None):
+          map_factors=MAP_FACTORS, limit_fractions=LIMIT_FRACTIONS, limit_runs=LIMIT_RUNS, noise_levels=NOISE_LEVELS,
+          noise_runs=NOISE_RUNS, chunk=CHUNK, progress=None):
     """The three batched studies of every case (seeded; the same numbers for any executor).
 
     Parameters
@@ -207,7 +235,7 @@ def study(free_peak, *, executor=None, cases=CASES, curve_levels=CURVE_LEVELS, c
         Case -> peak |tau_1|, |tau_2| of the unperturbed run (the base of the torque limits).
     executor : concurrent.futures.Executor, optional
         Where the chunks run (``None``: here, one after the other).
-    cases, curve_levels, curve_runs, map_factors, limit_fractions, limit_runs, chunk :
+    cases, curve_levels, curve_runs, map_factors, limit_fractions, limit_runs, noise_levels, noise_runs, chunk :
         The study's size (defaults: the chapter's).
     progress : callable, optional
         ``progress(n)`` after every chunk of ``n`` runs.
@@ -221,19 +249,23 @@ def study(free_peak, *, executor=None, cases=CASES, curve_levels=CURVE_LEVELS, c
         groups.append((case, "curve", mismatch_chunks(case, curve_levels, curve_runs, chunk)))
         groups.append((case, "map", map_chunks(case, map_factors, chunk)))
         groups.append((case, "limit", limit_chunks(case, free_peak[case], limit_fractions, limit_runs, chunk)))
+        groups.append((case, "noise", noise_chunks(case, noise_levels, noise_runs, chunk)))
     flat = [c for _, _, cs in groups for c in cs]
     results = iter(run_chunks(flat, executor, progress))
-    curves, maps, limits = {}, {}, {}
+    curves, maps, limits, noise = {}, {}, {}, {}
     for case, kind, cs in groups:
         sample = _sample(cs, [next(results) for _ in cs])
         if kind == "curve":
             curves[case] = sample
         elif kind == "limit":
             limits[case] = sample
+        elif kind == "noise":
+            noise[case] = sample
         else:
             shape = (len(map_factors), len(map_factors))
             maps[case] = {"m3": np.asarray(map_factors), "l3": np.asarray(map_factors),
                           "status": sample.status.reshape(shape), "min_abs_rho": sample.min_abs_rho.reshape(shape)}
     settings = {"rtol": RTOL, "max_nfev": MAX_NFEV, "seed": SEED, "chunk": chunk, "curve_runs": curve_runs,
-                "limit_runs": limit_runs, "limit_mismatch": LIMIT_MISMATCH}
-    return MonteCarlo(curves, maps, limits, {c: tuple(free_peak[c]) for c in cases}, settings)
+                "limit_runs": limit_runs, "limit_mismatch": LIMIT_MISMATCH, "noise_runs": noise_runs,
+                "noise_rtol": NOISE_RTOL}
+    return MonteCarlo(curves, maps, limits, {c: tuple(free_peak[c]) for c in cases}, settings, noise)

@@ -20,12 +20,19 @@ from ..util.checks import one_of
 from . import gravity as gc
 from . import zero_gravity as zg
 
-__all__ = ["CASES", "PARAMETERS", "Setup", "setup", "perturbed_arm", "mismatch_factors"]
+__all__ = ["CASES", "PARAMETERS", "NOISE_LEVELS", "DQ_RATIO", "SENSOR_RATE", "NOISE_RTOL", "Setup", "setup",
+           "perturbed_arm", "mismatch_factors"]
 
 #: The study's cases (names of :func:`setup`).
 CASES = ("zero-gravity", "inverted-slow")
 #: Perturbed plant parameters, in the order of a factor vector.
 PARAMETERS = ("m1", "m2", "m3", "l3")
+#: Noise standard deviations on the joint angles (rad); the rates get ``DQ_RATIO`` times as much (rad/s).
+NOISE_LEVELS = (1e-4, 1e-3)
+DQ_RATIO = 10.0
+#: Sample rate of the noise sequence (Hz), and the tolerance of the noisy runs (rtol = atol).
+SENSOR_RATE = 100.0
+NOISE_RTOL = 1e-6
 #: Output points per run.
 _POINTS = {"zero-gravity": 201, "inverted-slow": 101}
 #: The late part of a run, where the initial error has decayed (s from the start).

@@ -31,7 +31,8 @@ from ..planning import plan_window
 from ..simulation import SensorNoise, simulate_tracking
 from ..util.cache import disk_cached
 from . import monte_carlo as mc
-from .perturbation import CASES, PARAMETERS, Setup, mismatch_factors, perturbed_arm, setup
+from .perturbation import (CASES, DQ_RATIO, NOISE_LEVELS, NOISE_RTOL, PARAMETERS, SENSOR_RATE, Setup, mismatch_factors,
+                           perturbed_arm, setup)
 
 __all__ = [
     "CASES", "NOISE_LEVELS", "NOISE_SEEDS", "LIMIT_LEVELS", "RTOL",
@@ -39,19 +40,14 @@ __all__ = [
     "mismatch_factors", "run", "summarize", "study", "tolerance_check", "zoh_cost", "Progress",
 ]
 
-#: Noise standard deviations on the joint angles (rad); the rates get ``DQ_RATIO`` times as much (rad/s).
-NOISE_LEVELS = (1e-4, 1e-3)
-DQ_RATIO = 10.0
 #: Seeds per case and noise level.
 NOISE_SEEDS = 4
 #: Torque limits as fractions of the free peak, per joint.
 LIMIT_LEVELS = (1.0, 0.95, 0.9, 0.8, 0.7, 0.6, 0.5)
 #: Integration tolerance of the study (rtol = atol); :func:`tolerance_check` compares with 1e-9.
 RTOL = 1e-7
-#: Noise runs: solver and tolerance (RK45 resolves the band-limited noise with fewer evaluations).
-NOISE_METHOD, NOISE_RTOL = "RK45", 1e-6
-#: Sample rate of the noise sequence (Hz).
-SENSOR_RATE = 100.0
+#: Noise runs: solver (RK45 resolves the band-limited noise with fewer evaluations; tolerance NOISE_RTOL).
+NOISE_METHOD = "RK45"
 #: Base seed of the study.
 SEED = 20020501
 #: Evaluation budget of a study run (a run that has not finished by then is near a singularity).
@@ -300,7 +296,8 @@ def _seed(*parts):
 def _run_study(*, progress, executor=None):
     start = time.perf_counter()
     single = len(CASES) * (1 + len(NOISE_LEVELS) * NOISE_SEEDS + len(LIMIT_LEVELS))
-    bar = Progress(single + len(CASES) * (mc.CURVE_RUNS + len(mc.MAP_FACTORS) ** 2 + mc.LIMIT_RUNS), progress)
+    bar = Progress(single + len(CASES) * (mc.CURVE_RUNS + len(mc.MAP_FACTORS) ** 2 + mc.LIMIT_RUNS + mc.NOISE_RUNS),
+                   progress)
     nominal, free_peak, noise, limits, limit_results = {}, {}, [], [], {}
     for ci, name in enumerate(CASES):
         s = setup(name)
