@@ -30,8 +30,9 @@ from ..robots import Arm3R
 from ..tracking.law import tracking_gains
 from ..util.checks import check_tolerances, one_of
 from .integrate import centre_of_percussion, check_rho_min, output_times
+from .reference import plan_arrays
 
-__all__ = ["BatchResult", "STATUSES", "simulate_tracking_batch", "batch_memory", "compiled_kernel", "plan_arrays"]
+__all__ = ["BatchResult", "STATUSES", "simulate_tracking_batch", "batch_memory", "compiled_kernel"]
 
 #: Status words by code (those of :attr:`SimulationResult.status`).
 STATUSES = ("completed", "singular", "elbow singular", "diverged", "stalled")
@@ -108,22 +109,6 @@ def compiled_kernel():
     from ..maps.compiled import compiled_module
 
     return compiled_module("batch", (Path(__file__).with_name("batch_kernel.py")).read_text(encoding="utf-8"))
-
-
-def plan_arrays(plan):
-    """The plan's phases as arrays: knots, per-phase matrices D (phases, 10, 8) of the flat coordinates
-    0..4 in powers of lambda (as :func:`simulation.reference.desired_flat_function`), starts, durations."""
-    from ..maps.septic import FALLING
-
-    D = np.zeros((plan.n_phases, 10, 8))
-    for k in range(plan.n_phases):
-        a = plan.coefficients[k]
-        T = plan.times[k + 1] - plan.times[k]
-        for order in range(5):
-            for i in range(2):
-                D[k, 2 * order + i, : 8 - order] = a[order:, i] * FALLING[order, order:] / T**order
-    knots = np.asarray(plan.times, dtype=float)
-    return knots, D, knots[:-1].copy(), np.diff(knots)
 
 
 def _per_run(name, value, n, width):

@@ -13,7 +13,21 @@ import numpy as np
 from ..maps.generated import open_loop_functions
 from ..maps.septic import FALLING
 
-__all__ = ["desired_flat_function", "planned_joint_motion_function", "nominal_torque_function"]
+__all__ = ["plan_arrays", "desired_flat_function", "planned_joint_motion_function", "nominal_torque_function"]
+
+
+def plan_arrays(plan):
+    """The plan's phases as arrays: knots, matrices ``D`` (phases, 10, 8) taking the powers of lambda to the
+    flat coordinates 0..4 (ordered as :func:`desired_flat_function`), phase starts and durations."""
+    D = np.zeros((plan.n_phases, 10, 8))
+    for k in range(plan.n_phases):
+        a = plan.coefficients[k]                     # (8, 2) in lambda
+        T = plan.times[k + 1] - plan.times[k]
+        for order in range(5):
+            for i in range(2):
+                D[k, 2 * order + i, : 8 - order] = a[order:, i] * FALLING[order, order:] / T**order
+    knots = np.asarray(plan.times, dtype=float)
+    return knots, D, knots[:-1].copy(), np.diff(knots)
 
 
 def desired_flat_function(plan):
@@ -24,17 +38,8 @@ def desired_flat_function(plan):
     callable ``f(t) -> ndarray (10,)`` ordered ``(y_01, y_02, y'_1, y'_2, ..., y''''_2)``;
     an interior knot belongs to the later phase, as in :meth:`planning.Plan.flat`.
     """
-    mats, starts, durations = [], [], []
-    for k in range(plan.n_phases):
-        a = plan.coefficients[k]                     # (8, 2) in lambda
-        T = plan.times[k + 1] - plan.times[k]
-        D = np.zeros((10, 8))
-        for order in range(5):
-            for i in range(2):
-                D[2 * order + i, : 8 - order] = a[order:, i] * FALLING[order, order:] / T**order
-        mats.append(D)
-        starts.append(plan.times[k])
-        durations.append(T)
+    _, D, starts, durations = plan_arrays(plan)
+    mats, starts, durations = list(D), starts.tolist(), durations.tolist()
     powers = np.arange(8)
     last = plan.n_phases - 1
 
