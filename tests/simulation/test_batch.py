@@ -105,7 +105,8 @@ def test_torque_limits_per_run():
     arm, plan, start = zero_g()
     plants = [arm] * 3
     limits = np.array([[1e9, 1e9], [120.0, 30.0], [60.0, 15.0]])
-    r = plj.simulate_tracking_batch(arm, plan, **start, plants=plants, torque_limit=limits, t_eval=np.linspace(0, 10, 51))
+    r = plj.simulate_tracking_batch(arm, plan, **start, plants=plants, torque_limit=limits,
+                                    t_eval=np.linspace(0, 10, 51))
     for i in range(3):
         ref = single(arm, plan, start, arm, r.t, rtol=1e-7, atol=1e-7, method="RK45", torque_limit=tuple(limits[i]))
         compare(r, i, ref, cp_tol=1e-9, t_tol=1e-9)
@@ -159,7 +160,8 @@ def test_measurement_noise_against_simulate_tracking():
         assert np.abs(r.rho[i] - ref.rho).max() < 1e-6
     assert np.abs(quiet.cp_error - r.cp_error).max() > 1e-5       # the noise does act
     with pytest.raises(ValueError, match="spline"):
-        plj.simulate_tracking_batch(arm, w, **start, plants=[arm], measurement_noise=[SensorNoise(1e-3, 1e-2, 100.0, 1.0, 0, hold="zoh")])
+        plj.simulate_tracking_batch(arm, w, **start, plants=[arm],
+                                    measurement_noise=[SensorNoise(1e-3, 1e-2, 100.0, 1.0, 0, hold="zoh")])
     with pytest.raises(ValueError, match="one per plant"):
         plj.simulate_tracking_batch(arm, w, **start, plants=[arm, arm], measurement_noise=noises[:1])
 

@@ -22,5 +22,5 @@ from .noise import SensorNoise
 from .open_loop import simulate_open_loop
 from .result import SimulationResult
 
-__all__ = ["BatchResult", "SensorNoise", "SimulationResult", "initial_state_on_plan", "simulate_open_loop", "simulate_tracking",
-           "simulate_tracking_arm", "simulate_tracking_batch"]
+__all__ = ["BatchResult", "SensorNoise", "SimulationResult", "initial_state_on_plan", "simulate_open_loop",
+           "simulate_tracking", "simulate_tracking_arm", "simulate_tracking_batch"]

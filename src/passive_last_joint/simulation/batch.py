@@ -1,6 +1,7 @@
-"""Many closed loops at once: the controller of :func:`simulate_tracking` on N true plants (:func:`simulate_tracking_batch`).
+"""Many closed loops at once: the controller of :func:`simulate_tracking` on N true plants.
 
-Two engines integrate the same generated closed loop (:func:`maps.generated.closed_loop_function`):
+:func:`simulate_tracking_batch`; two engines integrate the same generated closed loop
+(:func:`maps.generated.closed_loop_function`):
 
 - ``"numba"`` (default): :mod:`.batch_kernel` compiled by :func:`maps.compiled.compiled_module`, one
   Dormand-Prince 5(4) run per plant with its own adaptive step, events and evaluation budget,
@@ -225,8 +226,8 @@ def simulate_tracking_batch(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=(-2
                          "singular there; choose xi0 with |rho| > rho_min")
     ctrl = np.array([*tracking_gains(poles).tolist(), plan.K, *arm.lengths, *arm.masses, arm.g0], dtype=float)
     knots, D, starts, durations = plan_arrays(plan)
-    args = (z0, t_out, knots, D, starts, durations, float(plan.T), ctrl, plant_params, limits, noise_c, noise_h, float(rtol),
-            float(atol), float(rho_min), float(plan.g0), float(blowup), int(max_nfev), np.sign(rho0))
+    args = (z0, t_out, knots, D, starts, durations, float(plan.T), ctrl, plant_params, limits, noise_c, noise_h,
+            float(rtol), float(atol), float(rho_min), float(plan.g0), float(blowup), int(max_nfev), np.sign(rho0))
     zs = np.empty((n, t_out.size, 8))
     taus = np.empty((n, t_out.size, 2))
     rhos = np.empty((n, t_out.size))

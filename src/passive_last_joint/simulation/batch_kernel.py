@@ -315,13 +315,12 @@ def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, nc, nh, rtol
 
 
 @kernel_parallel
-def run_batch(z0, t_out, knots, D, starts, durations, T, c, plants, limits, noise_c, noise_h, rtol, atol, rho_min, g0, blowup,
-              max_nfev, sign0, zs, taus, rhos, status, stop_time, nfev):
-    """Every run of the batch (rows of ``z0``, ``plants``, ``limits``, ``noise_c``, ``noise_h``, ``sign0``), in parallel."""
+def run_batch(z0, t_out, knots, D, starts, durations, T, c, plants, limits, noise_c, noise_h, rtol, atol, rho_min,
+              g0, blowup, max_nfev, sign0, zs, taus, rhos, status, stop_time, nfev):
+    """Every run of the batch (rows of ``z0``, ``plants``, ``limits``, ``noise_c``, ``noise_h``, ``sign0``)."""
     for i in prange(z0.shape[0]):
         s, ts, nf = run_one(z0[i], t_out, knots, D, starts, durations, T, c, plants[i], limits[i], noise_c[i],
-                            noise_h[i], rtol, atol,
-                            rho_min, g0, blowup, max_nfev, sign0[i], zs[i], taus[i], rhos[i])
+                            noise_h[i], rtol, atol, rho_min, g0, blowup, max_nfev, sign0[i], zs[i], taus[i], rhos[i])
         status[i] = s
         stop_time[i] = ts
         nfev[i] = nf

@@ -82,8 +82,8 @@ def _interp(tt, t_old, h, Y_old, Q):
     return h * np.einsum("rim,rm->ri", Q, p) + Y_old
 
 
-def run_batch(z0, t_out, knots, D, starts, durations, T, ctrl, plants, limits, noise_c, noise_h, rtol, atol, rho_min, g0, blowup,
-              max_nfev, sign0, zs, taus, rhos, status, stop_time, nfev):
+def run_batch(z0, t_out, knots, D, starts, durations, T, ctrl, plants, limits, noise_c, noise_h, rtol, atol, rho_min,
+              g0, blowup, max_nfev, sign0, zs, taus, rhos, status, stop_time, nfev):
     """Integrate every run; fills ``zs`` (N, nt, 8), ``taus``, ``rhos``, ``status``, ``stop_time``, ``nfev``."""
     loop = _Loop(D, starts, durations, T, ctrl, plants, limits, noise_c, noise_h)
     n, nt = z0.shape[0], t_out.size
@@ -122,7 +122,8 @@ def run_batch(z0, t_out, knots, D, starts, durations, T, ctrl, plants, limits, n
         count += 1
         d2 = _rms((f1 - f) / scale) / h0
         dmax = np.maximum(d1, d2)
-        h1 = np.where((d1 <= 1e-15) & (d2 <= 1e-15), max(1e-6, h0 * 1e-3), (0.01 / np.where(dmax > 0, dmax, 1)) ** 0.2)
+        h1 = np.where((d1 <= 1e-15) & (d2 <= 1e-15), max(1e-6, h0 * 1e-3),
+                      (0.01 / np.where(dmax > 0, dmax, 1)) ** 0.2)
         h_abs = float(min(100 * h0, h1.min(), abs(b - a)))
         g_old = _events(Z, sign0[active], rho_min, g0, blowup)
         t = a

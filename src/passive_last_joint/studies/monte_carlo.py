@@ -25,9 +25,9 @@ from ..simulation.batch import STATUSES
 from .perturbation import (CASES, DQ_RATIO, NOISE_LEVELS, NOISE_RTOL, SENSOR_RATE, mismatch_factors, perturbed_arm,
                            setup)
 
-__all__ = ["STATUSES", "RTOL", "MAX_NFEV", "SEED", "CHUNK", "CURVE_LEVELS", "CURVE_RUNS", "MAP_FACTORS", "LIMIT_FRACTIONS",
-           "LIMIT_RUNS", "LIMIT_MISMATCH", "NOISE_RUNS", "noise_chunks", "Chunk", "Sample", "MonteCarlo", "wilson", "run_chunk", "run_chunks",
-           "mismatch_chunks", "map_chunks", "limit_chunks", "study"]
+__all__ = ["STATUSES", "RTOL", "MAX_NFEV", "SEED", "CHUNK", "CURVE_LEVELS", "CURVE_RUNS", "MAP_FACTORS",
+           "LIMIT_FRACTIONS", "LIMIT_RUNS", "LIMIT_MISMATCH", "NOISE_RUNS", "Chunk", "Sample", "MonteCarlo", "wilson",
+           "run_chunk", "run_chunks", "mismatch_chunks", "map_chunks", "limit_chunks", "noise_chunks", "study"]
 
 #: Integration tolerance (rtol = atol) and evaluation budget of every run, as in :mod:`.robustness`.
 RTOL, MAX_NFEV = 1e-7, 20_000
@@ -207,7 +207,8 @@ def limit_chunks(case, free_peak, fractions=LIMIT_FRACTIONS, runs=LIMIT_RUNS, ch
     """The torque-limit curve's chunks: per fraction of ``free_peak``, seeded plants at +-:data:`LIMIT_MISMATCH`."""
     ci = CASES.index(case)
     return [c for fi, fr in enumerate(fractions)
-            for c in _split(case, "limit", fr, mismatch_factors(LIMIT_MISMATCH, runs // len(fractions), [seed, ci, 3, fi]),
+            for c in _split(case, "limit", fr,
+                            mismatch_factors(LIMIT_MISMATCH, runs // len(fractions), [seed, ci, 3, fi]),
                             tuple(float(fr * p) for p in free_peak), chunk)]
 
 
