@@ -13,7 +13,8 @@ from ..derivation.closed_loop import (closed_loop_expressions, controller_expres
                                       forward_dynamics_expressions, pfl_expressions, task_space_torque_expressions)
 from ..util.cache import lambdified
 
-__all__ = ["task_space_torque_arrays", "open_loop_functions", "closed_loop_function", "controller_function"]
+__all__ = ["task_space_torque_arrays", "open_loop_functions", "closed_loop_function", "controller_function",
+           "closed_loop_arrays", "forward_dynamics_arrays"]
 
 
 @lru_cache(maxsize=None)
@@ -73,3 +74,15 @@ def controller_function():
         returning ``[sigma1, tau1, tau2, rho]`` (scalars) for a sampled (digital) controller.
     """
     return lambdified("fused.controller", controller_expressions, modules="math")
+
+
+@lru_cache(maxsize=None)
+def closed_loop_arrays():
+    """:func:`closed_loop_function` lambdified for numpy arrays (the same expressions; one call for many runs)."""
+    return lambdified("fused.closed_loop", closed_loop_expressions, modules="numpy")
+
+
+@lru_cache(maxsize=None)
+def forward_dynamics_arrays():
+    """The forward dynamics of :func:`open_loop_functions` lambdified for numpy arrays."""
+    return lambdified("fused.forward_dynamics", forward_dynamics_expressions, modules="numpy")
