@@ -73,6 +73,8 @@ def check_outcome(make):
          0.0, 0.0)
 @example(plj.LinkState(0.5, 1.0, 0.0), plj.LinkState(1.5, 2.0, math.pi / 4), 1e300, 2 / 3, 0.0, -0.1, -0.1,
          0.0, 0.0)
+@example(plj.LinkState(0.0, 0.0, 7.0), plj.LinkState(0.0, 0.0, 78.0), 9.0, 5e-324, 3.0, 0.0, 0.0, 0.0,
+         0.0)   # a subnormal K: the maps divide by it (found by this test; now refused by K_RANGE)
 def test_plan_transfer_over_all_finite_doubles(start, goal, T, K, g0, xs, xg, es, eg):
     check_outcome(lambda: plj.plan_transfer(start, goal, T, K=K, g0=g0, xi=(xs, xg), eta=(es, eg)))
 

@@ -17,7 +17,7 @@ import numpy as np
 from ..maps import flat as F
 from ..maps.septic import septic_derivatives, septic_solve
 from ..util.checks import check_K_g0, duration, finite, vector
-from .precision import PLAN_LIMIT, check_plannable, check_rho_representable
+from .precision import PLAN_LIMIT, check_K_representable, check_plannable, check_rho_representable
 from .rho import RHO_RTOL, certainly_regular, min_abs_rho
 
 __all__ = [
@@ -432,6 +432,7 @@ def plan_via(states, times, *, K, g0, xi, eta=None, check=True):
     xi = _vector("xi", xi, n).tolist()
     eta = [0.0] * n if eta is None else _vector("eta", eta, n).tolist()
     K, g0 = check_K_g0(K, g0)
+    check_K_representable(K)
     times = times.tolist()
 
     # arguments are checked: the unchecked fast paths of boundary_conditions and (25)

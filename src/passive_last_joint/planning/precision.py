@@ -20,8 +20,8 @@ import numpy as np
 
 from ..maps.septic import FALLING, septic_solve
 
-__all__ = ["DURATION_DECADES", "PLAN_LIMIT", "RHO_TINY", "duration_range", "check_plannable",
-           "check_rho_representable"]
+__all__ = ["DURATION_DECADES", "PLAN_LIMIT", "RHO_TINY", "K_RANGE", "duration_range", "check_plannable",
+           "check_rho_representable", "check_K_representable"]
 
 #: Largest magnitude (SI) of a planned quantity: the flat coordinates and their derivatives 0..4.
 PLAN_LIMIT = 1e60
@@ -30,6 +30,10 @@ RHO_TINY = 1e-60
 
 #: Durations outside [1e-70, 1e70] s are refused whatever the data: (25) takes D^4 and D^-4.
 DURATION_DECADES = 70.0
+
+#: CP distances K (m) that the maps of (23) can divide by: they take g0 / K and powers of 1 / K
+#: (the arm's lengths are held to the same range, ``robots.arm3r.ARM_RANGE``).
+K_RANGE = (1e-50, 1e50)
 
 _WHAT = ("a position", "a velocity", "an acceleration", "a jerk")
 
@@ -128,3 +132,12 @@ def check_rho_representable(times, rho_knots):
                 f"[{times[i]:g}, {times[i + 1]:g}] s, below {RHO_TINY:g} m/s^2: double precision cannot plan "
                 f"so small a rho (its square underflows); choose |xi + g0 sin(theta)| >= {RHO_TINY:g} at one "
                 f"knot at least")
+
+
+def check_K_representable(K):
+    """Refuse a CP distance ``K`` outside :data:`K_RANGE` (ValueError, one line)."""
+    lo, hi = K_RANGE
+    if not lo <= K <= hi:
+        raise ValueError(f"K = {K:g} m: double precision cannot plan with K outside [{lo:g}, {hi:g}] m "
+                         f"(the maps (23) divide by K and its powers)")
+    return K
