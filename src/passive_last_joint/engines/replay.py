@@ -15,8 +15,8 @@ import math
 import mujoco
 import numpy as np
 
-from ..simulation import SimulationResult
-from ..simulation.integrate import centre_of_percussion, initial_state_on_plan, joint_vector
+from ..simulation.integrate import initial_state_on_plan, joint_vector
+from ..simulation.open_loop import open_loop_result
 from ..simulation.reference import nominal_torque_function
 from .model import TIMESTEP, check_arm3r, engine_warnings, mujoco_model, substeps, unstable
 
@@ -85,16 +85,4 @@ def simulate_open_loop_mujoco(arm, plan, q0=None, dq0=None, *, timestep=TIMESTEP
                 break
     t, z = np.array(ts), np.array(rows)
     taus.append(torque(min(t[-1], plan.T)))
-    q, dq = z[:, :3], z[:, 3:]
-    s = plan.sample(np.clip(t, 0, plan.T))
-    cp = centre_of_percussion(arm, q)
-    x, y, th = arm.forward_kinematics(q)
-    extra = {}
-    if status == "completed":
-        dx, dy, dth = arm.task_velocity(q[-1], dq[-1])
-        fin = s.x[-1], s.y[-1], s.theta[-1], s.dx[-1], s.dy[-1], s.dtheta[-1]
-        extra["goal_error"] = np.array([x[-1], y[-1], th[-1], dx, dy, dth]) - np.array(fin)
-    return SimulationResult(
-        t=t, q=q, dq=dq, xi=s.xi, eta=s.eta, rho=s.xi + plan.g0 * np.sin(th), tau=np.array(taus, dtype=float),
-        cp=cp, cp_error=s.flat[:, 0] - cp, status=status, message=message, t_stop=t_stop, nfev=len(t) - 1,
-        extra=extra)
+    return open_loop_result(arm, plan, t, z, np.array(taus, dtype=float), status, message, t_stop, len(t) - 1)

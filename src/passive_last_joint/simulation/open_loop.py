@@ -11,7 +11,7 @@ from .integrate import (centre_of_percussion, initial_state_on_plan, integrate_p
 from .reference import nominal_torque_function
 from .result import SimulationResult
 
-__all__ = ["simulate_open_loop"]
+__all__ = ["simulate_open_loop", "open_loop_result"]
 
 
 def simulate_open_loop(arm, plan, q0=None, dq0=None, *, t_eval=None, rtol=1e-9, atol=1e-9,
@@ -57,10 +57,35 @@ def simulate_open_loop(arm, plan, q0=None, dq0=None, *, t_eval=None, rtol=1e-9, 
     events = stop_events(None, 0.0, 1.0, blowup)[1:]
     t, z, status, message, t_stop, nfev = integrate_phases(
         rhs, np.concatenate([q0, dq0]), plan, t_out, events, rtol, atol, method, max_nfev)
+    tau = arm.nominal_torques(plan, np.clip(t, 0, plan.T))
+    return open_loop_result(arm, plan, t, z, tau, status, message, t_stop, nfev)
+
+
+def open_loop_result(arm, plan, t, z, tau, status, message, t_stop, nfev):
+    """The :class:`SimulationResult` of an open-loop replay, whichever engine integrated it.
+
+    Parameters
+    ----------
+    arm : Arm3R
+    plan : Plan
+    t : ndarray, shape (nt,)
+    z : ndarray, shape (nt, 6)
+        Joint states ``(q, dq)`` at ``t``.
+    tau : ndarray, shape (nt, 2)
+        The torques applied from ``t``.
+    status, message : str
+    t_stop : float
+    nfev : int
+
+    Returns
+    -------
+    SimulationResult
+        ``xi``, ``eta`` the plan's, ``rho`` with the actual theta; ``extra["goal_error"]``: final
+        ``(x, y, theta, dx, dy, dtheta)`` minus the plan's, when the run completed.
+    """
     q, dq = z[:, :3], z[:, 3:]
     s = plan.sample(np.clip(t, 0, plan.T))
     cp = centre_of_percussion(arm, q)
-    tau = arm.nominal_torques(plan, np.clip(t, 0, plan.T))
     x, y, th = arm.forward_kinematics(q)
     extra = {}
     if status == "completed":

@@ -141,6 +141,17 @@ def _search(tasks, family, l3, K, g0):
     return SearchRow(family, l3, len(tasks), int(regular), int(confirmed), tuple(best), example)
 
 
+def _search_kinds(rng, kinds, make_task, n, g0):
+    """``n`` tasks ``make_task(rng, kind, K)`` per kind and per l3 of :data:`LAST_LINKS`, searched."""
+    rows = []
+    for l3 in LAST_LINKS:
+        K = 2.0 * l3 / 3.0
+        for kind in kinds:
+            tasks = [make_task(rng, kind, K) for _ in range(n)]
+            rows.append(_search(tasks, kind, l3, K, g0))
+    return rows
+
+
 @disk_cached
 def zero_gravity_search(n=12, seed=6):
     """Rest-to-rest tasks on a horizontal plane, single phase: is there always a regular plan?
@@ -151,14 +162,7 @@ def zero_gravity_search(n=12, seed=6):
     -------
     list of SearchRow
     """
-    rng = np.random.default_rng(seed)
-    rows = []
-    for l3 in LAST_LINKS:
-        K = 2.0 * l3 / 3.0
-        for family in ZERO_GRAVITY_FAMILIES:
-            tasks = [_zero_gravity_task(rng, family, K) for _ in range(n)]
-            rows.append(_search(tasks, family, l3, K, 0.0))
-    return rows
+    return _search_kinds(np.random.default_rng(seed), ZERO_GRAVITY_FAMILIES, _zero_gravity_task, n, 0.0)
 
 
 def _gravity_task(rng, kind, K):
@@ -184,14 +188,7 @@ def gravity_search(n=12, seed=7, g0=G):
     -------
     list of SearchRow
     """
-    rng = np.random.default_rng(seed)
-    rows = []
-    for l3 in LAST_LINKS:
-        K = 2.0 * l3 / 3.0
-        for kind in GRAVITY_KINDS:
-            tasks = [_gravity_task(rng, kind, K) for _ in range(n)]
-            rows.append(_search(tasks, kind, l3, K, g0))
-    return rows
+    return _search_kinds(np.random.default_rng(seed), GRAVITY_KINDS, _gravity_task, n, g0)
 
 
 @dataclass(frozen=True)
