@@ -51,6 +51,9 @@ def test_regular_plans_reach_the_states_with_continuous_theta(s, g, T, g0, xs, x
         plan = plj.plan_transfer(s, g, T, K=K, g0=g0, xi=(xs, xg))
     except plj.SingularPlanError:
         return
+    except ValueError as exc:     # |rho| below 1e-60 at both knots: refused, as beyond double precision
+        assert "double precision" in str(exc), exc
+        return
     # Regular but ill-conditioned plans (|rho| ~ 1e-5 somewhere) have dtheta ~ 1/rho: their
     # round-off and their sampling need other tolerances; this test is about the regular bulk.
     assume(plan.min_abs_rho()[0] > 1e-3)

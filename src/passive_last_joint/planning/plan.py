@@ -374,10 +374,13 @@ def _vector(name, values, n):
 
 
 def _knot_flat(state, xi, eta, K, g0):
-    """Flat coordinates of a knot (the unchecked fast path); inf where a term overflows."""
+    """Flat coordinates of a knot (the unchecked fast path); inf where a term overflows.
+
+    The generated scalar code is Python float arithmetic: it overflows to inf (or nan) without a
+    numpy warning, except for ``**``, which raises.
+    """
     try:
-        with np.errstate(all="ignore"):
-            return F.flat_from_state_scalar(*state.as_tuple(), xi, eta, K, g0)
+        return F.flat_from_state_scalar(*state.as_tuple(), xi, eta, K, g0)
     except OverflowError:          # a Python float power (x ** 2) beyond the largest double
         return np.full((4, 2), np.inf)
 

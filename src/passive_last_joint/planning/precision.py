@@ -59,14 +59,15 @@ def duration_range(beta):
     -------
     (lo, hi) : floats, ``lo > hi`` when no duration passes (the data alone are too large)
     """
-    C = _term_bounds()
+    log_c = _log_term_bounds()
     top = math.log10(PLAN_LIMIT)
     lo, hi = -DURATION_DECADES, DURATION_DECADES     # D^4 and 1/D^4 stay far from over/underflow
     for k in range(4):
         if beta[k] == 0:
             continue
+        log_b = math.log10(beta[k])
         for m in range(5):
-            room = top - math.log10(C[k, m]) - math.log10(beta[k])
+            room = top - log_c[k][m] - log_b
             if k > m:
                 hi = min(hi, room / (k - m))
             elif k < m:
@@ -74,6 +75,13 @@ def duration_range(beta):
             elif room < 0:
                 return math.inf, 0.0
     return _pow10(lo), _pow10(hi)
+
+
+@lru_cache(maxsize=None)
+def _log_term_bounds():
+    """``log10 C[k, m]`` of :func:`_term_bounds` as nested tuples (planning calls it per phase)."""
+    C = _term_bounds()
+    return tuple(tuple(math.log10(float(C[k, m])) for m in range(5)) for k in range(4))
 
 
 def _pow10(x):
@@ -95,16 +103,21 @@ def check_plannable(bc, times):
     ------
     ValueError
     """
+    mags = []                                   # per knot: max |b_k| over the two outputs, k = 0..3
     for i, b in enumerate(bc):
-        if not np.all(np.isfinite(b)) or np.abs(b).max() > PLAN_LIMIT:
-            k = int(np.argmax([np.abs(row).max() if np.all(np.isfinite(row)) else np.inf for row in b]))
-            raise ValueError(
-                f"the knot at t = {times[i]:g} s gives the centre of percussion {_WHAT[k]} of "
-                f"{np.abs(b[k]).max():.3g} (SI), beyond {PLAN_LIMIT:g}: numbers this large cannot be planned "
-                f"in double precision (the states, xi, eta, K and g0 must keep it within {PLAN_LIMIT:g})")
+        rows = b.tolist()
+        values = [v for row in rows for v in row]
+        if all(map(math.isfinite, values)) and max(map(abs, values)) <= PLAN_LIMIT:
+            mags.append([max(abs(v0), abs(v1)) for v0, v1 in rows])
+            continue
+        k = int(np.argmax([np.abs(row).max() if np.all(np.isfinite(row)) else np.inf for row in b]))
+        raise ValueError(
+            f"the knot at t = {times[i]:g} s gives the centre of percussion {_WHAT[k]} of "
+            f"{np.abs(b[k]).max():.3g} (SI), beyond {PLAN_LIMIT:g}: numbers this large cannot be planned "
+            f"in double precision (the states, xi, eta, K and g0 must keep it within {PLAN_LIMIT:g})")
     for i in range(len(bc) - 1):
         D = times[i + 1] - times[i]
-        beta = np.maximum(np.abs(bc[i]).max(axis=1), np.abs(bc[i + 1]).max(axis=1))
+        beta = [max(a, b) for a, b in zip(mags[i], mags[i + 1])]
         lo, hi = duration_range(beta)
         what = "T" if len(bc) == 2 else f"phase {i} [{times[i]:g}, {times[i + 1]:g}] s lasts D"
         if lo > hi:
