@@ -100,8 +100,22 @@ def test_module_is_short_and_says_what_it_is_for(module, path):
 OUTSIDE = tuple(name + ".md" for name in ("DESIGN", "TOOLCHAIN")) + ("../" + "shared",)
 
 
+#: Folders of a checkout that hold no sources: environments, builds, caches.
+NOT_SOURCES = {".git", ".venv", "node_modules", "_build", ".nbmake", ".hypothesis", ".pytest_cache", "__pycache__"}
+
+
+def _repository_files():
+    """The files git tracks; in a copy without ``.git`` (a tarball, the benchmark's scratch copy), every
+    file outside :data:`NOT_SOURCES`."""
+    listed = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True)
+    if listed.returncode == 0:
+        return listed.stdout.split()
+    return [str(p.relative_to(ROOT)) for p in ROOT.rglob("*")
+            if p.is_file() and not NOT_SOURCES & set(p.relative_to(ROOT).parts)]
+
+
 def test_nothing_cites_a_document_outside_the_repository():
-    files = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
+    files = _repository_files()
     stale = [(f, name) for f in files if (ROOT / f).is_file()
              for name in OUTSIDE if name in (ROOT / f).read_text(encoding="utf-8", errors="ignore")]
     assert not stale, f"files citing documents outside the repository (its map is ARCHITECTURE.md): {stale}"
