@@ -83,6 +83,8 @@ def test_plan_transfer_over_all_finite_doubles(start, goal, T, K, g0, xs, xg, es
 @given(MODERATE_STATE, MODERATE_STATE, st.floats(0.1, 20.0), st.floats(0.1, 3.0), st.floats(-10.0, 10.0),
        MODERATE, MODERATE,
        MODERATE, MODERATE, st.integers(-40, 40), st.integers(-40, 40))
+@example(plj.LinkState(0.0, 0.0, 0.0, 0.0, 0.0, 2.0), plj.LinkState(0.0, 0.0, 0.0, -1.0, 0.0, 0.0), 1.0, 1.0, 0.0,
+         1.0, 1e-6, 0.0, 0.0, 0, 1)   # min |rho| = 8.8e-7 against max 10.3: 1.2 % apart at S = 10, 1 eps of top^2
 def test_plans_at_any_scale_of_length_and_time(start, goal, T, K, g0, xs, xg, es, eg, length, time):
     """A moderate problem in units 10^length m and 10^time s: the same verdict, finite samples.
 
@@ -111,7 +113,9 @@ def test_plans_at_any_scale_of_length_and_time(start, goal, T, K, g0, xs, xg, es
         return
     (v0, _, top0), = base.rho_extrema()
     (v1, _, _), = other.rho_extrema()
-    assert v1 * S**2 / L == pytest.approx(v0, rel=1e-6, abs=1e-9 * top0)
+    # min |rho| comes from |rho|^2, whose round-off is ~eps top^2: near a singular plan (min |rho| small
+    # against max |rho|) its absolute error is eps top^2 / (2 min |rho|), so compare the squares.
+    assert (v1 * S**2 / L) ** 2 == pytest.approx(v0**2, rel=2e-6, abs=1e-14 * top0**2)
 
 
 @settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
