@@ -66,3 +66,12 @@ def test_one_of():
     with pytest.raises(ValueError) as e:
         checks.one_of("case", "medium", ("fast", "slow"))
     assert _one_line(e, "case") == "case must be one of 'fast', 'slow', got 'medium'"
+
+
+def test_positive_names_the_quantity_and_its_unit():
+    assert checks.positive("rate", "100", "Hz") == 100.0
+    for bad, words in (("x", "rate must be a number (Hz), got 'x'"), (0, "rate must be finite and > 0 (Hz), got 0.0"),
+                       (float("inf"), "finite and > 0"), (-1e-300, "finite and > 0")):
+        with pytest.raises(ValueError) as err:
+            checks.positive("rate", bad, "Hz")
+        assert words in str(err.value) and "\n" not in str(err.value)

@@ -46,7 +46,7 @@ def _counterexamples():
 
 
 def _judge_27(value):
-    (pcB, (vB, tB)), (pcC, (vC, tC)) = value["B"], value["C"]
+    (pcB, (vB, tB)), (pcC, (vC, _)) = value["B"], value["C"]
     wrong_regular = pcB.regular is True and vB < 1e-9
     wrong_singular = pcC.regular is False and vC > 1e-3
     verdict = NOT_REPRODUCED if (wrong_regular and wrong_singular) else REPRODUCED

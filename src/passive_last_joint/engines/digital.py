@@ -22,7 +22,7 @@ from ..simulation.integrate import (centre_of_percussion, check_rho_min, check_s
                                     saturate, torque_limits)
 from ..simulation.reference import desired_flat_function
 from ..tracking.law import tracking_gains
-from ..util.checks import finite
+from ..util.checks import finite, positive
 from .model import TIMESTEP, check_arm3r, engine_warnings, mujoco_model, substeps, unstable
 
 __all__ = ["MIN_PERIODS", "check_control_rate", "simulate_tracking_mujoco"]
@@ -33,12 +33,7 @@ MIN_PERIODS = 10
 
 def check_control_rate(control_rate, T):
     """``control_rate`` (Hz) as a float: finite, > 0 and at least :data:`MIN_PERIODS` periods over ``T``."""
-    try:
-        rate = float(control_rate)
-    except (TypeError, ValueError):
-        raise ValueError(f"control_rate must be a number (Hz), got {control_rate!r}") from None
-    if not (math.isfinite(rate) and rate > 0):
-        raise ValueError(f"control_rate must be finite and > 0 (Hz), got {control_rate!r}")
+    rate = positive("control_rate", control_rate, "Hz")
     if rate * T < MIN_PERIODS:
         raise ValueError(f"control_rate = {rate:g} Hz gives {rate * T:.3g} control periods over the plan's "
                          f"T = {T:g} s; need at least {MIN_PERIODS} (control_rate >= {MIN_PERIODS / T:g} Hz)")

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..maps import flat as F
 from ..maps.septic import septic_derivatives, septic_solve
-from ..util.checks import check_K_g0, duration, finite, vector
+from ..util.checks import check_K_g0, duration, finite, positive, vector
 from .precision import PLAN_LIMIT, check_K_representable, check_plannable, check_rho_representable
 from .rho import RHO_RTOL, certainly_regular, min_abs_rho
 
@@ -296,12 +296,7 @@ class Plan:
         int
             Number of rows written.
         """
-        try:
-            rate = float(rate)
-        except (TypeError, ValueError):
-            raise ValueError(f"rate must be a number of samples per second, got {rate!r}") from None
-        if not math.isfinite(rate) or rate <= 0:
-            raise ValueError(f"rate must be finite and > 0 (samples per second), got {rate}")
+        rate = positive("rate", rate, "samples per second")
         rows = math.floor(self.T * rate + 1e-9) + 1.0 if self.T * rate < 1e8 else math.inf
         if rows > 10_000_000:
             raise ValueError(f"rate {rate:g} Hz over T = {self.T:g} s gives more than 10^7 rows "

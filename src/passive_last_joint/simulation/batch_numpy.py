@@ -14,18 +14,11 @@ import numpy as np
 
 from ..maps.generated import closed_loop_arrays, forward_dynamics_arrays
 from .batch_kernel import ELBOW, MAX_FACTOR, MIN_FACTOR, RK_A, RK_B, RK_C, RK_E, RK_P, SAFETY
+from .reference import flat_at
 
 __all__ = ["run_batch"]
 
 EPS = np.finfo(float).eps
-
-
-def _desired(t, D, starts, durations, T):
-    k = starts.size - 1
-    while k > 0 and t < starts[k]:
-        k -= 1
-    lam = (min(max(t, 0.0), T) - starts[k]) / durations[k]
-    return D[k] @ (lam ** np.arange(8))
 
 
 class _Loop:
@@ -39,7 +32,7 @@ class _Loop:
 
     def __call__(self, t, Z, idx):
         """``(f, tau, rho)`` for the runs ``idx`` at states ``Z`` (len(idx), 8)."""
-        yd = _desired(t, self.D, self.starts, self.durations, self.T)
+        yd = flat_at(t, self.D, self.starts, self.durations, self.T)
         P = self.plants[idx]
         noisy = self.noise_h[idx, 1] > 0
         M = Z

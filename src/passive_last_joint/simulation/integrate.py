@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ..util.checks import vector
+from ..util.checks import positive, vector
 
 __all__ = ["check_rho_min", "check_start", "joint_vector", "output_times", "centre_of_percussion",
            "initial_state_on_plan", "noise_max_step", "stop_events", "integrate_phases", "torque_limits", "saturate"]
@@ -140,8 +140,7 @@ def integrate_phases(rhs_raw, z0, plan, t_out, events, rtol, atol, method, max_n
 
 def check_rho_min(rho_min):
     """``rho_min`` finite and > 0, or a one-line ValueError."""
-    if not (np.isfinite(rho_min) and rho_min > 0):
-        raise ValueError(f"rho_min must be finite and > 0, got {rho_min!r}")
+    positive("rho_min", rho_min, "m/s^2")
 
 
 def check_start(rho0, rho_min):

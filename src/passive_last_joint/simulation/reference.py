@@ -13,7 +13,8 @@ import numpy as np
 from ..maps.generated import open_loop_functions
 from ..maps.septic import FALLING
 
-__all__ = ["plan_arrays", "desired_flat_function", "planned_joint_motion_function", "nominal_torque_function"]
+__all__ = ["plan_arrays", "flat_at", "desired_flat_function", "planned_joint_motion_function",
+           "nominal_torque_function"]
 
 
 def plan_arrays(plan):
@@ -39,18 +40,27 @@ def desired_flat_function(plan):
     an interior knot belongs to the later phase, as in :meth:`planning.Plan.flat`.
     """
     _, D, starts, durations = plan_arrays(plan)
-    mats, starts, durations = list(D), starts.tolist(), durations.tolist()
-    powers = np.arange(8)
-    last = plan.n_phases - 1
+    mats, starts, durations, T = list(D), starts.tolist(), durations.tolist(), plan.T
 
     def f(t):
-        k = last
-        while k > 0 and t < starts[k]:
-            k -= 1
-        lam = (min(max(t, 0.0), plan.T) - starts[k]) / durations[k]
-        return mats[k] @ (lam ** powers)
+        return flat_at(t, mats, starts, durations, T)
 
     return f
+
+
+_POWERS = np.arange(8)
+
+
+def flat_at(t, mats, starts, durations, T):
+    """The flat coordinates 0..4 at time ``t`` from the arrays of :func:`plan_arrays` (``mats`` = ``D``).
+
+    ``t`` is clipped to ``[0, T]``; an interior knot belongs to the later phase.
+    """
+    k = len(starts) - 1
+    while k > 0 and t < starts[k]:
+        k -= 1
+    lam = (min(max(t, 0.0), T) - starts[k]) / durations[k]
+    return mats[k] @ (lam ** _POWERS)
 
 
 def planned_joint_motion_function(arm, plan):

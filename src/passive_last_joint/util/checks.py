@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 __all__ = ["PARAM_RTOL", "broadcast_finite", "broadcast_scalars", "check_K_g0", "check_tolerances", "close",
-           "duration", "finite", "one_of", "trailing_vector", "vector"]
+           "duration", "finite", "one_of", "positive", "trailing_vector", "vector"]
 
 
 def finite(name, value):
@@ -100,15 +100,21 @@ def close(a, b):
     return abs(a - b) <= PARAM_RTOL * max(abs(a), abs(b))
 
 
+def positive(name, value, unit=""):
+    """``value`` as a float, finite and > 0; a one-line ValueError naming ``name`` (and ``unit``) otherwise."""
+    what = f" ({unit})" if unit else ""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number{what}, got {value!r}") from None
+    if not math.isfinite(v) or v <= 0:
+        raise ValueError(f"{name} must be finite and > 0{what}, got {v}")
+    return v
+
+
 def duration(T):
     """``T`` as a float, finite and > 0; ValueError otherwise."""
-    try:
-        T = float(T)
-    except (TypeError, ValueError):
-        raise ValueError(f"T must be a number, got {T!r}") from None
-    if not math.isfinite(T) or T <= 0:
-        raise ValueError(f"T must be finite and > 0, got {T}")
-    return T
+    return positive("T", T)
 
 
 def check_tolerances(rtol, atol):
