@@ -75,3 +75,29 @@ def test_positive_names_the_quantity_and_its_unit():
         with pytest.raises(ValueError) as err:
             checks.positive("rate", bad, "Hz")
         assert words in str(err.value) and "\n" not in str(err.value)
+
+
+def test_positive_number_refuses_what_is_not_a_number():
+    assert checks.positive_number("timestep", 1e-3, "s") == 1e-3
+    assert checks.positive_number("timestep", np.float32(0.5), "s") == 0.5
+    for bad in ("1e-3", True, np.bool_(True), None, [1e-3], np.array(1e-3), "x" * 100_000):
+        with pytest.raises(ValueError) as e:
+            checks.positive_number("timestep", bad, "s")
+        assert "timestep must be a number (s)" in _one_line(e, "timestep") and len(str(e.value)) < 100
+
+
+def test_steps_for_counts_and_bounds_the_steps_of_a_run():
+    assert checks.steps_for("timestep", 1e-3, 2.5) == (1e-3, 2500)
+    assert checks.steps_for("timestep", 0.7, 2.5) == (0.7, 4)
+    assert checks.steps_for("control_rate", 200, 2.5, rate=True, unit="Hz") == (200.0, 500)
+    assert checks.steps_for("timestep", 1.0 / checks.MAX_STEPS, 1.0)[1] == checks.MAX_STEPS    # the bound itself
+    for name, value, kw in (("timestep", 1e-300, {}), ("timestep", 0.99e-6, {}),
+                            ("control_rate", 1e300, dict(rate=True, unit="Hz")),
+                            ("control_rate", 1.01e6, dict(rate=True, unit="Hz"))):
+        with pytest.raises(ValueError) as e:
+            checks.steps_for(name, value, 1.0, **kw)
+        assert "at most 1000000" in _one_line(e, name)
+    for bad in (0, -1.0, math.nan, math.inf, "0.1", False):
+        with pytest.raises(ValueError) as e:
+            checks.steps_for("timestep", bad, 1.0)
+        _one_line(e, "timestep")

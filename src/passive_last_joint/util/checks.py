@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import math
+import numbers
 
 import numpy as np
 
-__all__ = ["PARAM_RTOL", "broadcast_finite", "broadcast_scalars", "check_K_g0", "check_tolerances", "close",
-           "duration", "finite", "one_of", "positive", "trailing_vector", "vector"]
+__all__ = ["MAX_STEPS", "PARAM_RTOL", "broadcast_finite", "broadcast_scalars", "check_K_g0", "check_tolerances",
+           "close", "duration", "finite", "one_of", "positive", "positive_number", "steps_for", "trailing_vector",
+           "vector"]
 
 
 def finite(name, value):
@@ -110,6 +112,54 @@ def positive(name, value, unit=""):
     if not math.isfinite(v) or v <= 0:
         raise ValueError(f"{name} must be finite and > 0{what}, got {v}")
     return v
+
+
+def positive_number(name, value, unit=""):
+    """:func:`positive` for a number only: an int or a float (numpy's too); a bool, a string, an array or ``None``
+    is refused in one line naming ``name``, before any conversion."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        what = f" ({unit})" if unit else ""
+        text = repr(value)
+        text = text if len(text) <= 40 else text[:40] + "..."
+        raise ValueError(f"{name} must be a number{what}, got {type(value).__name__} {text}")
+    return positive(name, value, unit)
+
+
+#: The most steps one run may take: engine steps of MuJoCo, control periods of a sampled loop.  A step or a rate
+#: that would need more over the run is refused before anything is allocated (:func:`steps_for`).
+MAX_STEPS = 10**6
+
+
+def steps_for(name, value, duration, *, rate=False, unit="s", limit=MAX_STEPS):
+    """``(v, n)``: a step (or, with ``rate=True``, a frequency) checked, and the steps it takes over ``duration``.
+
+    ``value`` must be a number (:func:`positive_number`: not a bool or a string), finite and > 0; ``n`` is
+    ``ceil(duration / value)`` (``ceil(duration * value)`` for a rate), at least 1, and must not exceed
+    ``limit`` (default :data:`MAX_STEPS`).  Otherwise a one-line ValueError naming ``name``.  Nothing is
+    allocated: callers check before they build a model or an output array.
+
+    Parameters
+    ----------
+    name : str
+        The argument, e.g. ``"timestep"`` or ``"control_rate"``.
+    value : number
+        The step (``unit``, default s) or the rate (``unit``, e.g. ``"Hz"``).
+    duration : float
+        The run's length (s), finite and > 0.
+    rate, unit, limit
+        As above.
+
+    Returns
+    -------
+    (float, int)
+    """
+    v = positive_number(name, value, unit)
+    count = duration * v if rate else duration / v       # may overflow to inf: then it is never rounded
+    n = max(1, math.ceil(count * (1 - 1e-12))) if count <= 2 * limit else None
+    if n is None or n > limit:
+        raise ValueError(f"{name} = {v:.6g}{' ' + unit if unit else ''} needs {count:.3g} steps over the run's "
+                         f"{duration:g} s; at most {limit} are allowed (util.checks.MAX_STEPS)")
+    return v, n
 
 
 def duration(T):
