@@ -216,8 +216,6 @@ def test_bad_input_gives_one_line_errors(cases):
         with pytest.raises(ValueError, match=words) as err:
             call(**kwargs)
         assert "\n" not in str(err.value)
-    with pytest.raises(ValueError, match="PlanarChain"):
-        simulate_open_loop_mujoco(chain, plan)
     with pytest.raises(ValueError, match="q0"):
         simulate_open_loop_mujoco(arm, plan, q0=[0.0, 1.0])
     with pytest.raises(ValueError, match="timestep"):

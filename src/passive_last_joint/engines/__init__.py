@@ -3,9 +3,10 @@
 It sits directly above :mod:`simulation` (it returns its :class:`simulation.SimulationResult`
 and shares its input checks and plan evaluation) and below :mod:`studies` and :mod:`plotting`.
 
-- :func:`mujoco_model` (:mod:`.model`): the MJCF of an :class:`robots.Arm3R` from its
-  parameters, RK4 at :data:`TIMESTEP`;
-- :func:`simulate_open_loop_mujoco` (:mod:`.replay`): the nominal torques replayed on the engine;
+- :func:`mujoco_model` (:mod:`.model`): the MJCF of an :class:`robots.Arm3R` or any
+  :class:`robots.PlanarChain` (revolute and prismatic joints) from its description, RK4 at :data:`TIMESTEP`;
+- :func:`simulate_open_loop_mujoco` (:mod:`.replay`): the nominal torques replayed on the engine (any arm
+  of 3 joints);
 - :func:`simulate_tracking_mujoco` (:mod:`.digital`): the linearizing controller as a sampled,
   zero-order-hold digital controller at ``control_rate``;
 - :func:`step_convergence`, :func:`convergence_order` (:mod:`.convergence`): the engine step
@@ -14,8 +15,8 @@ and shares its input checks and plan evaluation) and below :mod:`studies` and :m
 
 from .convergence import convergence_order, step_convergence
 from .digital import MIN_PERIODS, simulate_tracking_mujoco
-from .model import STEP_TOLERANCE, TIMESTEP, mjcf, mujoco_model
+from .model import SPARE_INERTIA, STEP_TOLERANCE, TIMESTEP, mjcf, mujoco_model
 from .replay import simulate_open_loop_mujoco
 
-__all__ = ["MIN_PERIODS", "STEP_TOLERANCE", "TIMESTEP", "convergence_order", "mjcf", "mujoco_model",
+__all__ = ["MIN_PERIODS", "SPARE_INERTIA", "STEP_TOLERANCE", "TIMESTEP", "convergence_order", "mjcf", "mujoco_model",
            "simulate_open_loop_mujoco", "simulate_tracking_mujoco", "step_convergence"]

@@ -1,17 +1,33 @@
-"""The MuJoCo model of an :class:`robots.Arm3R`, built from its parameters (no XML file per case).
+"""The MuJoCo model of a planar arm (:class:`robots.Arm3R` or any :class:`robots.PlanarChain`), built from its
+own description (no XML file per case).
 
-Three bodies in a chain, one hinge about z each, in the plane z = 0; gravity ``(0, -g0, 0)``.
-Each link is the thin uniform rod of the conventions, given explicitly (``<inertial>``, not
-derived from geoms): mass ``m_i`` at ``l_i / 2`` on the link's x axis, ``I_zz = I_yy = m_i l_i^2 / 12``.
-The rod's inertia about its own axis is zero; MuJoCo wants it > 0, so it gets
-``AXIAL * m_i l_i^2 / 12`` (``AXIAL = 1e-9``); with every hinge about z it never enters the
-motion.  No damping, armature or friction, contacts disabled, no geoms; one motor
-(``gear = 1``, no control range) on each active joint and none on the passive joint.
+One body per joint, nested from the base, in the plane z = 0; gravity ``(0, -g0, 0)``.  A revolute joint
+``R`` is a hinge about z at its body's origin, which lies ``l_{i-1}`` along the previous revolute link (at the
+previous slider's end after a prismatic joint); a prismatic joint ``P`` is a slide along
+``(cos alpha_i, sin alpha_i, 0)`` of the previous frame, which it does not rotate.  Each link is the thin
+uniform rod of the conventions (ARCHITECTURE.md, :mod:`derivation.chain`), given explicitly (``<inertial>``,
+not derived from geoms): a revolute link's mass ``m_i`` at ``l_i / 2`` on its x axis, a carriage's at the
+slider's end, with its rod along ``alpha_i``; ``I = m_i l_i^2 / 12`` about the two axes across the rod.
+
+Inertia and MuJoCo's floor.  MuJoCo refuses a moving body whose mass or any principal inertia is below
+``mjMINVAL`` (1e-15).  With every hinge about z and every slide in the plane, only a body's ``I_zz`` enters the
+motion, and only when a revolute joint at or before it turns it; the other components never do.  They get the
+rod's values (about its own axis ``AXIAL * I``, ``AXIAL = 1e-9``, since a thin rod has none), each replaced by
+``I`` where it is below ``mjMINVAL`` (by :data:`SPARE_INERTIA`, ``1e3 mjMINVAL``, on all three axes of a body
+that no revolute joint turns and whose ``I`` is below it too, such as a gantry's carriage of length 0).  So
+links of 1 cm and 10 g, whose axial ``8e-17 kg m^2`` MuJoCo would refuse, build, with exactly the rods'
+dynamics (``tests/engines``), and every arm MuJoCo accepted before gets the same model text.  A mass, or an
+``I_zz`` that enters, below ``mjMINVAL`` cannot be represented: :func:`mjcf` refuses it in one line naming the
+link and the limit.
+
+No damping, armature or friction, contacts disabled, no geoms; one motor (``gear = 1``, no control range) on
+each active joint (a torque on a hinge, a force on a slide) and none on the passive joint.
 
 Integrator and step.  The explicit fourth-order Runge-Kutta (``RK4``) is MuJoCo's most accurate
 integrator for a smooth, contact-free system; the default step :data:`TIMESTEP` is the coarsest
 whose closed-loop CP path agrees with a 10x finer step to :data:`STEP_TOLERANCE` on every case of
-the chapter (:func:`engines.step_convergence`, asserted in ``tests/engines``).
+the chapter (:func:`engines.step_convergence`, asserted in ``tests/engines``).  A run checks its step count
+against :data:`util.checks.MAX_STEPS` with :func:`util.checks.steps_for` before it builds the model.
 """
 
 from __future__ import annotations
@@ -21,14 +37,16 @@ import math
 
 import mujoco
 
-from ..robots import Arm3R
-from ..util.checks import finite
+from ..robots import Arm3R, PlanarChain
+from ..util.checks import positive_number
 
-__all__ = ["AXIAL", "TIMESTEP", "STEP_TOLERANCE", "mjcf", "mujoco_model", "check_arm3r", "substeps", "unstable",
-           "engine_warnings"]
+__all__ = ["AXIAL", "SPARE_INERTIA", "TIMESTEP", "STEP_TOLERANCE", "mjcf", "mujoco_model", "check_arm3r",
+           "check_mujoco_arm", "links", "substeps", "unstable", "engine_warnings"]
 
 #: Inertia of a rod about its own axis, as a fraction of ``m l^2 / 12`` (MuJoCo needs > 0).
 AXIAL = 1e-9
+#: The least value given to a principal inertia that does not enter the planar motion (kg m^2): ``1e3 mjMINVAL``.
+SPARE_INERTIA = 1e3 * mujoco.mjMINVAL
 #: Default engine step (s), with the RK4 integrator: chosen by :func:`engines.step_convergence`.
 TIMESTEP = 1e-3
 #: Agreement of the CP path with a 10x finer step that :data:`TIMESTEP` must reach (m).
@@ -36,56 +54,117 @@ STEP_TOLERANCE = 1e-6
 
 
 def check_arm3r(arm, name="arm"):
-    """``arm`` if it is an :class:`robots.Arm3R`, else a one-line ValueError."""
+    """``arm`` if it is an :class:`robots.Arm3R`, else a one-line ValueError (the digital closed loop's check)."""
     if not isinstance(arm, Arm3R):
-        raise ValueError(f"{name} must be an Arm3R for the MuJoCo engine (PlanarChain and other "
+        raise ValueError(f"{name} must be an Arm3R for the MuJoCo closed loop (PlanarChain and other "
                          f"PassiveLastJointArm models are not supported yet), got {type(arm).__name__}")
     return arm
 
 
+def check_mujoco_arm(arm, name="arm"):
+    """``arm`` if MuJoCo can build it (an :class:`robots.Arm3R` or a :class:`robots.PlanarChain`), else one line."""
+    if not isinstance(arm, (Arm3R, PlanarChain)):
+        raise ValueError(f"{name} must be an Arm3R or a PlanarChain for the MuJoCo engine (its model is built "
+                         f"from the links' description), got {type(arm).__name__}")
+    return arm
+
+
+def links(arm):
+    """``(types, lengths, masses, directions)`` of an :class:`robots.Arm3R` (``"RRR"``) or a
+    :class:`robots.PlanarChain`."""
+    check_mujoco_arm(arm)
+    if isinstance(arm, Arm3R):
+        return "RRR", arm.lengths, arm.masses, (0.0, 0.0, 0.0)
+    return arm.types, arm.lengths, arm.masses, arm.directions
+
+
+def _inertias(i, kind, l, m, turned):
+    """The ``diaginertia`` of link ``i`` (see the module docstring), or a one-line ValueError."""
+    inertia = m * l * l / 12
+    if m < mujoco.mjMINVAL:
+        raise ValueError(f"masses: link {i} has {m!r} kg, below MuJoCo's smallest moving mass mjMINVAL = "
+                         f"{mujoco.mjMINVAL:g} kg")
+    if not math.isfinite(inertia):
+        raise ValueError(f"link {i}: its inertia m l^2 / 12 overflows ({m!r} kg, {l!r} m)")
+    if turned and inertia < mujoco.mjMINVAL:
+        raise ValueError(f"link {i}: its inertia about the joint axis, m l^2 / 12 = {inertia:.3g} kg m^2 "
+                         f"({m!r} kg, {l!r} m), is below MuJoCo's smallest mjMINVAL = {mujoco.mjMINVAL:g} kg m^2")
+    # a component that does not enter the motion: the rod's, unless MuJoCo would refuse it; then I (or, when I
+    # itself is too small and does not enter either, SPARE_INERTIA on all three): the triangle inequality holds
+    stand_in = inertia if inertia >= mujoco.mjMINVAL else SPARE_INERTIA
+
+    def spare(v):
+        return v if v >= mujoco.mjMINVAL else stand_in
+
+    return spare(AXIAL * inertia), spare(inertia), inertia if turned else spare(inertia)
+
+
 def mjcf(arm, timestep=TIMESTEP):
-    """The MJCF text of ``arm`` (an :class:`robots.Arm3R`) with the RK4 integrator at ``timestep``."""
-    check_arm3r(arm)
-    timestep = float(finite("timestep", timestep))
-    if timestep <= 0:
-        raise ValueError(f"timestep must be > 0, got {timestep!r}")
+    """The MJCF text of ``arm`` (an :class:`robots.Arm3R` or a :class:`robots.PlanarChain`), RK4 at ``timestep``.
+
+    Raises
+    ------
+    ValueError
+        One line: another kind of arm, a ``timestep`` that is not a finite number > 0, or a link MuJoCo
+        cannot represent (see the module docstring).
+    """
+    types, lengths, masses, directions = links(arm)
+    timestep = positive_number("timestep", timestep, "s")
     bodies, close = [], []
-    offset = 0.0
-    for i, (l, m) in enumerate(zip(arm.lengths, arm.masses), start=1):
-        inertia = m * l * l / 12
-        bodies.append(
-            f'<body name="link{i}" pos="{offset!r} 0 0">'
-            f'<joint name="q{i}" type="hinge" axis="0 0 1" damping="0" armature="0" frictionloss="0" '
-            f'stiffness="0" limited="false"/>'
-            f'<inertial pos="{l / 2!r} 0 0" mass="{m!r}" diaginertia="{AXIAL * inertia!r} {inertia!r} {inertia!r}"/>')
+    offset, turned = 0.0, False
+    for i, (kind, l, m, alpha) in enumerate(zip(types, lengths, masses, directions), start=1):
+        turned = turned or kind == "R"
+        ixx, iyy, izz = _inertias(i, kind, l, m, turned)
+        common = 'damping="0" armature="0" frictionloss="0" stiffness="0" limited="false"'
+        if kind == "R":
+            joint = f'<joint name="q{i}" type="hinge" axis="0 0 1" {common}/>'
+            inertial = f'<inertial pos="{l / 2!r} 0 0" mass="{m!r}" diaginertia="{ixx!r} {iyy!r} {izz!r}"/>'
+        else:
+            joint = f'<joint name="q{i}" type="slide" axis="{math.cos(alpha)!r} {math.sin(alpha)!r} 0" {common}/>'
+            inertial = (f'<inertial pos="0 0 0" axisangle="0 0 1 {alpha!r}" mass="{m!r}" '
+                        f'diaginertia="{ixx!r} {iyy!r} {izz!r}"/>')
+        bodies.append(f'<body name="link{i}" pos="{offset!r} 0 0">{joint}{inertial}')
         close.append("</body>")
-        offset = l
+        offset = l if kind == "R" else 0.0
+    motors = "".join(f'<motor name="tau{i}" joint="q{i}" gear="1" ctrllimited="false"/>'
+                     for i in range(1, len(types)))
+    name = "arm3r" if isinstance(arm, Arm3R) else types.lower()
     return (
-        '<mujoco model="arm3r_passive_last_joint">'
+        f'<mujoco model="{name}_passive_last_joint">'
         '<compiler angle="radian" inertiafromgeom="false" autolimits="false"/>'
         f'<option timestep="{timestep!r}" integrator="RK4" gravity="0 {-arm.g0!r} 0">'
         '<flag contact="disable" constraint="disable"/></option>'
         '<worldbody>' + "".join(bodies) + "".join(close) + '</worldbody>'
-        '<actuator><motor name="tau1" joint="q1" gear="1" ctrllimited="false"/>'
-        '<motor name="tau2" joint="q2" gear="1" ctrllimited="false"/></actuator>'
+        f'<actuator>{motors}</actuator>'
         '</mujoco>')
 
 
 def mujoco_model(arm, timestep=TIMESTEP):
-    """``mujoco.MjModel`` of an :class:`robots.Arm3R` (see the module docstring).
+    """``mujoco.MjModel`` of an :class:`robots.Arm3R` or a :class:`robots.PlanarChain` (see the module docstring).
 
     Parameters
     ----------
-    arm : Arm3R
+    arm : Arm3R or PlanarChain
     timestep : float
         Engine step (s); the integrator is RK4.
 
     Returns
     -------
     mujoco.MjModel
-        ``qpos = (q1, q2, q3)`` relative angles as in the library; ``ctrl = (tau1, tau2)``.
+        ``qpos = q`` (relative angles and slider positions as in the library); ``ctrl`` the ``n - 1``
+        active torques or forces.
+
+    Raises
+    ------
+    ValueError
+        One line, as :func:`mjcf`; a compile error of MuJoCo (none is known for the arms :func:`mjcf`
+        accepts) comes on one line too.
     """
-    return mujoco.MjModel.from_xml_string(mjcf(arm, timestep))
+    text = mjcf(arm, timestep)
+    try:
+        return mujoco.MjModel.from_xml_string(text)
+    except ValueError as err:
+        raise ValueError(f"arm: MuJoCo cannot build its model: {' '.join(str(err).split())}") from None
 
 
 def substeps(duration, timestep):

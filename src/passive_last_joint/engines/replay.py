@@ -1,4 +1,5 @@
-"""Open-loop replay of a plan's nominal torques on MuJoCo.
+"""Open-loop replay of a plan's nominal torques on MuJoCo, for an :class:`robots.Arm3R` or a 3-joint
+:class:`robots.PlanarChain`.
 
 Each phase of the plan is cut into equal engine steps no longer than ``timestep``; over a step
 MuJoCo holds ``ctrl`` constant, and the replay sets it to the nominal torque at the step's
@@ -15,12 +16,27 @@ import math
 import mujoco
 import numpy as np
 
+from ..robots import Arm3R
 from ..simulation.integrate import initial_state_on_plan, joint_vector
 from ..simulation.open_loop import open_loop_result
 from ..simulation.reference import nominal_torque_function
-from .model import TIMESTEP, check_arm3r, engine_warnings, mujoco_model, substeps, unstable
+from ..util.checks import steps_for
+from .model import TIMESTEP, check_mujoco_arm, engine_warnings, mujoco_model, substeps, unstable
 
 __all__ = ["simulate_open_loop_mujoco"]
+
+
+def _torque_source(arm, plan):
+    """``f(times) -> [tau, ...]``: the nominal torques at the given times (one list entry per time).
+
+    For an :class:`robots.Arm3R` the generated scalar function of :mod:`simulation.reference`, one call per time
+    (as before chains were supported, so its numbers do not move); for a chain one vectorised call of
+    :meth:`robots.PassiveLastJointArm.nominal_torques` (the PFL (10) and the map (8)).
+    """
+    if isinstance(arm, Arm3R):
+        torque = nominal_torque_function(arm, plan)
+        return lambda times: [torque(t) for t in times]
+    return lambda times: arm.nominal_torques(plan, np.asarray(times, dtype=float)).tolist()
 
 
 def simulate_open_loop_mujoco(arm, plan, q0=None, dq0=None, *, timestep=TIMESTEP, blowup=1e6):
@@ -28,12 +44,15 @@ def simulate_open_loop_mujoco(arm, plan, q0=None, dq0=None, *, timestep=TIMESTEP
 
     Parameters
     ----------
-    arm : Arm3R
+    arm : Arm3R or PlanarChain
+        Of 3 joints (:func:`simulation.open_loop.open_loop_result` holds ``(q, dq)`` of 3 joints); a chain of
+        more is refused in one line.
     plan : Plan
-    q0, dq0 : array_like, shape (3,), optional
+    q0, dq0 : array_like, shape (n,), optional
         Initial joint state; defaults to the plan's start (inverse kinematics).
     timestep : float
-        Largest engine step (s).
+        Largest engine step (s): a number > 0 with at most :data:`util.checks.MAX_STEPS` steps over the plan's
+        ``T`` (checked before anything is built).
     blowup : float
         Stop with ``"diverged"`` when a joint angle or rate exceeds this.
 
@@ -43,30 +62,42 @@ def simulate_open_loop_mujoco(arm, plan, q0=None, dq0=None, *, timestep=TIMESTEP
         At every engine step; ``tau`` the torque held over the step that starts there (at ``T``
         the nominal torque at ``T``), ``xi``, ``eta`` the plan's, ``rho`` with the actual
         theta; ``nfev`` the number of engine steps; ``extra["goal_error"]``: final
-        ``(x, y, theta, dx, dy, dtheta)`` minus the plan's, when the run completed.
+        ``(x, y, theta, dx, dy, dtheta)`` minus the plan's, when the run completed.  The run stops with
+        ``"elbow singular"`` where the arm's singularity measure falls below 1e-6 (``sin q2`` of the 3R arm,
+        :meth:`robots.PlanarChain.singularity_measure` of a chain).
     """
-    check_arm3r(arm)
+    check_mujoco_arm(arm)
+    n = arm.n_joints
+    if n != 3:
+        raise ValueError(f"arm: the MuJoCo open loop replays arms of 3 joints; this {arm.types} chain has {n} "
+                         "(its result type holds 3)")
     arm.check_plan(plan)
+    timestep, _ = steps_for("timestep", timestep, plan.T)
     qs, dqs, _, _ = initial_state_on_plan(arm, plan)
-    q0 = qs if q0 is None else joint_vector("q0", q0, 3)
-    dq0 = dqs if dq0 is None else joint_vector("dq0", dq0, 3)
-    torque = nominal_torque_function(arm, plan)
+    q0 = qs if q0 is None else joint_vector("q0", q0, n)
+    dq0 = dqs if dq0 is None else joint_vector("dq0", dq0, n)
+    torques = _torque_source(arm, plan)
+    if isinstance(arm, Arm3R):
+        measure, what = (lambda q: np.sin(q[:, 1])), "its elbow singularity (sin q2 = 0)"
+    else:
+        measure, what = arm.singularity_measure, "a kinematic singularity (|singularity measure| < 1e-6)"
     model = mujoco_model(arm, timestep)
     data = mujoco.MjData(model)
     data.qpos[:] = q0
     data.qvel[:] = dq0
 
-    ts, rows, taus = [0.0], [[*q0, *dq0]], []
+    ts, rows, taus = [0.0], [[*q0, *dq0]], []      # taus[k]: the torque held from ts[k] to ts[k + 1]
     status, message, t_stop = "completed", "reached the final time", float(plan.T)
     knots = np.asarray(plan.times, dtype=float)
     with engine_warnings():   # no MUJOCO_LOG.TXT in the working folder
         for a, b in zip(knots[:-1], knots[1:]):
-            n, dt = substeps(b - a, timestep)
+            n_steps, dt = substeps(b - a, timestep)
             model.opt.timestep = dt
-            for i in range(n):
-                t = a + i * dt
-                tau = torque(t + 0.5 * dt)
-                data.ctrl[0], data.ctrl[1] = tau
+            phase = torques([(a + i * dt) + 0.5 * dt for i in range(n_steps)])   # held from each midpoint
+            first = len(rows)
+            for i in range(n_steps):
+                tau = phase[i]
+                data.ctrl[:] = tau
                 mujoco.mj_step(model, data)
                 state = [*data.qpos.tolist(), *data.qvel.tolist()]
                 if unstable(data) or not all(map(math.isfinite, state)) or \
@@ -75,14 +106,17 @@ def simulate_open_loop_mujoco(arm, plan, q0=None, dq0=None, *, timestep=TIMESTEP
                     message = f"the state exceeded {blowup:.3g} at t = {t_stop:.6g} s: the motion diverged"
                     break
                 taus.append(tau)
-                ts.append(b if i == n - 1 else a + (i + 1) * dt)
+                ts.append(b if i == n_steps - 1 else a + (i + 1) * dt)
                 rows.append(state)
-                if abs(math.sin(state[1])) < 1e-6:
-                    status, t_stop = "elbow singular", ts[-1]
-                    message = f"the arm reached its elbow singularity (sin q2 = 0) at t = {t_stop:.6g} s"
-                    break
+            # the singularity, checked on the phase's states at once: the run ends at the first singular step
+            hits = np.flatnonzero(np.abs(measure(np.array(rows[first:]).reshape(-1, 2 * n)[:, :n])) < 1e-6)
+            if hits.size:
+                k = first + int(hits[0])
+                del ts[k + 1:], rows[k + 1:], taus[k:]
+                status, t_stop = "elbow singular", ts[-1]
+                message = f"the arm reached {what} at t = {t_stop:.6g} s"
             if status != "completed":
                 break
     t, z = np.array(ts), np.array(rows)
-    taus.append(torque(min(t[-1], plan.T)))
+    taus.extend(torques([min(t[-1], plan.T)]))
     return open_loop_result(arm, plan, t, z, np.array(taus, dtype=float), status, message, t_stop, len(t) - 1)
