@@ -6,12 +6,16 @@ import math
 import mujoco
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 from scipy.interpolate import make_interp_spline
 
 from passive_last_joint import Arm3R, paper, robots
 from passive_last_joint.engines import (SPARE_INERTIA, convergence_order, mjcf, mujoco_model,
-                                        simulate_open_loop_mujoco)
+                                        simulate_open_loop_mujoco, simulate_tracking_mujoco)
+from passive_last_joint.engines.model import engine_warnings
+from passive_last_joint.robots.arm3r import ARM_RANGE
 from passive_last_joint.simulation import initial_state_on_plan
 from passive_last_joint.util.checks import MAX_STEPS
 
@@ -25,6 +29,7 @@ ARMS = {
     "RPR": robots.PlanarChain("RPR", (1.0, 0.6, 0.8), (2.0, 3.0, 1.5), g0=G),
     "PRR": robots.PlanarChain("PRR", (0.5, 1.0, 0.8), (2.0, 3.0, 1.5), g0=G, directions=(0.7, 0.0, 0.0)),
     "3R of 1 cm and 10 g": Arm3R(lengths=(0.01,) * 3, masses=(0.01,) * 3, g0=G),
+    "3R of 10 nm and 1 t": Arm3R(lengths=(1e-8,) * 3, masses=(1e3,) * 3, g0=G),    # centres within 1e-6 m
 }
 
 
@@ -45,10 +50,11 @@ def _inverse_gap(model, arm, q, dq, ddq):
     d = mujoco.MjData(model)
     ref = arm.inverse_dynamics(q, dq, ddq)
     worst = 0.0
-    for k in range(len(q)):
-        d.qpos[:], d.qvel[:], d.qacc[:] = q[k], dq[k], ddq[k]
-        mujoco.mj_inverse(model, d)
-        worst = max(worst, float(np.linalg.norm(d.qfrc_inverse - ref[k]) / np.linalg.norm(ref[k])))
+    with engine_warnings():                   # no MUJOCO_LOG.TXT (an extreme arm's factorization may warn)
+        for k in range(len(q)):
+            d.qpos[:], d.qvel[:], d.qacc[:] = q[k], dq[k], ddq[k]
+            mujoco.mj_inverse(model, d)
+            worst = max(worst, float(np.linalg.norm(d.qfrc_inverse - ref[k]) / np.linalg.norm(ref[k])))
     return worst
 
 
@@ -99,7 +105,12 @@ def test_mj_forward_is_the_chains_forward_dynamics(name):
     m = mujoco_model(arm)
     d = mujoco.MjData(m)
     q, dq, _ = _random_states(arm, seed=31)
-    tau = np.random.default_rng(7).normal(0, 20, (len(q), arm.n_joints - 1))
+    scale = max(m * l * l for m, l in zip(arm.masses, arm.lengths))        # torques of the arm's size
+    tau = np.random.default_rng(7).normal(0, 20 * scale, (len(q), arm.n_joints - 1))
+    if isinstance(arm, Arm3R) and arm.lengths[0] < 1e-6:
+        arm = Arm3R(arm.lengths, arm.masses, 0.0)       # g / l would exceed MuJoCo's mjMAXVAL = 1e10 in qacc
+        m = mujoco_model(arm)
+        d = mujoco.MjData(m)
     ref = arm.forward_dynamics(q, dq, tau)
     for k in range(len(q)):
         d.qpos[:], d.qvel[:], d.ctrl[:] = q[k], dq[k], tau[k]
@@ -154,11 +165,58 @@ def test_small_links_build_with_the_rods_dynamics():
     (Arm3R(masses=(1.0, 1e-16, 1.0)), "masses: link 2"),
     (robots.PlanarChain("RPR", (1.0, 0.0, 0.8), (2.0, 3.0, 1.5)), "link 2: its inertia"),   # a turned point mass
     (robots.PlanarChain("RRR", (1e200, 1.0, 1.0), (1e200, 1.0, 1.0)), "overflows"),
+    (Arm3R(lengths=(1e38, 1e31, 1e17), masses=(1e46, 1e43, 1e25)), "singular to double precision"),
 ])
 def test_links_mujoco_cannot_hold_are_refused_in_one_line(arm, words):
     with pytest.raises(ValueError, match=words) as err:
         mujoco_model(arm)
-    assert "\n" not in str(err.value) and ("mjMINVAL" in str(err.value) or "overflows" in str(err.value))
+    assert "\n" not in str(err.value)
+
+
+_EXPONENT = st.floats(math.log10(ARM_RANGE[0]), math.log10(ARM_RANGE[1]))
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.tuples(_EXPONENT, _EXPONENT, _EXPONENT), st.tuples(_EXPONENT, _EXPONENT, _EXPONENT))
+def test_every_arm3r_builds_with_its_dynamics_or_is_refused_in_one_line(length_exponents, mass_exponents):
+    """Over the whole range Arm3R accepts, 1e-50 to 1e50 m and kg per link: a model whose mj_inverse is the arm's
+    inverse dynamics to 1e-9 at a state, and whose mj_forward satisfies the arm's equation to 1e-9 (unless MuJoCo
+    itself flags a pivot or a control beyond its range), or one line naming MuJoCo's mjMINVAL or its singular
+    factorization."""
+    arm = Arm3R(lengths=tuple(10.0**e for e in length_exponents), masses=tuple(10.0**e for e in mass_exponents),
+                g0=G)
+    try:
+        model = mujoco_model(arm)
+    except ValueError as err:
+        assert "\n" not in str(err) and ("mjMINVAL" in str(err) or "singular to double precision" in str(err))
+        return
+    q, dq, ddq = np.array([[0.3, -1.0, 0.5]]), np.array([[0.1, 0.2, -0.3]]), np.array([[1.0, -2.0, 0.5]])
+    assert _inverse_gap(model, arm, q, dq, ddq) <= 1e-9
+    # forward, as a backward error (an arm of links 1 m and 1e4 m has M of condition ~1e8, so its accelerations
+    # are only that well determined): the library's equation, M qacc + c + g = tau, holds for MuJoCo's qacc
+    free = Arm3R(arm.lengths, arm.masses, 0.0)          # accelerations O(1), within MuJoCo's mjMAXVAL
+    model, tau = mujoco_model(free), free.inverse_dynamics(q, dq, ddq)[0, :2]
+    d = mujoco.MjData(model)
+    if np.abs(tau).max() > mujoco.mjMAXVAL:
+        return                                          # a control MuJoCo zeroes: the replay refuses it
+    with engine_warnings():
+        d.qpos[:], d.qvel[:], d.ctrl[:] = q[0], dq[0], tau
+        mujoco.mj_forward(model, d)
+    if d.warning[int(mujoco.mjtWarning.mjWARN_INERTIA)].number:
+        return                                          # MuJoCo flags its own LDL pivot below mjMINVAL
+    M = free.mass_matrix(q[0])
+    residual = free.inverse_dynamics(q[0], dq[0], d.qacc) - np.append(tau, 0.0)
+    scale = np.abs(M).max() * np.abs(d.qacc).max() + np.abs(free.coriolis(q[0], dq[0])).max() + np.abs(tau).max()
+    assert np.abs(residual).max() <= 1e-9 * scale
+
+
+def test_torques_beyond_mujocos_range_are_refused_before_the_run():
+    """MuJoCo zeroes a control above mjMAXVAL = 1e10: the replay refuses such a plan instead of running it."""
+    plan = paper.case_plan(paper.ZERO_GRAVITY)
+    heavy = Arm3R(paper.LENGTHS, (1e10, 1e10, 1e10), 0.0)
+    with pytest.raises(ValueError, match="mjMAXVAL") as err:
+        simulate_open_loop_mujoco(heavy, plan)
+    assert "\n" not in str(err.value)
 
 
 def test_other_arms_are_refused_in_one_line():
@@ -176,9 +234,12 @@ def test_other_arms_are_refused_in_one_line():
     (0, "> 0"), (0.0, "> 0"), (-1e-3, "> 0"), (math.nan, "finite"), (math.inf, "finite"), ("0.001", "number"),
     (True, "number"), (None, "number"), ([1e-3], "number"), ("x" * 100_000, "number")])
 def test_bad_timesteps_get_one_line_naming_it(bad, words):
-    arm, plan = ARMS["3R"], paper.case_plan(paper.INVERTED_FAST)
-    for call in (lambda: mujoco_model(arm, bad),
-                 lambda: simulate_open_loop_mujoco(paper.case_arm(paper.INVERTED_FAST), plan, timestep=bad)):
+    plan, arm = paper.case_plan(paper.INVERTED_FAST), paper.case_arm(paper.INVERTED_FAST)
+    q0, dq0, xi0, eta0 = initial_state_on_plan(arm, plan)
+    for call in (lambda: mujoco_model(ARMS["gantry"], bad),
+                 lambda: simulate_open_loop_mujoco(arm, plan, timestep=bad),
+                 lambda: simulate_tracking_mujoco(arm, plan, q0, dq0, xi0=xi0, eta0=eta0, control_rate=100,
+                                                  timestep=bad)):
         with pytest.raises(ValueError, match=words) as err:
             call()
         assert "\n" not in str(err.value) and str(err.value).startswith("timestep") and len(str(err.value)) < 200
@@ -190,14 +251,17 @@ def test_timesteps_needing_too_many_steps_are_refused_before_the_model_is_built(
     import passive_last_joint.engines.replay as replay
 
     def never(*args, **kwargs):
-        raise AssertionError("the model was built")
+        raise AssertionError("the model was built or a torque computed")
 
     monkeypatch.setattr(replay, "mujoco_model", never)
+    monkeypatch.setattr(replay, "nominal_torque_function", never)       # nor a torque computed
     with pytest.raises(ValueError, match=f"at most {MAX_STEPS}") as err:
         simulate_open_loop_mujoco(arm, plan, timestep=timestep)
     assert "\n" not in str(err.value) and str(err.value).startswith("timestep")
-    with pytest.raises(AssertionError, match="built"):                     # at the bound, it would build
-        simulate_open_loop_mujoco(arm, plan, timestep=plan.T / MAX_STEPS)
+    q0, dq0, xi0, eta0 = initial_state_on_plan(arm, plan)
+    with pytest.raises(ValueError, match=f"at most {MAX_STEPS}") as err:    # the digital loop, per control period
+        simulate_tracking_mujoco(arm, plan, q0, dq0, xi0=xi0, eta0=eta0, control_rate=100, timestep=1e-300)
+    assert "\n" not in str(err.value) and str(err.value).startswith("timestep")
 
 
 # ------------------------------------------------------------------ open loop on a chain

@@ -18,7 +18,12 @@ that no revolute joint turns and whose ``I`` is below it too, such as a gantry's
 links of 1 cm and 10 g, whose axial ``8e-17 kg m^2`` MuJoCo would refuse, build, with exactly the rods'
 dynamics (``tests/engines``), and every arm MuJoCo accepted before gets the same model text.  A mass, or an
 ``I_zz`` that enters, below ``mjMINVAL`` cannot be represented: :func:`mjcf` refuses it in one line naming the
-link and the limit.
+link and the limit.  MuJoCo also treats an inertial frame within 1e-6 m of its body's, with the same axes, as the
+body's own (``body_sameframe``): a rod shorter than 2 um would get its centre of mass on the joint axis.  Where
+``l / 2`` is below :data:`SAMEFRAME_MARGIN` (1e-5 m) the inertial frame is turned by pi about the rod's axis
+(``quat="0 1 0 0"``), which leaves the diagonal inertia as it is and MuJoCo's offset exact.  Torques, forces,
+positions, rates and accelerations above ``mjMAXVAL`` (1e10) are beyond the engine: it zeroes such a control
+and resets such a state (:func:`unstable`).
 
 No damping, armature or friction, contacts disabled, no geoms; one motor (``gear = 1``, no control range) on
 each active joint (a torque on a hinge, a force on a slide) and none on the passive joint.
@@ -38,15 +43,18 @@ import math
 import mujoco
 
 from ..robots import Arm3R, PlanarChain
-from ..util.checks import positive_number
+from ..util.checks import positive_number, steps_for
 
-__all__ = ["AXIAL", "SPARE_INERTIA", "TIMESTEP", "STEP_TOLERANCE", "mjcf", "mujoco_model", "check_arm3r",
-           "check_mujoco_arm", "links", "substeps", "unstable", "engine_warnings"]
+__all__ = ["AXIAL", "SAMEFRAME_MARGIN", "SPARE_INERTIA", "TIMESTEP", "STEP_TOLERANCE", "mjcf", "mujoco_model",
+           "check_arm3r", "check_mujoco_arm", "links", "substeps", "unstable", "engine_warnings"]
 
 #: Inertia of a rod about its own axis, as a fraction of ``m l^2 / 12`` (MuJoCo needs > 0).
 AXIAL = 1e-9
 #: The least value given to a principal inertia that does not enter the planar motion (kg m^2): ``1e3 mjMINVAL``.
 SPARE_INERTIA = 1e3 * mujoco.mjMINVAL
+#: MuJoCo takes a body's inertial frame for its own when the offset is below 1e-6 m and the axes agree
+#: (``body_sameframe``): a centre of mass closer than this (m) gets its frame turned by pi about the rod.
+SAMEFRAME_MARGIN = 1e-5
 #: Default engine step (s), with the RK4 integrator: chosen by :func:`engines.step_convergence`.
 TIMESTEP = 1e-3
 #: Agreement of the CP path with a 10x finer step that :data:`TIMESTEP` must reach (m).
@@ -118,7 +126,8 @@ def mjcf(arm, timestep=TIMESTEP):
         common = 'damping="0" armature="0" frictionloss="0" stiffness="0" limited="false"'
         if kind == "R":
             joint = f'<joint name="q{i}" type="hinge" axis="0 0 1" {common}/>'
-            inertial = f'<inertial pos="{l / 2!r} 0 0" mass="{m!r}" diaginertia="{ixx!r} {iyy!r} {izz!r}"/>'
+            turn = ' quat="0 1 0 0"' if l / 2 < SAMEFRAME_MARGIN else ""
+            inertial = f'<inertial pos="{l / 2!r} 0 0"{turn} mass="{m!r}" diaginertia="{ixx!r} {iyy!r} {izz!r}"/>'
         else:
             joint = f'<joint name="q{i}" type="slide" axis="{math.cos(alpha)!r} {math.sin(alpha)!r} 0" {common}/>'
             inertial = (f'<inertial pos="0 0 0" axisangle="0 0 1 {alpha!r}" mass="{m!r}" '
@@ -158,18 +167,29 @@ def mujoco_model(arm, timestep=TIMESTEP):
     ------
     ValueError
         One line, as :func:`mjcf`; a compile error of MuJoCo (none is known for the arms :func:`mjcf`
-        accepts) comes on one line too.
+        accepts) comes on one line too, and so does a warning of its compiler (met only by arms whose links
+        differ by ~1e30 in size or mass, whose inertia matrix is singular to double precision: MuJoCo would
+        replace its pivots).
     """
     text = mjcf(arm, timestep)
-    try:
-        return mujoco.MjModel.from_xml_string(text)
-    except ValueError as err:
-        raise ValueError(f"arm: MuJoCo cannot build its model: {' '.join(str(err).split())}") from None
+    with engine_warnings() as warnings:          # no MUJOCO_LOG.TXT in the working folder
+        try:
+            model = mujoco.MjModel.from_xml_string(text)
+        except ValueError as err:
+            raise ValueError(f"arm: MuJoCo cannot build its model: {' '.join(str(err).split())}") from None
+    if warnings:     # e.g. its factorization of M at q = 0 met a pivot below mjMINVAL, which it then replaces
+        raise ValueError(f"arm: MuJoCo's model is singular to double precision (links of sizes or masses many "
+                         f"orders apart?): {' '.join(warnings[0].split())[:160]}")
+    return model
 
 
 def substeps(duration, timestep):
-    """Engine steps for ``duration``: ``n = ceil(duration / timestep)`` (at least 1), each ``duration / n``."""
-    n = max(1, math.ceil(duration / timestep * (1 - 1e-12)))
+    """Engine steps for ``duration``: ``n = ceil(duration / timestep)`` (at least 1), each ``duration / n``.
+
+    ``timestep`` is checked by :func:`util.checks.steps_for`: a number > 0 (not a bool or a string) with at most
+    :data:`util.checks.MAX_STEPS` steps over ``duration``, else a one-line ValueError naming it.
+    """
+    _, n = steps_for("timestep", timestep, duration)
     return n, duration / n
 
 

@@ -65,6 +65,13 @@ def simulate_open_loop_mujoco(arm, plan, q0=None, dq0=None, *, timestep=TIMESTEP
         ``(x, y, theta, dx, dy, dtheta)`` minus the plan's, when the run completed.  The run stops with
         ``"elbow singular"`` where the arm's singularity measure falls below 1e-6 (``sin q2`` of the 3R arm,
         :meth:`robots.PlanarChain.singularity_measure` of a chain).
+
+    Raises
+    ------
+    ValueError
+        One line: an arm MuJoCo cannot build (:func:`engines.mujoco_model`), a chain of more than 3 joints, a bad
+        ``timestep`` or one needing more than :data:`util.checks.MAX_STEPS` steps, or nominal torques above
+        MuJoCo's ``mjMAXVAL`` (1e10), which the engine would zero; all before the model is built.
     """
     check_mujoco_arm(arm)
     n = arm.n_joints
@@ -81,6 +88,15 @@ def simulate_open_loop_mujoco(arm, plan, q0=None, dq0=None, *, timestep=TIMESTEP
         measure, what = (lambda q: np.sin(q[:, 1])), "its elbow singularity (sin q2 = 0)"
     else:
         measure, what = arm.singularity_measure, "a kinematic singularity (|singularity measure| < 1e-6)"
+    knots = np.asarray(plan.times, dtype=float)
+    phases = []                                    # (start, end, steps, step, torques held from each midpoint)
+    for a, b in zip(knots[:-1], knots[1:]):
+        n_steps, dt = substeps(b - a, timestep)
+        phases.append((a, b, n_steps, dt, torques([(a + i * dt) + 0.5 * dt for i in range(n_steps)])))
+    peak = max(float(np.abs(np.asarray(p[4], dtype=float)).max()) for p in phases)
+    if not peak <= mujoco.mjMAXVAL:
+        raise ValueError(f"arm: the plan's nominal torques reach {peak:.3g}, above MuJoCo's mjMAXVAL = "
+                         f"{mujoco.mjMAXVAL:g} (the engine zeroes a larger control)")
     model = mujoco_model(arm, timestep)
     data = mujoco.MjData(model)
     data.qpos[:] = q0
@@ -88,12 +104,9 @@ def simulate_open_loop_mujoco(arm, plan, q0=None, dq0=None, *, timestep=TIMESTEP
 
     ts, rows, taus = [0.0], [[*q0, *dq0]], []      # taus[k]: the torque held from ts[k] to ts[k + 1]
     status, message, t_stop = "completed", "reached the final time", float(plan.T)
-    knots = np.asarray(plan.times, dtype=float)
     with engine_warnings():   # no MUJOCO_LOG.TXT in the working folder
-        for a, b in zip(knots[:-1], knots[1:]):
-            n_steps, dt = substeps(b - a, timestep)
+        for a, b, n_steps, dt, phase in phases:
             model.opt.timestep = dt
-            phase = torques([(a + i * dt) + 0.5 * dt for i in range(n_steps)])   # held from each midpoint
             first = len(rows)
             for i in range(n_steps):
                 tau = phase[i]

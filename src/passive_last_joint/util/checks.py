@@ -126,7 +126,8 @@ def positive_number(name, value, unit=""):
 
 
 #: The most steps one run may take: engine steps of MuJoCo, control periods of a sampled loop.  A step or a rate
-#: that would need more over the run is refused before anything is allocated (:func:`steps_for`).
+#: that would need more over the run is refused before anything is allocated (:func:`steps_for`).  At the bound,
+#: MuJoCo's open-loop replay of a 3R arm takes about 2 minutes and 1 GB here (measured: 10^5 steps, 12 s, 96 MB).
 MAX_STEPS = 10**6
 
 
@@ -157,7 +158,7 @@ def steps_for(name, value, duration, *, rate=False, unit="s", limit=MAX_STEPS):
     count = duration * v if rate else duration / v       # may overflow to inf: then it is never rounded
     n = max(1, math.ceil(count * (1 - 1e-12))) if count <= 2 * limit else None
     if n is None or n > limit:
-        raise ValueError(f"{name} = {v:.6g}{' ' + unit if unit else ''} needs {count:.3g} steps over the run's "
+        raise ValueError(f"{name} = {v:.6g}{' ' + unit if unit else ''} needs {count:.3g} steps over "
                          f"{duration:g} s; at most {limit} are allowed (util.checks.MAX_STEPS)")
     return v, n
 
