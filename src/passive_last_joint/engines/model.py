@@ -86,7 +86,7 @@ def links(arm):
     return arm.types, arm.lengths, arm.masses, arm.directions
 
 
-def _inertias(i, kind, l, m, turned):
+def _inertias(i, l, m, turned):
     """The ``diaginertia`` of link ``i`` (see the module docstring), or a one-line ValueError."""
     inertia = m * l * l / 12
     if m < mujoco.mjMINVAL:
@@ -122,7 +122,7 @@ def mjcf(arm, timestep=TIMESTEP):
     offset, turned = 0.0, False
     for i, (kind, l, m, alpha) in enumerate(zip(types, lengths, masses, directions), start=1):
         turned = turned or kind == "R"
-        ixx, iyy, izz = _inertias(i, kind, l, m, turned)
+        ixx, iyy, izz = _inertias(i, l, m, turned)
         common = 'damping="0" armature="0" frictionloss="0" stiffness="0" limited="false"'
         if kind == "R":
             joint = f'<joint name="q{i}" type="hinge" axis="0 0 1" {common}/>'
