@@ -65,11 +65,10 @@ def _report(args):
     for _, title, group in claims.by_section(results):
         print(f"\n== {'Section ' if title[0].isdigit() else ''}{title}")
         for r in group:
-            print(f"{r.id.ljust(width)}  {r.verdict}  {r.where}  [rests on: {r.evidence or 'not stated'}]")
+            own = "; the project's own finding" if r.source != "paper" else ""
+            print(f"{r.id.ljust(width)}  {r.verdict}  {r.where}  [rests on: {r.evidence or 'not stated'}{own}]")
             print(f"{'':{width}}  {r.claim}  --  {r.measured}")
-    counts = {v: sum(r.verdict == v for r in results) for v in (claims.REPRODUCED, claims.PARTLY,
-                                                                 claims.NOT_REPRODUCED)}
-    print("\n" + ", ".join(f"{n} {v}" for v, n in counts.items()) + f" of {len(results)} claims")
+    print("\n" + claims.headline_text(results))
     return 0
 
 

@@ -103,7 +103,7 @@ def printed():
     dict
         ``"14"``, ``"16"``, ``"19"``: Matrices; ``"d2_in_a"``: the unnumbered
         second derivative before (15); ``"A"``, ``"b"``: the fourth derivative;
-        ``"20"``: rho; ``"23"``: dict of the inverse map (same keys as
+        ``"20"``: rho; ``"21"``: the inversion sigma = A^-1 (R^T v - b) of the printed A, b; ``"23"``: dict of the inverse map (same keys as
         :attr:`derivation.linearization.Derivation.inverse`); ``"24"``: rho^2.
     """
     c, s = sp.cos(S.theta), sp.sin(S.theta)
@@ -127,6 +127,8 @@ def printed():
         "20": rho,
         "24": Y[2][0] ** 2 + (Y[2][1] + g0) ** 2,
     }
+    # (21): sigma = A^-1(theta, xi) (R^T(theta) v - b(theta, dtheta, xi, eta)), with the printed A and b
+    out["21"] = out["A"].inv() * (R.T * sp.Matrix([S.v1, S.v2]) - out["b"])
     y1, y2 = Y[0]
     dy1, dy2 = Y[1]
     ddy1, ddy2 = Y[2]

@@ -29,20 +29,24 @@ CHANGED: dict[str, str] = {
             "derived decoupling matrix (issue 12)",
     "xi-same-sign": "read the planner's own endpoint guard; now measures 200 random plans with xi_s xi_g < 0: rho at "
                     "the ends from the planned CP, and where the sign change goes (a zero of rho, or the link "
-                    "reversed at T) (issue 12)",
+                    "reversed at T) (issue 12); its judge no longer counts the end values of rho, which are the "
+                    "inputs (issue 20)",
     "straight-line": "its generator flipped xi_g on reversed links, so half of its singular tasks were sign changes; "
                      "now 200 tasks with xi_s xi_g > 0, singular only by an interior zero, against 200 generic "
-                     "tasks (issue 12)",
+                     "tasks (issue 12); the contrast now requires at most 5 % of the generic tasks singular, not "
+                     "merely fewer than all 200 (issue 20)",
     "robots-tilted-g0": "restated the definition of g0_tilted; now g0_tilted against the gravity derived from the "
                         "tilted plane's rotation, at 91 angles (issue 12)",
     "fig4-rho": "v < 0.1 was vacuous (|rho| = 0.1 at the ends); now judges the depth of the dip and that it sits at "
                 "the peak of |dtheta| (issue 12)",
     "fig9-cp": "held by construction of the boundary conditions; now the CP height along the simulated closed loop "
-               "(issue 12)",
+               "(issue 12), compared with the paper's y = 1 + K (y_s + 2 l3 / 3 from the case data), not with its own "
+               "start (issue 20)",
     "fig12-reduced": "its T = 1 s peak was the torque step at t = 0 against an interior peak at T = 5 s; now steps "
-                     "with steps and interior peaks with interior peaks, beyond the static torques (issue 12)",
+                     "with steps and interior peaks with interior peaks, beyond the static torques (issue 12); the "
+                     "steps' ratio 625 = 5^4 follows from scaling and is shown but no longer judged (issue 20)",
     "fig13-swing": "measured theta between fixed end angles; now the clockwise and counterclockwise angles "
-                   "travelled in phase II (issue 12)",
+                   "travelled in phase II (issue 12); reclassified as consistency (RECLASSIFIED, issue 20)",
     "fig7-linear": "now also states the tube of width 2K, which follows from it (claim tube merged, issue 12)",
     "robust-mismatch-zero-g": "issue 14: the curve is measured on 2000 batched runs per level instead of 20 single "
                               "runs, with Wilson 95 % intervals; the judge asks for rare failures (upper bound < 1 in "
@@ -50,6 +54,29 @@ CHANGED: dict[str, str] = {
     "robust-mismatch-inverted": "issue 14: the curve is measured on 2000 batched runs per level instead of 20 single "
                                 "runs, with Wilson 95 % intervals; the judge asks for rare failures (upper bound < 1 "
                                 "in 20) instead of no failure among 20",
+    "eq22": "substituted the derived control into the derived fourth derivative, an identity; now the printed (21), "
+            "built from the printed A and b, is substituted (issue 20)",
+    "fig15-knot": "continuity compared the two phases of plan_via, which share the knot conditions by construction, "
+                  "and a jump > 1e-3 was vacuous against 3640; now both phases against the printed boundary vector "
+                  "of the intermediate state, and a jump of at least 1 % of the plan's largest |y^[4]| (issue 20)",
+    "flat-singular": "compared the plan with itself and passed whenever min |rho| < 0.1, |rho| at the ends; now a "
+                     "singular (straight-line) task posed to both: point_to_point's reverse map turns the link over, "
+                     "the linearization's planner refuses it (issue 20)",
+    "robots-4r": "judged joint 1's deviation from its own trajectory, 0 by construction; now only the torque routes "
+                 "and the passive torque are judged (issue 20)",
+}
+
+#: claim id -> why its evidence is "consistency" (the project agrees with itself; issue 20).  Evidence is not a
+#: key of the reference records, so a reclassification alone does not move a record: it is named here instead.
+RECLASSIFIED: dict[str, str] = {
+    "xi-same-sign": "with g0 = 0 rho = xi at rest ends (the boundary conditions); a continuous rho of opposite signs "
+                    "at the ends vanishes inside or, followed with one sign, ends with the link reversed: the "
+                    "intermediate value theorem on the project's own plans (issue 20)",
+    "sec6.1-second-passive": "the rank of a 2 x 1 Jacobian is at most 1 by its size (issue 20)",
+    "sec5.2.1-energy": "a link starting from rest gains kinetic energy in any motion; what is measured (the share "
+                       "at the end of the oscillation) is the project's reading of its own plan (issue 20)",
+    "fig13-swing": "the net rotation of phase II is fixed modulo 360 degrees by the knot angles; with no "
+                   "counterclockwise travel (fig13-invert) 270 follows: not the paper's number (issue 20)",
 }
 
 #: claim id -> why it left the registry.
@@ -89,3 +116,9 @@ def test_every_listed_change_is_a_real_change():
     stale = [i for i in CHANGED if i not in ref or i not in now or _same(now[i], ref[i])]
     assert not stale, f"CHANGED lists claims that did not change (or do not exist): {stale}"
     assert all(reason.strip() for reason in (*CHANGED.values(), *DROPPED.values()))
+
+
+def test_every_consistency_claim_is_named_with_a_reason():
+    consistency = sorted(c.id for c in claims.all_claims() if c.evidence == claims.CONSISTENCY)
+    assert consistency == sorted(RECLASSIFIED)
+    assert all(reason.strip() for reason in RECLASSIFIED.values())

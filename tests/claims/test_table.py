@@ -27,3 +27,22 @@ def test_table_has_a_header_and_one_row_per_claim_in_registry_order():
 def test_unknown_claim_id_is_refused():
     with pytest.raises(ValueError, match="unknown claim id"):
         claims.markdown_table(("no-such-claim",))
+
+
+def test_own_findings_are_claims_of_the_registry():
+    ids = {c.id for c in claims.all_claims()}
+    assert claims.OWN_FINDINGS <= ids, sorted(claims.OWN_FINDINGS - ids)
+
+
+def test_headline_counts_add_up_and_keep_consistency_apart():
+    results = claims.evaluate()
+    h = claims.headline(results)
+    assert h["paper"] + h["own"] == h["total"] == len(results)
+    assert sum(h["by_evidence"].values()) == h["reproduced_independent"]
+    assert (h["reproduced_independent"] + h["reproduced_consistency"] + h["partly"] + h["not_reproduced"]
+            == h["paper"])
+    assert sum(h["own_verdicts"].values()) == h["own"]
+    assert claims.CONSISTENCY not in h["by_evidence"]
+    text = claims.headline_text(results)
+    assert f"{h['reproduced_independent']} are reproduced on independent evidence" in text
+    assert f"{h['reproduced_consistency']} hold by consistency only" in text

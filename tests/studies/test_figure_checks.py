@@ -14,6 +14,26 @@ def test_controller_loop_is_a_chain_of_integrators():
     assert max(fc.controller_loop(g0=9.81, inits=((0.5, 0.0),))) < 1e-8
 
 
+def test_the_printed_controller_is_a_chain_of_integrators_and_a_broken_one_is_not(monkeypatch):
+    errors = fc.printed_controller_loops()
+    assert set(errors) == {0.0, 9.81} and max(max(e) for e in errors.values()) < 1e-9
+    # the printed (15) with the sign of K dtheta^2 flipped: the loop no longer linearizes (12)
+    import sympy as sp
+
+    from passive_last_joint import paper
+    from passive_last_joint.derivation import linearization as S
+
+    printed = paper.printed()
+    broken = {**printed, "15": S.rotation(S.theta) * sp.Matrix([S.xi - S.K * S.dtheta**2, S.sigma2])}
+    monkeypatch.setattr(paper, "printed", lambda: broken)
+    fc._printed_controller.cache_clear()
+    try:
+        assert max(fc.controller_loop(g0=9.81, printed=True)) > 1e-3
+    finally:
+        monkeypatch.undo()
+        fc._printed_controller.cache_clear()
+
+
 def test_inverse_dynamics_agreement():
     diff, peak, passive = fc.inverse_dynamics_agreement()
     assert diff < 1e-9 * peak and passive < 1e-9 * peak and peak > 100

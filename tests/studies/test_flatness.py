@@ -209,3 +209,11 @@ def test_stiff_pd_approaches_the_variational_equation(case):
     assert pred[-1] > 100 * 1e-6                               # the error grows by two orders of magnitude
     assert abs(err[10.0] - pred[-1]) < abs(err[2.0] - pred[-1])
     assert err[10.0] == pytest.approx(pred[-1], rel=0.06)
+
+
+def test_a_straight_line_is_singular_for_both_techniques():
+    v = fl.singular_transfer()
+    # rho = |ydd| = |ydd1| on the line: it starts at 0.1 and must cross 0 to reach the goal
+    assert v["rho_ends"] == pytest.approx(0.1, rel=1e-9)
+    assert v["exact_min_abs_rho"] < 1e-12 and v["planner"] == "refused"
+    assert v["theta_jump"] == pytest.approx(np.pi, abs=1e-3)     # the reconstructed link turns over

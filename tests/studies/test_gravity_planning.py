@@ -39,7 +39,8 @@ def test_xi_kinds_rho_by_hand():
     v = gp.xi_kinds()
     assert v["zero"][1] == pytest.approx((9.81, 9.81))
     assert v["opposite signs"][1] == pytest.approx((11.81, 7.81))
-    assert all(m > 1.0 for _, _, m, _ in v.values())
+    assert all(m > 1.0 for _, _, m, _, _, _ in v.values())
+    assert all(status == "completed" and err < 1e-6 for *_, status, err in v.values())
 
 
 def test_phase_one_energy_against_finite_differences():

@@ -10,10 +10,11 @@ numbers and show their tables (:func:`markdown_table`), the report tabulates the
 """
 
 from .evaluation import SECTIONS, all_claims, evaluate, result
-from .registry import (EVIDENCE, NOT_REPRODUCED, PAPER_SECTIONS, PARTLY, REPRODUCED, Claim, ClaimResult, paper_section,
+from .registry import (CONSISTENCY, EVIDENCE, INDEPENDENT_EVIDENCE, NOT_REPRODUCED, OWN_FINDINGS, PAPER_SECTIONS, PARTLY, REPRODUCED, Claim, ClaimResult, paper_section,
                        past, plus_small_term, scaled, symbolic_identity, within)
-from .table import by_section, cell, markdown_table, report_markdown
+from .table import by_section, cell, headline, headline_text, markdown_table, report_markdown
 
-__all__ = ["Claim", "ClaimResult", "EVIDENCE", "NOT_REPRODUCED", "PAPER_SECTIONS", "PARTLY", "REPRODUCED", "SECTIONS",
+__all__ = ["CONSISTENCY", "INDEPENDENT_EVIDENCE", "OWN_FINDINGS", "headline", "headline_text",
+           "Claim", "ClaimResult", "EVIDENCE", "NOT_REPRODUCED", "PAPER_SECTIONS", "PARTLY", "REPRODUCED", "SECTIONS",
            "all_claims", "by_section", "cell", "evaluate", "markdown_table", "report_markdown", "paper_section", "past", "plus_small_term", "result",
            "scaled", "symbolic_identity", "within"]

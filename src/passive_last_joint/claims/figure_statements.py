@@ -19,11 +19,13 @@ _TOL_LOOP = 1e-9
 
 
 def _judge_loop(errors):
-    ok = max(errors) <= _TOL_LOOP
+    worst = max(e for per_g0 in errors.values() for e in per_g0)
+    ok = worst <= _TOL_LOOP
+    runs = "; ".join(f"g0 = {g0:g}: {', '.join(f'{e:.1e}' for e in per_g0)}" for g0, per_g0 in errors.items())
     return (REPRODUCED if ok else NOT_REPRODUCED), (
-        f"(15), (17)-(18), (21) closed around (12), v constant, T = 1 s, from (xi0, eta0) = (2, 0) and "
-        f"(-1.5, 0.4): flat coordinates at T minus the chain of integrators "
-        f"{', '.join(f'{e:.1e}' for e in errors)} (tolerance {_TOL_LOOP:g})")
+        f"the printed (15) and (21) (with the printed A, b) and (17)-(18) closed around the derived (12), v constant, "
+        f"T = 1 s, from (xi0, eta0) = (2, 0) and (-1.5, 0.4): flat coordinates at T minus the chain of "
+        f"integrators {runs} (tolerance {_TOL_LOOP:g})")
 
 
 def _judge_fig10(value):
@@ -35,11 +37,34 @@ def _judge_fig10(value):
 
 
 def _judge_fig14(m):
-    ok = m["round_trip"] < 1e-9 and m["min_sin_q2"] > 0.05 and m["reach"] < 1.0 and m["passive"] < 1e-9
+    ok = m["min_sin_q2"] > 0.05 and m["reach"] < 1.0 and m["passive"] < 1e-9     # the round trip holds by construction
     return (REPRODUCED if ok else NOT_REPRODUCED), (
-        f"swing-up by kinematic inversion: forward kinematics returns the link's motion to "
-        f"{m['round_trip']:.1e}; |sin q2| >= {m['min_sin_q2']:.2f} (no elbow singularity); the base stays "
-        f"within {100 * m['reach']:.0f} % of l1 + l2; passive torque {m['passive']:.1e} N m")
+        f"swing-up by kinematic inversion: |sin q2| >= {m['min_sin_q2']:.2f} (no elbow singularity); the base "
+        f"stays within {100 * m['reach']:.0f} % of l1 + l2; the passive joint's torque by inverse dynamics (6) "
+        f"along the inverted motion {m['passive']:.1e} N m (forward kinematics returns the link's motion to "
+        f"{m['round_trip']:.1e}, by construction, not judged)")
+
+
+def _judge_arms(ms):
+    ok = all(m["min_sin_q2"] > 0.05 and m["reach"] < 1.0 and m["passive"] < 1e-9 * m["peak"] for m in ms.values())
+    return (REPRODUCED if ok else NOT_REPRODUCED), "; ".join(
+        f"Fig. {fig}: |sin q2| >= {m['min_sin_q2']:.2f}, base within {100 * m['reach']:.0f} % of l1 + l2, passive "
+        f"torque by (6) {m['passive']:.1e} N m (peak active {m['peak']:.0f} N m)" for fig, m in ms.items()) + (
+        " (no elbow singularity, within reach, and the inverted joint motion satisfies the passive joint's "
+        "equation of (6) to 1e-9 of the peak torque)")
+
+
+def _judge_stick(v):
+    slow, fast = v["slow"], v["fast"]
+    forward = slow["direction"] * slow["lean_first"] < 0 < slow["direction"] * slow["lean_last"]
+    ok = forward and slow["quasi_static_gap"] < slow["tilt"] and fast["quasi_static_gap"] >= fast["tilt"]
+    return (REPRODUCED if ok else NOT_REPRODUCED), (
+        f"slow transfer (T = 5 s) towards +x: the link leans forward by {-slow['lean_first']:.2f} deg on average "
+        f"over the first quarter and backward by {slow['lean_last']:.2f} deg over the last, as a stick balanced "
+        f"on an accelerating hand; a stick at rest on the moving base (ddtheta = 0 in (11)) predicts its theta to "
+        f"{slow['quasi_static_gap']:.2f} deg, less than its largest tilt {slow['tilt']:.2f} deg; at T = 1 s that "
+        f"model misses by {fast['quasi_static_gap']:.0f} deg, more than the tilt {fast['tilt']:.0f} deg: the "
+        f"balancing is quasi-static only in the slow translation")
 
 
 def expected_tracking_start():
@@ -67,14 +92,23 @@ def _judge_start(value):
 
 CLAIMS = (
     Claim("fig3-controller", "Fig. 3: the controller (15), (17), (18), (21) linearizes (12), from any compensator "
-          "initialisation", "sec. 4, Fig. 3", fc.controller_loop, _judge_loop, REPRODUCED, evidence="simulation",
-          mutate=lambda e: tuple(v + 1e-6 for v in e)),
+          "initialisation, with and without gravity", "sec. 4, Fig. 3", fc.printed_controller_loops, _judge_loop,
+          REPRODUCED, evidence="simulation",
+          mutate=lambda e: {g0: tuple(v + 1e-6 for v in per_g0) for g0, per_g0 in e.items()}),
     Claim("fig10-torques", "Fig. 10: the nominal torques of the inverted transfer follow from inverse dynamics (6)",
           "sec. 5.2.1, Fig. 10, footnote 3", fc.inverse_dynamics_agreement, _judge_fig10, REPRODUCED,
           evidence="independent computation", mutate=lambda v: (v[1] * 1e-3, v[1], v[2])),
     Claim("fig14-arm", "Fig. 14: the 3R arm performs the swing-up by kinematic inversion", "sec. 5.2.1, Fig. 14",
           fc.arm_motion, _judge_fig14, REPRODUCED, evidence="independent computation",
           mutate=lambda m: {**m, "min_sin_q2": 0.0}),
+    Claim("figs5-9-11-arm", "Figs. 5, 9 and 11: the 3R arm performs the zero-gravity and both inverted transfers by "
+          "kinematic inversion", "sec. 5.1.1, Fig. 5; sec. 5.2.1, Figs. 9 and 11", fc.arm_motions, _judge_arms,
+          REPRODUCED, evidence="independent computation",
+          mutate=lambda ms: {f: {**m, "passive": m["peak"]} for f, m in ms.items()}),
+    Claim("fig11-stick", "Slow inverted transfer: the third link stays close to the vertical, mimicking the natural "
+          "balancing of a stick during a slow translation (it leans into the acceleration)", "sec. 5.2.1, Fig. 11",
+          fc.stick_balances, _judge_stick, REPRODUCED, evidence="independent computation",
+          mutate=lambda v: {**v, "slow": {**v["slow"], "lean_first": -v["slow"]["lean_first"]}}),
     Claim("tracking-start", "Tracking test of 5.1.1: the start (0.5, 0.9, 15 deg) at rest gives the CP error "
           "(K (1 - cos 15), 0.1 - K sin 15)", "sec. 5.1.1, Fig. 7", fc.tracking_start_error, _judge_start,
           REPRODUCED, evidence="derivation", mutate=lambda v: (v[0] * 1.01, v[1])),

@@ -107,20 +107,42 @@ def _judge_single_phase(value):
         f"max |y1 derivatives| = {y1_motion:.1e}; rho = {rho_min:.1e} at t = {when:.3f} s")
 
 
+#: "Continuous up to the 3rd derivative": both phases meet the printed knot vector to this (m/s^k).
+KNOT_TOL = 1e-9
+#: "Only": the 4th derivative jumps by at least this fraction of its largest |y^[4]| over the plan.
+KNOT_JUMP = 0.01
+
+
 def _knot_continuity():
-    plan = _case_plan(paper.SWING_UP.name)
-    tm = paper.SWING_UP.times[1]
+    """Both phases at the knot T_m against the boundary vector printed for the intermediate state (sec. 5.2,
+    ``paper.printed_boundary_conditions("intermediate_theta0")`` at the knot state of the case data), and the
+    jump of the 4th derivative there against the largest |y^[4]| of the plan (4001 times)."""
+    import sympy as sp
+
+    from ..derivation import linearization as S
+
+    c = paper.SWING_UP
+    plan = _case_plan(c.name)
+    tm = c.times[1]
+    (x, y, th), xi, eta = c.states[1], c.xi[1], c.eta[1]
+    printed = paper.printed_boundary_conditions("intermediate_theta0").subs(
+        {S.x: x, S.y: y, S.dx: 0, S.dy: 0, S.dtheta: 0, S.xi: xi, S.eta: eta, S.K: c.K, S.g0: c.g0})
+    printed = np.array(printed.evalf(), dtype=float)
     left = plan.phase_flat(0, [tm])[0]
     right = plan.phase_flat(1, [tm])[0]
-    return float(np.abs(left[:4] - right[:4]).max()), float(np.abs(left[4] - right[4]).max())
+    cont = max(float(np.abs(left[:4] - printed).max()), float(np.abs(right[:4] - printed).max()))
+    d4 = plan.flat(np.linspace(0.0, plan.T, 4001), 4)[:, 4]
+    return cont, float(np.abs(left[4] - right[4]).max()), float(np.abs(d4).max()), float(th)
 
 
 def _judge_continuity(value):
-    cont, jump = value
-    ok = cont < 1e-9 and jump > 1e-3
+    cont, jump, d4_max, th = value
+    ok = cont < KNOT_TOL and jump >= KNOT_JUMP * d4_max
     return (REPRODUCED if ok else NOT_REPRODUCED), (
-        f"derivatives 0-3 match to {cont:.1e}; the 4th jumps by {jump:.2f} m/s^4")
-
+        f"at the knot (theta = {th:g} deg, at rest) both phases meet the printed boundary vector of the "
+        f"intermediate state in derivatives 0-3 to {cont:.1e} (tolerance {KNOT_TOL:g}); the 4th jumps by "
+        f"{jump:.2f} m/s^4 = {100 * jump / d4_max:.0f} % of the plan's largest |y^[4]| = {d4_max:.0f} m/s^4 "
+        f"(a jump means at least {100 * KNOT_JUMP:g} %)")
 
 
 CLAIMS = (
@@ -134,8 +156,8 @@ CLAIMS = (
           "sec. 5.2", _swing_up_single_phase, _judge_single_phase, REPRODUCED, evidence="independent computation",
           mutate=past(1e-9, 1, 0)),
     Claim("fig13-swing", "Phase II: a large clockwise swing of 270 degrees", "sec. 5.2.1, Fig. 13",
-          _swing_up_swing, _judge_swing, REPRODUCED, evidence="paper's number", mutate=scaled(1.1, 0)),
+          _swing_up_swing, _judge_swing, REPRODUCED, evidence="consistency", mutate=scaled(1.1, 0)),
     Claim("fig15-knot", "The two-phase plan is continuous up to the 3rd derivative only (torque jump)",
           "sec. 5.2.1, Fig. 15", _knot_continuity, _judge_continuity, REPRODUCED, evidence="independent computation",
-          mutate=past(1e-9, 0)),
+          mutate=past(KNOT_TOL, 0)),
 )

@@ -33,20 +33,25 @@ def _judge_planning(c):
         f"{c['states']:.1e} on 201 times (tolerance {SAME_PLAN:g})")
 
 
+#: "The reconstructed link turns over": a jump of theta between two samples (rad); a smooth motion moves by
+#: ~1e-3 rad per sample here.
+THETA_JUMP = 1.0
+
+
 def _singularity():
-    right = next(p for p in fl.pitfalls() if p.label == "right")
-    c = fl.compare_with_plan()
-    return right.min_abs_rho, c["plan_min_abs_rho"], c["t_plan_min_abs_rho"], right.outcome
+    return fl.singular_transfer()
 
 
-def _judge_singularity(value):
-    rho_p2p, rho_plan, when, outcome = value
-    same = abs(rho_p2p - rho_plan) <= 1e-6 * rho_plan
-    ok = same and rho_plan < 0.1 and outcome == "silent"
+def _judge_singularity(v):
+    ok = v["theta_jump"] >= THETA_JUMP and v["planner"] == "refused" and v["exact_min_abs_rho"] <= 1e-9 * v["rho_ends"]
+    (x0, xg, T, xi) = fl.SINGULAR_TASK
     return (REPRODUCED if ok else NOT_REPRODUCED), (
-        f"the flatness plan dips to min |rho| = {rho_p2p:.5f} m/s^2 (4001 times), the exact minimum of the "
-        f"linearization plan is {rho_plan:.5f} at t = {when:.2f} s (|rho| = 0.1 at the ends); point_to_point "
-        f"gives no warning: avoiding rho = 0 is left to the planner in both frameworks")
+        f"a straight-line task ({x0[0]:g}, {x0[1]:g}, {x0[2]:g}) -> ({xg[0]:g}, {xg[1]:g}, {xg[2]:g}), T = {T:g} s, "
+        f"xi = ({xi[0]:g}, {xi[1]:g}): control.flatsys.point_to_point plans it with {v['warnings']} warning(s), "
+        f"its |rho| falls from {v['rho_ends']:.2f} to {v['min_abs_rho']:.1e} m/s^2 on 4001 times and the state its "
+        f"reverse map (23) reconstructs turns the link by {v['theta_jump']:.2f} rad between two samples at "
+        f"t = {v['t_jump']:.2f} s; the linearization's planner {v['planner']} it (exact min |rho| = "
+        f"{v['exact_min_abs_rho']:.1e}): avoiding rho = 0 is left to the planner in both frameworks")
 
 
 def _tracking():
@@ -94,7 +99,7 @@ CLAIMS = (
           mutate=past(SAME_PLAN, "coefficients")),
     Claim("flat-singular", "Singularities of the state transformation affect both techniques and must be "
           "avoided when planning y_d(t)", "sec. 2.1", _singularity, _judge_singularity, REPRODUCED,
-          evidence="independent computation", mutate=scaled(1.01, 0)),
+          evidence="independent computation", mutate=scaled(1e-3, "theta_jump")),
     Claim("flat-tracking", "Dynamic feedback linearization recovers initial state errors; a flatness "
           "feed-forward with a PD in the original coordinates does not", "sec. 2.1",
           _tracking, _judge_tracking, REPRODUCED, evidence="simulation", mutate=past(RECOVERED_CP, 0, "cp_final")),

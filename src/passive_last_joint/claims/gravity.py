@@ -27,15 +27,16 @@ REDUCED = 25.0
 
 
 def _judge_reduced(r):
-    ok = min(r.step_ratio) >= REDUCED and min(r.interior_ratio) >= REDUCED
+    ok = min(r.interior_ratio) >= REDUCED          # the steps scale as T^-4 by construction: not judged
     return (REPRODUCED if ok else NOT_REPRODUCED), (
-        f"like with like, beyond the static gravity torques: the steps at t = 0 (same rest pose, v(0) ~ T^-4) "
-        f"{r.step_fast[0]:.0f}, {r.step_fast[1]:.1f} N m at T = 1 s vs {r.step_slow[0]:.2f}, {r.step_slow[1]:.2f} "
-        f"at T = 5 s (ratios {r.step_ratio[0]:.0f}, {r.step_ratio[1]:.0f}); the peaks inside the motion "
-        f"(t / T in [{r.INTERIOR:g}, {1 - r.INTERIOR:g}]) {r.interior_fast[0]:.0f}, {r.interior_fast[1]:.1f} vs "
-        f"{r.interior_slow[0]:.2f}, {r.interior_slow[1]:.2f} N m (ratios {r.interior_ratio[0]:.0f}, "
-        f"{r.interior_ratio[1]:.0f}; at least 5^2 = {REDUCED:g} required); total peaks {r.peak_fast[0]:.0f}, "
-        f"{r.peak_fast[1]:.0f} vs {r.peak_slow[0]:.1f}, {r.peak_slow[1]:.1f} N m")
+        f"like with like, beyond the static gravity torques: the peaks inside the motion "
+        f"(t / T in [{r.INTERIOR:g}, {1 - r.INTERIOR:g}]) {r.interior_fast[0]:.0f}, {r.interior_fast[1]:.1f} N m at "
+        f"T = 1 s vs {r.interior_slow[0]:.2f}, {r.interior_slow[1]:.2f} N m at T = 5 s (ratios "
+        f"{r.interior_ratio[0]:.0f}, {r.interior_ratio[1]:.0f}; at least 5^2 = {REDUCED:g} required); the steps "
+        f"at t = 0 {r.step_fast[0]:.0f}, {r.step_fast[1]:.1f} vs {r.step_slow[0]:.2f}, {r.step_slow[1]:.2f} N m "
+        f"(ratios {r.step_ratio[0]:.0f}, {r.step_ratio[1]:.0f}: the same rest pose and v(0) ~ T^-4 make them 5^4 "
+        f"= 625 by scaling, not judged); total peaks {r.peak_fast[0]:.0f}, {r.peak_fast[1]:.0f} vs "
+        f"{r.peak_slow[0]:.1f}, {r.peak_slow[1]:.1f} N m")
 
 
 def _growth():

@@ -36,9 +36,12 @@ def _eq15():
 
 
 def _eq22():
+    """The printed inversion (21) (from the printed A and b) substituted into the derived fourth derivative:
+    y^[4] - v.  The derived control would make this an identity; the printed one can fail."""
     import sympy as sp
     d = S.derivation()
-    y4 = d.d4.subs({S.sigma1: d.control[0], S.sigma2: d.control[1]})
+    sigma = paper.printed()["21"]
+    y4 = d.d4.subs({S.sigma1: sigma[0], S.sigma2: sigma[1]})
     return S.trig_difference(y4, sp.Matrix([S.v1, S.v2]))
 
 
@@ -98,7 +101,8 @@ CLAIMS = (
     _symbolic("eqA", "Decoupling matrix A(theta, xi) of the fourth derivative", "eq. before (20)", _eq("A", "A")),
     _symbolic("eqb", "Drift b(theta, dtheta, xi, eta) of the fourth derivative", "eq. before (20)", _eq("b", "b")),
     _symbolic("eq20", "A is nonsingular iff rho = xi + g0 sin(theta) != 0", "eq. (20)", _eq("rho", "20")),
-    _symbolic("eq22", "The inversion (21) gives two chains of four integrators", "eqs. (21)-(22)", _eq22),
+    _symbolic("eq22", "The printed inversion (21) gives two chains of four integrators: substituted into the "
+              "derived fourth derivative, y^[4] = v", "eqs. (21)-(22)", _eq22),
     _symbolic("eq23", "Closed-form inverse of the linearizing coordinates: (23) composed with the derived forward "
               "map (13), (14), (16), (19) gives back every state variable, theta on both signs of rho",
               "eq. (23)", _eq23),

@@ -13,14 +13,36 @@ import re
 from dataclasses import dataclass
 from typing import Callable
 
-__all__ = ["Claim", "ClaimResult", "REPRODUCED", "PARTLY", "NOT_REPRODUCED", "EVIDENCE", "symbolic_identity",
-           "within", "plus_small_term", "scaled", "past", "paper_section"]
+__all__ = ["Claim", "ClaimResult", "REPRODUCED", "PARTLY", "NOT_REPRODUCED", "EVIDENCE", "INDEPENDENT_EVIDENCE",
+           "CONSISTENCY", "OWN_FINDINGS", "is_own_finding", "symbolic_identity", "within", "plus_small_term", "scaled",
+           "past", "paper_section"]
 
 REPRODUCED, PARTLY, NOT_REPRODUCED = "[Re]", "[~Re]", "[¬Re]"
 
-#: What a claim's verdict rests on: an exact derivation, a second computation by another route,
-#: a simulation of the full arm, or a number printed in the paper.
-EVIDENCE = ("derivation", "independent computation", "simulation", "paper's number")
+#: Evidence that holds by construction: the project agrees with itself (a check of the method's own
+#: bookkeeping, a scaling law, a condition the planner imposes).  Counted apart from reproductions (issue 20).
+CONSISTENCY = "consistency"
+
+#: Evidence that could come out otherwise: an exact derivation compared with the printed form, a
+#: second computation by another route, a simulation of the full arm, or a number printed in the paper.
+INDEPENDENT_EVIDENCE = ("derivation", "independent computation", "simulation", "paper's number")
+
+#: What a claim's verdict rests on: one kind of independent evidence, or consistency.
+EVIDENCE = (*INDEPENDENT_EVIDENCE, CONSISTENCY)
+
+#: Claims on statements the paper does not make: the digital control rates and the engine's step of
+#: chapter 12, the project's own robustness thresholds of chapter 10, the optimisations "beyond the
+#: paper" of chapter 9 and the cost of the single-phase swing-ups of chapter 13.  The report counts them as the project's own findings, not as reproductions.
+OWN_FINDINGS = frozenset({
+    "engine-open-loop", "engine-closed-loop-limit", "engine-step", "engine-tracking-1khz", "engine-tracking-50hz",
+    "robust-mismatch-zero-g", "robust-mismatch-inverted", "robust-noise", "robust-map-zero-g", "robust-map-inverted",
+    "robust-saturation-scale", "opt-zero-gravity", "opt-inverted", "via-straight-line", "sec6-swing-cost",
+})
+
+
+def is_own_finding(claim_id):
+    """True for a claim on a statement the paper does not make (:data:`OWN_FINDINGS`)."""
+    return claim_id in OWN_FINDINGS
 
 
 @dataclass(frozen=True)
@@ -73,10 +95,15 @@ class ClaimResult:
 
     evidence: str = ""
 
+    @property
+    def source(self):
+        """``"project's own finding"`` for a claim of :data:`OWN_FINDINGS`, else ``"paper"``."""
+        return "project's own finding" if is_own_finding(self.id) else "paper"
+
     def as_dict(self):
         return {"id": self.id, "claim": self.claim, "where": self.where, "measured": self.measured,
                 "verdict": self.verdict, "errata": self.errata, "evidence": self.evidence,
-                "section": paper_section(self.where)}
+                "section": paper_section(self.where), "source": self.source}
 
 
 def _entries(value):

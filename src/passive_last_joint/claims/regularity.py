@@ -59,13 +59,19 @@ def _straight_lines():
     return study.straight_line_survey()
 
 
+#: The contrast: at most this fraction of generic tasks (same sampler, not on a line) may be singular, so that
+#: "always singular" says something about straight lines, not about the sampler.
+GENERIC_SINGULAR = 0.05
+
+
 def _judge_straight(v):
     n = v["n"]
-    ok = v["interior_zero"] == n and v["sign_change"] == 0 and v["generic_singular"] < n
+    ok = v["interior_zero"] == n and v["sign_change"] == 0 and v["generic_singular"] <= GENERIC_SINGULAR * n
     return (REPRODUCED if ok else NOT_REPRODUCED), (
         f"{v['interior_zero']} of {n} random straight-line tasks singular by a zero of rho inside (0, T) "
         f"({v['reversed_interior_zero']} of the {v['reversed']} that reverse the link), with xi_s xi_g > 0 on all "
-        f"({v['sign_change']} sign changes at the ends); {v['generic_singular']} of {n} generic tasks singular")
+        f"({v['sign_change']} sign changes at the ends); {v['generic_singular']} of {n} generic tasks singular "
+        f"(at most {100 * GENERIC_SINGULAR:g} % allowed)")
 
 
 def _boundary_conditions():
@@ -105,7 +111,7 @@ def _same_sign():
 
 def _judge_same_sign(v):
     n = v["n"]
-    ok = v["opposite_ends"] == n and v["zero_inside"] + v["reversed_end"] == n and v["end_error"] < 1e-9
+    ok = v["zero_inside"] + v["reversed_end"] == n        # the end values of rho are the inputs: not judged
     return (REPRODUCED if ok else NOT_REPRODUCED), (
         f"{n} random tasks with xi_s xi_g < 0: rho = xi_s at t = 0 and xi_g at T on the planned CP "
         f"(to {v['end_error']:.0e}), opposite on {v['opposite_ends']}; {v['zero_inside']} plans meet rho = 0 inside "
@@ -113,17 +119,43 @@ def _judge_same_sign(v):
         f"link reversed (theta(T) = theta_g + 180 deg): the goal is reached only through rho = 0")
 
 
+def _choice_28_29():
+    """The printed (28), (29) as functions of (xi_s, xi_g): the squared norms of their Jacobian's two columns."""
+    import sympy as sp
+
+    y1s, y2s, y1g, y2g, ths, thg, xs, xg = sp.symbols("y1s y2s y1g y2g theta_s theta_g xi_s xi_g", real=True)
+    T = sp.Symbol("T", positive=True)
+    _, c28, c29 = paper.printed_regularity(y1s, y2s, y1g, y2g, ths, thg, xs, xg, T)
+    J = sp.Matrix([c28, c29]).jacobian([xs, xg])
+    task = {y1s, y2s, y1g, y2g, ths, thg, xs, xg}
+    return {"columns": tuple(sp.simplify(J[:, k].dot(J[:, k])) for k in range(2)), "task": task,
+            "affine": all(sp.diff(e, v, 2) == 0 for e in (c28, c29) for v in (xs, xg))}
+
+
+def _judge_choice(v):
+    cols = v["columns"]
+    ok = v["affine"] and all(c != 0 and not (getattr(c, "free_symbols", set()) & v["task"]) for c in cols)
+    return (REPRODUCED if ok else NOT_REPRODUCED), (
+        f"the printed (28), (29) are affine in (xi_s, xi_g) with Jacobian columns of squared norm "
+        f"{', '.join(str(c) for c in cols)}, nonzero for every task: the map has rank >= 1, so both vanish at "
+        f"most on a line of the (xi_s, xi_g) plane, and every open quadrant (xi_s xi_g > 0) holds choices with "
+        f"(28) != 0 or (29) != 0")
+
+
 CLAIMS = (
     Claim("bc-5.1-5.2", "Boundary vectors of the flat output for rest states (5.1), inverted and hanging "
           "equilibria and the intermediate state at theta = 0 (5.2)", "secs. 5.1, 5.2",
           _boundary_conditions, symbolic_identity, REPRODUCED, evidence="derivation", mutate=plus_small_term),
     Claim("xi-same-sign", "With g0 = 0, xi_s and xi_g must be nonzero and of the same sign", "sec. 5.1",
-          _same_sign, _judge_same_sign, REPRODUCED, evidence="independent computation",
+          _same_sign, _judge_same_sign, REPRODUCED, evidence="consistency",
           mutate=scaled(0.9, "reversed_end")),
     Claim("eq27-29", "The plan is regular iff (27) != 0, provided (28) != 0 or (29) != 0 (from the resultant)",
           "sec. 5.1, eqs. (27)-(29)", _counterexamples, _judge_27, NOT_REPRODUCED,
           errata="Regularity conditions (27)-(29)", evidence="independent computation",
           mutate=past(1e-9, "B", 1, 0)),
+    Claim("eq28-29-choice", "One of (28), (29) can always be satisfied by a choice of (xi_s, xi_g)",
+          "sec. 5.1, eqs. (28)-(29)", _choice_28_29, _judge_choice, REPRODUCED, evidence="derivation",
+          mutate=lambda v: {**v, "columns": (0, v["columns"][1])}),
     Claim("straight-line", "Straight-line transfers are always singular", "sec. 5.1", _straight_lines,
           _judge_straight, REPRODUCED, evidence="independent computation", mutate=scaled(0.9, "interior_zero")),
     Claim("swingup-y1", "With x_s = x_g the interpolation gives y1(t) = 0", "sec. 5.2", _y1_constant, _judge_y1,

@@ -136,11 +136,12 @@ def _redundant():
 
 def _judge_redundant(value):
     dev, turn, diff, passive = value
-    ok = dev < 1e-12 and abs(turn - orb.Q1_GOAL_DEG) < 1e-9 and diff < ROUTE_TOL and passive < PASSIVE_TOL
+    ok = diff < ROUTE_TOL and passive < PASSIVE_TOL        # joint 1's own trajectory is imposed: not judged
     return (REPRODUCED if ok else NOT_REPRODUCED), (
-        f"joint 1 follows its own rest-to-rest trajectory ({turn:.1f} deg, deviation {dev:.0e} rad) while the "
-        f"last link follows the plan: torques by (10) + (8) = inverse dynamics to {diff:.1e} N m, passive "
-        f"torque {passive:.1e} N m")
+        f"joint 1 follows its own rest-to-rest trajectory ({turn:.1f} deg, deviation {dev:.0e} rad, imposed by "
+        f"construction, not judged) while the last link follows the plan: torques by (10) + (8), with a_1 "
+        f"entering (10), = inverse dynamics to {diff:.1e} N m (tolerance {ROUTE_TOL:g}), passive torque "
+        f"{passive:.1e} N m")
 
 
 def _tracking(name):
@@ -207,7 +208,7 @@ CLAIMS = (
           evidence="simulation", mutate=past(PREDICTION_TOL, 3)),
     Claim("robots-4r", "4R arm with one redundant joint planned independently: q1 follows its own trajectory, "
           "the accelerations a_1 enter (10) as footnote 2 says", "sec. 3.1, footnote 2", _redundant,
-          _judge_redundant, REPRODUCED, evidence="independent computation", mutate=past(1e-12, 0)),
+          _judge_redundant, REPRODUCED, evidence="independent computation", mutate=past(ROUTE_TOL, 2)),
     Claim("robots-4r-tracking", "Tracking on the 4R under gravity (slow inverted transfer): CP error as "
           "(s+2)^4 predicts, joint 1 recovers its own trajectory", "sec. 3.1, sec. 5", _tracking("4r"),
           _judge_tracking, REPRODUCED, evidence="simulation", mutate=past(PREDICTION_TOL, 3)),

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 from .evaluation import evaluate
-from .registry import PAPER_SECTIONS, paper_section
+from .registry import CONSISTENCY, INDEPENDENT_EVIDENCE, NOT_REPRODUCED, PAPER_SECTIONS, PARTLY, REPRODUCED, paper_section
 
-__all__ = ["cell", "markdown_table", "by_section", "report_markdown"]
+__all__ = ["cell", "markdown_table", "by_section", "report_markdown", "headline", "headline_text"]
 
 #: Column headers of the default table.
 HEADER = ("Claim", "Where", "Measured", "Verdict")
@@ -70,7 +70,53 @@ def report_markdown(results):
                  "| verdict | id | claim | where | rests on | measured |", "|---|---|---|---|---|---|"]
         for r in rows:
             errata = f" (Errata: *{r.errata}*)" if r.errata else ""
-            lines.append(f"| {r.verdict} | `{r.id}` | {cell(r.claim)}{errata} | {cell(r.where)} | "
+            own = " (the project's own finding)" if r.source != "paper" else ""
+            lines.append(f"| {r.verdict} | `{r.id}` | {cell(r.claim)}{errata}{own} | {cell(r.where)} | "
                          f"{r.evidence or 'not stated'} | {cell(r.measured)} |")
         parts.append("\n".join(lines))
     return "\n\n".join(parts)
+
+
+def headline(results):
+    """The report's counts: the paper's statements and the project's own findings apart, and among the
+    paper's reproduced statements, those with independent evidence apart from consistency checks.
+
+    Parameters
+    ----------
+    results : sequence of ClaimResult
+
+    Returns
+    -------
+    dict
+        ``total``; ``paper``, ``own``: how many claims test a statement of the paper, and how many a
+        finding of the project's own (:data:`registry.OWN_FINDINGS`); ``reproduced_independent``: the
+        paper's statements reproduced on independent evidence, ``by_evidence`` its split by kind of
+        :data:`registry.INDEPENDENT_EVIDENCE`; ``reproduced_consistency``: reproduced by a consistency
+        check only; ``partly``, ``not_reproduced``: the paper's statements so judged;
+        ``own_verdicts``: the own findings per verdict.
+    """
+    paper = [r for r in results if r.source == "paper"]
+    own = [r for r in results if r.source != "paper"]
+    re = [r for r in paper if r.verdict == REPRODUCED]
+    return {
+        "total": len(results), "paper": len(paper), "own": len(own),
+        "reproduced_independent": sum(r.evidence != CONSISTENCY for r in re),
+        "by_evidence": {e: sum(r.evidence == e for r in re) for e in INDEPENDENT_EVIDENCE},
+        "reproduced_consistency": sum(r.evidence == CONSISTENCY for r in re),
+        "partly": sum(r.verdict == PARTLY for r in paper),
+        "not_reproduced": sum(r.verdict == NOT_REPRODUCED for r in paper),
+        "own_verdicts": {v: sum(r.verdict == v for r in own) for v in (REPRODUCED, PARTLY, NOT_REPRODUCED)},
+    }
+
+
+def headline_text(results):
+    """:func:`headline` in one paragraph (the Report page and ``python -m passive_last_joint report``)."""
+    h = headline(results)
+    kinds = ", ".join(f"{n} {e}" for e, n in h["by_evidence"].items())
+    ov = h["own_verdicts"]
+    return (f"{h['total']} claims: {h['paper']} test statements of the paper, {h['own']} are the project's own "
+            f"findings. Of the paper's statements, {h['reproduced_independent']} are reproduced on independent "
+            f"evidence ({kinds}), {h['reproduced_consistency']} hold by consistency only (the project agrees with "
+            f"itself: not counted as reproductions), {h['partly']} are partly reproduced and "
+            f"{h['not_reproduced']} not reproduced. Of the own findings, {ov[REPRODUCED]} hold, {ov[PARTLY]} "
+            f"partly and {ov[NOT_REPRODUCED]} do not.")

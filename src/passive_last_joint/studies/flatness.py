@@ -42,7 +42,7 @@ from . import zero_gravity as zg
 
 __all__ = [
     "extended_flat_system", "boundary_flat_system", "FlatsysPlan", "point_to_point_transfer",
-    "zero_gravity_point_to_point", "compare_with_plan", "Pitfall", "pitfalls", "pd_gains",
+    "zero_gravity_point_to_point", "compare_with_plan", "Pitfall", "pitfalls", "SINGULAR_TASK", "singular_transfer", "pd_gains",
     "desired_joint_function", "simulate_feedforward_pd", "Section21", "section21_comparison",
     "SECTION21_OMEGAS", "passive_link_variation",
 ]
@@ -276,6 +276,48 @@ def compare_with_plan(n=201):
             "states": float(np.abs(diff).max()), "ends": float(ends),
             "min_abs_rho": float(np.abs(rho).min()), "t_min_abs_rho": float(t[np.argmin(np.abs(rho))]),
             "plan_min_abs_rho": plan.min_abs_rho()[0], "t_plan_min_abs_rho": plan.min_abs_rho()[1]}
+
+
+#: A straight-line task (the CP along the link's line, sec. 5.1: always singular): start, goal, T, xi.
+SINGULAR_TASK = ((0.5, 1.0, 0.0), (1.5, 1.0, 0.0), 10.0, (-0.1, -0.1))
+
+
+@lru_cache(maxsize=None)
+def singular_transfer(n=4001):
+    """A singular task (:data:`SINGULAR_TASK`) posed to both techniques: point_to_point and plan_transfer.
+
+    point_to_point plans the flat output and reconstructs the state by its reverse map (23); along a
+    straight line rho = |ydd| passes through 0 and the reconstructed link turns by pi between two
+    samples.  ``plan_transfer`` (the linearization's planner, exact regularity test) refuses the task.
+
+    Returns
+    -------
+    dict
+        ``rho_ends`` (|rho| at the ends), ``min_abs_rho`` (on the ``n`` times of point_to_point's plan),
+        ``theta_jump`` (largest |change of the reconstructed theta| between two samples, modulo 2 pi,
+        rad), ``t_jump``, ``warnings`` (how many point_to_point issued), ``planner`` (the
+        planner's verdict: ``"refused"`` or ``"accepted"``), ``exact_min_abs_rho`` (the planner's exact
+        minimum, ``check=False``).
+    """
+    from ..planning import SingularPlanError, plan_transfer
+
+    (x0, xg, T, xi), K = SINGULAR_TASK, paper.K_PAPER
+    start, goal = LinkState(*x0[:2], x0[2]), LinkState(*xg[:2], xg[2])
+    sol = point_to_point_transfer(boundary_flat_system(K, 0.0, int(np.sign(xi[0]))), T, start.as_tuple(),
+                                  (xi[0], 0.0), goal.as_tuple(), (xi[1], 0.0), 8, strict=False)
+    t = np.linspace(0.0, T, n)
+    rho = np.hypot(*sol.flat(t, 2)[:, 2].T)
+    xs, _ = sol.trajectory.eval(t)
+    dth = np.abs(np.angle(np.exp(1j * np.diff(xs[2]))))
+    try:
+        plan_transfer(start, goal, T, K=K, g0=0.0, xi=xi)
+        planner = "accepted"
+    except SingularPlanError:
+        planner = "refused"
+    exact = plan_transfer(start, goal, T, K=K, g0=0.0, xi=xi, check=False).min_abs_rho()[0]
+    return {"rho_ends": float(min(rho[0], rho[-1])), "min_abs_rho": float(rho.min()),
+            "theta_jump": float(dth.max()), "t_jump": float(t[int(np.argmax(dth))]), "warnings": len(sol.warnings),
+            "planner": planner, "exact_min_abs_rho": float(exact)}
 
 
 @dataclass(frozen=True)

@@ -273,15 +273,21 @@ def closed_loop_cp_height(name="fast"):
 
     The CP is computed from the simulated joint angles (forward kinematics), not from the plan.
 
+    The height is compared with the paper's: the passive joint at ``y_s`` (the case data) and the CP of a
+    uniform last link ``2 l3 / 3`` above it, ``y_s + 2 l3 / 3`` (``1 + K`` in the paper), not with the run's
+    own start.
+
     Returns
     -------
-    (max |y_cp(t) - y_cp(0)|, x_cp(T) - x_cp(0), status) : (float, float, str)
+    (max |y_cp(t) - (y_s + 2 l3 / 3)|, x_cp(T) - x_cp(0), status) : (float, float, str)
     """
     _, arm = case(name)
+    c = CASES[_name(name)]
+    height = c.states[0][1] + 2.0 * c.lengths[2] / 3.0
     r = tracking_from_perturbed(name, dq3=0.0)
     x, y, th = arm.forward_kinematics(r.q)
     cx, cy = x + arm.K * np.cos(th), y + arm.K * np.sin(th)
-    return float(np.abs(cy - cy[0]).max()), float(cx[-1] - cx[0]), r.status
+    return float(np.abs(cy - height).max()), float(cx[-1] - cx[0]), r.status
 
 
 # ------------------------------------------------------------------ swing-up

@@ -149,24 +149,33 @@ def resultant_sample(n=10, seed=11):
 
 
 def xi_kinds():
-    """Regular plans of section 5.2 with ``xi`` zero and of opposite signs.
+    """Regular plans of section 5.2 with ``xi`` zero and of opposite signs, executed on the full arm.
 
     The inverted transfer of section 5.2.1 (T = 1 s) with ``xi = (0, 0)`` (the paper's) and
-    with ``xi = (2, -2)`` m/s^2, both planned with the planner's check.
+    with ``xi = (2, -2)`` m/s^2, both planned with the planner's check, then run in closed loop
+    (``simulate_tracking``, poles at -2) on the arm of 5.2.1 from the plan's start; the goal error
+    is the arm's final pose (forward kinematics of the simulated joints) against the goal state.
 
     Returns
     -------
     dict
-        name -> ``(xi, rho at the ends, min |rho|, its time)``.
+        name -> ``(xi, rho at the ends, min |rho|, its time, closed-loop status, goal error)``.
     """
+    from ..simulation import simulate_tracking
+
     c = paper.INVERTED_FAST
     s, g = (LinkState(px, py, math.radians(th)) for px, py, th in c.states)
+    arm = paper.case_arm(c)
     out = {}
     for name, xi in (("zero", (0.0, 0.0)), ("opposite signs", (2.0, -2.0))):
         plan = plan_transfer(s, g, c.T, K=c.K, g0=c.g0, xi=xi)
         v, when = plan.min_abs_rho()
         rho = tuple(x + c.g0 * math.sin(st.theta) for x, st in zip(xi, (s, g)))
-        out[name] = (xi, rho, float(v), float(when))
+        q, dq, _ = arm.joint_trajectory(plan, [0.0])
+        r = simulate_tracking(arm, plan, q[0], dq[0], xi0=xi[0], eta0=0.0, t_eval=np.linspace(0.0, c.T, 101))
+        x, y, th = (float(np.ravel(a)[-1]) for a in arm.forward_kinematics(r.q[-1:]))
+        err = max(abs(x - g.x), abs(y - g.y), abs(math.remainder(th - g.theta, 2 * math.pi)))
+        out[name] = (xi, rho, float(v), float(when), r.status, float(err) if r.status == "completed" else math.inf)
     return out
 
 
