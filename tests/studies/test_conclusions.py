@@ -70,3 +70,19 @@ def test_half_turn_in_place_is_singular_for_every_xi():
     th = 0.5 + math.pi
     g = plj.LinkState(cp[0] - K * math.cos(th), cp[1] - K * math.sin(th), th)
     assert cs.best_single_phase(s, g, 2.0, K=K, g0=0.0)[1] == 0.0
+
+
+def test_swing_up_cost_against_the_singular_single_phase_and_the_two_phase_plan():
+    k = cs.swing_up_cost()
+    # lambda0 is where the single phase with x_g = x_s meets rho = 0 (claim swingup-1phase: t = 1.398 s of 1.6 s)
+    x_same = plj.plan_transfer(plj.LinkState(0.75, 1.0, -math.pi / 2), plj.LinkState(0.75, 1.0, math.pi / 2), 1.6,
+                               K=2 / 3, g0=9.81, xi=(0.0, -20.0), check=False)
+    assert k.lambda0 == pytest.approx(x_same.min_abs_rho()[1] / 1.6, abs=1e-6)
+    # min |rho| is linear in |x_g - x_s| near 0, and symmetric in its sign (ydd1 = p d / T^2 enters squared)
+    small = [i for i, d in enumerate(k.offsets) if abs(d) == min(abs(v) for v in k.offsets)]
+    assert len(small) == 2
+    for i in small:
+        assert k.paper_xi_min_rho[i] == pytest.approx(k.predicted_slope * abs(k.offsets[i]), rel=1e-3)
+    # the two-phase plan's largest torque is tau1 at its end (the Errata), the same as the study's own trajectory
+    assert k.two_phase_t[0] == pytest.approx(1.6)
+    assert all(n > 0 for n in k.n_regular) and min(k.best_peak) > k.two_phase_peak[0]

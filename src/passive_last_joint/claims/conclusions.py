@@ -26,6 +26,15 @@ NOT_TESTED = (
      "(Spong 1998; De Luca, Mattone and Oriolo 2000)",
      "those feedback laws are other papers' results; only the part 'the planning method does not apply' "
      "is checked (claim sec6.1-second-passive)"),
+    ("sec. 3.1", "B_a hat of (10) is always nonsingular, being the Schur complement of the diagonal element b_nn of "
+     "the positive definite inertia matrix",
+     "a theorem of linear algebra (a Schur complement of a positive definite matrix is positive definite); the "
+     "library's (10) computes B_a hat as that Schur complement (robots.base.pfl_forces), so a numeric check would "
+     "restate it, and (10)'s torques are checked against inverse dynamics (claims robots-eq11, fig10-torques)"),
+    ("sec. 6.1", "The addition of intermediate configurations as via points may yield more natural trajectories",
+     "the paper states no measure of 'natural'; the project's measure of the wandering of the septics is judged "
+     "for time scaling (claim time-scaling), and via points are checked only for singularity avoidance "
+     "(claims via-straight-line, swingup-regular, sec6-reset)"),
 )
 
 
@@ -80,8 +89,23 @@ def _judge_gravity(rows):
         + " (each confirmed by the planner's check); e.g. " + _fmt_task(other[0].example))
 
 
+def _cost_text(k):
+    """What the single-phase swing-ups of :func:`studies.conclusions.swing_up_cost` cost, in words."""
+    pos = [i for i, d in enumerate(k.offsets) if d > 0]
+    paper_peaks = [k.paper_xi_peak[i] for i in pos]
+    small = min(range(len(k.offsets)), key=lambda i: abs(k.offsets[i]))
+    return (f"in practice a single phase is expensive: with the paper's xi its peak torque is "
+            f"{min(paper_peaks):.0f} to {max(paper_peaks):.0f} N m for x_g - x_s in "
+            f"[{min(k.grid_offsets):g}, {max(k.grid_offsets):g}] m, and the best of {k.n_grid} (xi_s, xi_g) pairs "
+            f"needs {k.best_peak[-1]:.0f} N m at {k.grid_offsets[-1]:g} m and {k.best_peak[0]:.0f} N m at "
+            f"{k.grid_offsets[0]:g} m, against {k.two_phase_peak[0]:.0f} N m (|tau1|, at t = {k.two_phase_t[0]:g} s; "
+            f"|tau2| {k.two_phase_peak[1]:.0f}) for the two-phase plan; and min |rho| vanishes as x_g -> x_s, "
+            f"{k.paper_xi_min_rho[small] / abs(k.offsets[small]):.3f} |x_g - x_s| m/s^2 at "
+            f"|x_g - x_s| = {abs(k.offsets[small]):g} m (claim sec6-swing-cost)")
+
+
 def _judge_swing(value):
-    c, rows = value
+    c, rows, cost = value
     swing = [r for (f, _), r in rows.items() if f == "down -> up (swing-up)"]
     exact = c.gcd_degree == 0 and c.rho_ends[0] * c.rho_ends[1] > 0 and c.exact_vs_plan < 1e-9
     ok = not exact and all(r.regular == 0 for r in swing)
@@ -94,7 +118,8 @@ def _judge_swing(value):
         f"{c.theta_range[0]:.0f} to {c.theta_range[1]:.0f} deg; the nominal torques replayed on the arm of "
         f"5.2.1: {c.open_loop_status}, goal error {c.goal_error:.1e}; random search: "
         f"{sum(r.regular for r in swing)} of {sum(r.n for r in swing)} swing-ups with x_s != x_g have a "
-        f"regular single phase. Only x_s = x_g forces two phases (claim swingup-1phase)")
+        f"regular single phase. Only x_s = x_g forces two phases (claim swingup-1phase): false as a mathematical "
+        f"statement; but " + _cost_text(cost))
 
 
 def _break_gravity(rows):
@@ -104,13 +129,42 @@ def _break_gravity(rows):
 
 
 def _swing():
-    return cs.single_phase_swing_up(), _rows(cs.gravity_search())
+    return cs.single_phase_swing_up(), _rows(cs.gravity_search()), cs.swing_up_cost()
 
 
 def _break_swing(value):
-    c, rows = value
+    c, rows, cost = value
     return c.__class__(**{**c.__dict__, "gcd_degree": 1}), {
-        k: r.__class__(**{**r.__dict__, "regular": 0}) for k, r in rows.items()}
+        k: r.__class__(**{**r.__dict__, "regular": 0}) for k, r in rows.items()}, cost
+
+
+#: The first-order prediction of min |rho| ~ |p(lambda0)| |x_g - x_s| / T^2 must hold to this at the smallest offsets.
+SLOPE_RTOL = 0.01
+
+
+def _judge_cost(k):
+    ratio = min(k.best_peak) / k.two_phase_peak[0]
+    small = sorted(range(len(k.offsets)), key=lambda i: abs(k.offsets[i]))[:2]
+    slopes = [k.paper_xi_min_rho[i] / abs(k.offsets[i]) for i in small]
+    linear = all(abs(v / k.predicted_slope - 1) <= SLOPE_RTOL for v in slopes)
+    ok = ratio > 1.0 and linear
+    return (REPRODUCED if ok else NOT_REPRODUCED), (
+        f"paper's arm and T = 1.6 s, hanging at x_s = 0.75 m to inverted at x_g: over x_g - x_s in "
+        f"[{min(k.grid_offsets):g}, {max(k.grid_offsets):g}] m and {k.n_grid} (xi_s, xi_g) pairs, the cheapest "
+        f"regular single phase needs {min(k.best_peak):.0f} N m (at x_g - x_s = "
+        f"{k.grid_offsets[k.best_peak.index(min(k.best_peak))]:g} m, xi = "
+        f"{k.best_xi[k.best_peak.index(min(k.best_peak))]}), {ratio:.1f} times the two-phase plan's "
+        f"{k.two_phase_peak[0]:.0f} N m (re-measured); with the paper's xi, min |rho| / |x_g - x_s| = "
+        f"{', '.join(f'{v:.4f}' for v in slopes)} m/s^2 per m at x_g - x_s = "
+        f"{', '.join(f'{k.offsets[i]:+g}' for i in small)} m against |p(lambda0)| / T^2 = "
+        f"{k.predicted_slope:.4f} from the first-order analysis (ydd1 = p (x_g - x_s) / T^2, lambda0 = "
+        f"{k.lambda0:.4f} the root of ydd2 + g0, which x_g does not move; tolerance {100 * SLOPE_RTOL:g} %): "
+        f"min |rho| vanishes linearly as x_g -> x_s")
+
+
+def _break_cost(k):
+    """The single-phase plans made cheaper than the two-phase one."""
+    return k.__class__(**{**k.__dict__, "best_peak": tuple(v * 1e-3 for v in k.best_peak)})
 
 
 def _intermediate():
@@ -158,6 +212,10 @@ CLAIMS = (
     Claim("sec6-swing-two-phase", "Swing-up maneuvers must be accomplished through a two-phase trajectory", "sec. 6",
           _swing, _judge_swing, NOT_REPRODUCED, errata="Single-phase plans under gravity", evidence="derivation",
           mutate=_break_swing),
+    Claim("sec6-swing-cost", "What a single-phase swing-up with x_g != x_s costs: far more torque than the "
+          "two-phase plan, and a min |rho| that vanishes linearly as x_g -> x_s", "sec. 6 (the cost of the "
+          "counterexample)", cs.swing_up_cost, _judge_cost, REPRODUCED, evidence="independent computation",
+          mutate=_break_cost),
     Claim("sec6.1-intermediate", "An intermediate passive joint preceded by two active joints: freezing the distal "
           "active joints recovers the paper's case", "sec. 6.1", _intermediate, _judge_residual, REPRODUCED,
           evidence="derivation", mutate=lambda r: r + sp.Symbol("phi") / 1000),
@@ -166,5 +224,5 @@ CLAIMS = (
           evidence="derivation", mutate=lambda v: {**v, "dT_dq1": v["dT_dq1"] + sp.Symbol("q2") / 1000}),
     Claim("sec6.1-second-passive", "With the second joint passive the method does not apply (as for the 2R or PR "
           "underactuated robot)", "sec. 6.1", st.base_dof_after_one_joint, _judge_second, REPRODUCED,
-          evidence="derivation", mutate=lambda r: {k: v + 1 for k, v in r.items()}),
+          evidence="consistency", mutate=lambda r: {k: v + 1 for k, v in r.items()}),
 )

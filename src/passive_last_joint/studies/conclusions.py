@@ -9,6 +9,8 @@ Regularity depends on the arm only through ``K`` (and ``g0``): the first links n
 - :func:`zero_gravity_search`: rest-to-rest on a horizontal plane, single phase.
 - :func:`gravity_search`: rest-to-rest under gravity between every kind of rest state.
 - :func:`single_phase_swing_up`: an exact single-phase swing-up (``x_s != x_g``).
+- :func:`swing_up_cost`: what single-phase swing-ups cost against the two-phase plan: peak torques over
+  ``x_g`` and the free ``xi``, and how min |rho| vanishes as ``x_g -> x_s``.
 """
 
 from __future__ import annotations
@@ -27,7 +29,8 @@ from ..util.cache import disk_cached
 from .regularity import singularity_map
 
 __all__ = ["XI_MAGNITUDES", "LAST_LINKS", "ZERO_GRAVITY_FAMILIES", "GRAVITY_KINDS", "SearchRow", "best_single_phase",
-           "zero_gravity_search", "gravity_search", "SwingUpCounterexample", "single_phase_swing_up"]
+           "zero_gravity_search", "gravity_search", "SwingUpCounterexample", "single_phase_swing_up", "SWING_OFFSETS",
+           "SWING_XI", "SwingUpCost", "swing_up_cost"]
 
 #: |xi| searched at each end (m/s^2), both signs; with gravity also xi = 0.
 XI_MAGNITUDES = tuple(float(v) for v in np.geomspace(0.01, 30.0, 8))
@@ -252,3 +255,106 @@ def single_phase_swing_up(x_goal=1.25):
     return SwingUpCounterexample(start.as_tuple(), goal.as_tuple(), T, xi, int(ex.gcd.degree()), ex.n_in_interval,
                                  mismatch, (float(rho_s), float(rho_g)), reg.min_abs_rho, reg.t_min,
                                  (float(th.min()), float(th.max())), r.status, err)
+
+
+#: x_g - x_s of the single-phase swing-ups of :func:`swing_up_cost` (m); the xi grid is searched at the positive ones.
+SWING_OFFSETS = (-1.0, -0.5, -0.2, -0.1, -0.05, -0.02, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0)
+#: The compensator values searched, ``(xi_s values, xi_g values)`` (m/s^2): at the hanging start rho_s = xi_s - g0,
+#: at the inverted goal rho_g = xi_g + g0; both signs of rho are represented (pairs of opposite signs are refused).
+SWING_XI = ((-20.0, -10.0, 0.0, 5.0, 15.0, 30.0), (-40.0, -30.0, -20.0, -12.0, 0.0, 20.0))
+
+
+@dataclass(frozen=True)
+class SwingUpCost:
+    """Single-phase swing-ups of the paper's arm (hanging at (0.75, 1) to inverted at (0.75 + d, 1), T = 1.6 s).
+
+    ``two_phase_peak``: max |tau_1|, max |tau_2| of the paper's two-phase plan (N m), at ``two_phase_t``;
+    per offset ``d`` of :data:`SWING_OFFSETS`: ``paper_xi_peak`` (max |tau| over both joints with the paper's
+    ``xi = (0, -20)``), ``paper_xi_min_rho`` (its exact min |rho|, m/s^2); per positive offset (``grid_offsets``):
+    ``best_peak`` (the smallest max |tau| over the regular plans of the grid :data:`SWING_XI`; inf if none),
+    ``best_xi``, ``best_min_rho``, ``n_regular`` (of ``n_grid``).  ``lambda0``: the root in (0, 1) of
+    ``ydd2 + g0``, which does not depend on ``x_g``; ``predicted_slope = |p(lambda0)| / T^2``: the first-order
+    prediction ``min |rho| ~ predicted_slope |d|`` as ``d -> 0`` (``ydd1 = p d / T^2``).
+    """
+
+    offsets: tuple
+    two_phase_peak: tuple
+    two_phase_t: tuple
+    paper_xi_peak: tuple
+    paper_xi_min_rho: tuple
+    grid_offsets: tuple
+    best_peak: tuple
+    best_xi: tuple
+    best_min_rho: tuple
+    n_regular: tuple
+    n_grid: int
+    lambda0: float
+    predicted_slope: float
+
+
+def _peak_torque(arm, plan, t):
+    """max |tau| of the plan's nominal torques on ``t`` (both joints), or inf when the base leaves the reach."""
+    try:
+        return float(np.abs(arm.nominal_torques(plan, t)).max())
+    except ValueError:                                     # (x, y) out of reach of the first two links
+        return math.inf
+
+
+@disk_cached
+def swing_up_cost(n=401):
+    """What single-phase swing-ups to ``x_g != x_s`` cost, against the paper's two-phase plan.
+
+    Every plan is checked by the planner (:func:`planning.plan_transfer`, exact regularity); its torques are the
+    nominal torques of the swing-up arm of 5.2.1 on ``n`` times.  The two-phase plan is :func:`paper.case_plan`
+    of :data:`paper.SWING_UP`, measured the same way (and on both sides of its knot).
+
+    Returns
+    -------
+    SwingUpCost
+    """
+    c = paper.SWING_UP
+    arm = paper.case_arm(c)
+    (xs, ys, ths), (_, yg, thg) = c.states[0], c.states[-1]
+    start = LinkState(xs, ys, math.radians(ths))
+    t = np.linspace(0.0, c.T, n)
+    two = paper.case_plan(c)
+    tt = np.union1d(t, [c.times[1] - 1e-9, c.times[1] + 1e-9])
+    tau2 = np.abs(arm.nominal_torques(two, tt))
+    two_peak = tuple(float(v) for v in tau2.max(axis=0))
+    two_t = tuple(float(tt[i]) for i in tau2.argmax(axis=0))
+
+    def plan(d, xi):
+        try:
+            return plan_transfer(start, LinkState(xs + d, yg, math.radians(thg)), c.T, K=c.K, g0=c.g0, xi=xi)
+        except SingularPlanError:
+            return None
+
+    paper_xi = (c.xi[0], c.xi[-1])
+    paper_peak, paper_rho = [], []
+    for d in SWING_OFFSETS:
+        p = plan(d, paper_xi)
+        paper_peak.append(_peak_torque(arm, p, t) if p else math.inf)
+        paper_rho.append(p.min_abs_rho()[0] if p else 0.0)
+    grid = [(a, b) for a in SWING_XI[0] for b in SWING_XI[1]]
+    pos = tuple(d for d in SWING_OFFSETS if d > 0)
+    best, best_xi, best_rho, n_reg = [], [], [], []
+    for d in pos:
+        rows = [(p, xi) for xi in grid for p in (plan(d, xi),) if p is not None]
+        costs = [(_peak_torque(arm, p, t), xi, p.min_abs_rho()[0]) for p, xi in rows]
+        k = min(range(len(costs)), key=lambda i: costs[i][0]) if costs else None
+        best.append(costs[k][0] if costs else math.inf)
+        best_xi.append(costs[k][1] if costs else (math.nan, math.nan))
+        best_rho.append(costs[k][2] if costs else 0.0)
+        n_reg.append(len(rows))
+
+    # ydd2 + g0 of the paper's xi: it does not depend on x_g (the CP's height changes by 2K whatever x_g)
+    p_, qs, qg = basis_quintics()
+    K, g0 = c.K, c.g0
+    rho_s, rho_g = paper_xi[0] - g0, paper_xi[1] + g0
+    w2 = sp.Poly(sp.expand(p_ * 2 * K / c.T**2 + qs * (-rho_s - g0) + qg * (rho_g - g0) + g0), LAM)
+    roots = [r.real for r in np.roots([float(v) for v in w2.all_coeffs()]) if abs(r.imag) < 1e-12 and 0 < r.real < 1]
+    pl = sp.lambdify(LAM, p_)
+    k0 = min(range(len(roots)), key=lambda i: abs(pl(roots[i])))
+    return SwingUpCost(SWING_OFFSETS, two_peak, two_t, tuple(paper_peak), tuple(float(v) for v in paper_rho), pos,
+                       tuple(best), tuple(best_xi), tuple(float(v) for v in best_rho), tuple(n_reg), len(grid),
+                       float(roots[k0]), float(abs(pl(roots[k0]))) / c.T**2)
