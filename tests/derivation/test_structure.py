@@ -120,3 +120,26 @@ def test_first_joint_passive_frobenius_numerically():
     subs.update({sp.Symbol("q2", real=True): 0.3, sp.Symbol("q3", real=True): -0.4, sp.Symbol("q1", real=True): 0.2})
     assert float(v["frobenius"].subs(subs)) == pytest.approx(expected, rel=1e-6)
     assert expected != 0
+
+
+def test_relative_degrees_of_the_extended_system():
+    v = st.relative_degrees()
+    assert v["degrees"] == (4, 4) and sum(v["degrees"]) == sum(v["state_dimension"]) == 8
+    from passive_last_joint import paper
+
+    rho = S.xi + S.g0 * sp.sin(S.theta)
+    # d y^[4] / d sigma = R(theta) A with the printed A: det = det A
+    assert sp.simplify(v["decoupling_det"] - paper.printed()["A"].det()) == 0
+    # by hand: ordered (x, y | dx, dy | theta, xi | dtheta, eta) the Jacobian is block triangular with blocks
+    # I, I, d(16)/d(theta, xi) (det -rho) and d(19)/d(dtheta, eta) (det -rho): det = +-rho^2
+    assert sp.simplify(v["jacobian_det"] ** 2 - rho**4) == 0
+
+
+def test_uniform_link_K_and_two_active_joints():
+    K, l = st.uniform_link_K()
+    assert sp.simplify(K - 2 * l / 3) == 0
+    ranks = st.two_active_joints_rank()
+    assert {k: r for k, (r, _) in ranks.items()} == {"RR": 2, "RP": 2, "PR": 2, "PP": 2}
+    q2 = sp.Symbol("q_2", real=True)
+    l1, l2 = sp.symbols("l_1 l_2", real=True)
+    assert sp.simplify(ranks["RR"][1] - l1 * l2 * sp.sin(q2)) == 0   # the elbow: singular at q2 = 0, pi

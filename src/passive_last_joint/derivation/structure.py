@@ -11,6 +11,11 @@
   first integral, not a holonomic one (section 6.1, "at least partially integrable").
 - :func:`base_dof_after_one_joint`: with the second joint passive, its axis has one degree of
   freedom (section 6.1), so the two independent base forces of (7) do not exist.
+- :func:`relative_degrees`: the relative degrees of the CP output of the extended system and the
+  Jacobian of the linearizing coordinates (section 4, after (22): 4 + 4 = 6 + 2, no zero dynamics).
+- :func:`uniform_link_K`: K = 2 l / 3 for a uniform last link, from its mass distribution (section 3.1).
+- :func:`two_active_joints_rank`: two active joints move the passive joint's axis with a Jacobian of rank 2
+  (section 3: n >= 3 for independent F_x, F_y).
 """
 
 from __future__ import annotations
@@ -24,7 +29,7 @@ from . import linearization as S
 __all__ = ["reduced_vector_fields", "lie_bracket", "accessibility_fields", "accessibility_determinant",
            "minimum_over_states",
            "pure_rotation_about_cp", "frozen_distal_joint_residual", "first_joint_passive",
-           "base_dof_after_one_joint"]
+           "base_dof_after_one_joint", "relative_degrees", "uniform_link_K", "two_active_joints_rank"]
 
 _STATE = (S.x, S.y, S.theta, S.dx, S.dy, S.dtheta)
 
@@ -222,3 +227,75 @@ def base_dof_after_one_joint():
     axis = {"R": sp.Matrix([l1 * sp.cos(q1), l1 * sp.sin(q1)]),
             "P": sp.Matrix([q1 * sp.cos(alpha), q1 * sp.sin(alpha)])}
     return {k: int(v.jacobian([q1]).rank(simplify=True)) for k, v in axis.items()}
+
+
+def relative_degrees():
+    """The relative degrees of the CP output (13) of (12) with the compensator (15), (17)-(18), and the
+    Jacobian of the map from the state to the linearizing coordinates (section 4, after (22)).
+
+    The extended state is ``(x, y, theta, dx, dy, dtheta, xi, eta)`` (6 of the link, 2 of the compensator),
+    the inputs ``(sigma1, sigma2)``.  Output ``i`` has relative degree ``r_i``, the first derivative of
+    ``y_i`` that depends on an input; the derivatives are those of :func:`linearization.derivation`.
+
+    Returns
+    -------
+    dict
+        ``degrees`` (r_1, r_2); ``state_dimension`` (6, 2); ``decoupling_det``: det of ``d y^[4] / d sigma``;
+        ``jacobian_det``: det of the Jacobian of the derivatives 0..3 of y w.r.t. the state (8 x 8); both
+        in canonical form.
+    """
+    d = S.derivation()
+    state = [S.x, S.y, S.theta, S.dx, S.dy, S.dtheta, S.xi, S.eta]
+    inputs = {S.sigma1, S.sigma2}
+    ders = [*d.flat, d.d4]
+    degrees = tuple(next((k for k, m in enumerate(ders) if sp.Matrix(m)[i].free_symbols & inputs), None)
+                    for i in range(2))
+    coords = sp.Matrix.vstack(*[sp.Matrix(m) for m in d.flat])
+    return {"degrees": degrees, "state_dimension": (6, 2),
+            "decoupling_det": S.trig_difference(sp.Matrix(d.d4).jacobian([S.sigma1, S.sigma2]).det(), 0),
+            "jacobian_det": S.trig_difference(coords.jacobian(state).det(), 0)}
+
+
+def uniform_link_K():
+    """K of a uniform last link, from its mass distribution: ``(I_n + m d^2) / (m d)`` (section 3.1, after (11)).
+
+    The rod of length ``l`` and mass ``m`` has density ``m / l``: its centre of mass ``d`` and its inertia
+    about the centre ``I_n`` are integrals along it.
+
+    Returns
+    -------
+    (K, l) : sympy expressions
+        ``K`` in terms of ``l`` (``m`` cancels).
+    """
+    m, l, s = sp.symbols("m l s", positive=True)
+    d = sp.integrate(s * m / l, (s, 0, l)) / m
+    inertia = sp.integrate((s - d) ** 2 * m / l, (s, 0, l))
+    return sp.simplify((inertia + m * d**2) / (m * d)), l
+
+
+def two_active_joints_rank():
+    """Generic rank of the Jacobian of the passive joint's axis w.r.t. two active joints (RR, RP, PR, PP).
+
+    Section 3: "F_x and F_y ... can be independently assigned. To this end, the planar robot must have at
+    least two active joints, i.e., n >= 3".  Each active joint is revolute (R, about the previous frame) or
+    prismatic (P, sliding along a fixed direction of the previous frame).
+
+    Returns
+    -------
+    dict
+        chain -> ``(rank, det)``: the generic rank of the 2 x 2 Jacobian and its determinant.
+    """
+    q1, q2, l1, l2, a1, a2 = sp.symbols("q_1 q_2 l_1 l_2 alpha_1 alpha_2", real=True)
+
+    def frame(kind, q, length, alpha, angle):
+        if kind == "R":
+            return angle + q, length * sp.Matrix([sp.cos(angle + q), sp.sin(angle + q)])
+        return angle, q * sp.Matrix([sp.cos(angle + alpha), sp.sin(angle + alpha)])
+
+    out = {}
+    for chain in ("RR", "RP", "PR", "PP"):
+        ang1, p1 = frame(chain[0], q1, l1, a1, 0)
+        _, p2 = frame(chain[1], q2, l2, a2, ang1)
+        J = (p1 + p2).jacobian([q1, q2])
+        out[chain] = (int(J.rank(simplify=True)), sp.simplify(J.det()))
+    return out
