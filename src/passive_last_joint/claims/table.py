@@ -119,4 +119,4 @@ def headline_text(results):
             f"evidence ({kinds}), {h['reproduced_consistency']} hold by consistency only (the project agrees with "
             f"itself: not counted as reproductions), {h['partly']} are partly reproduced and "
             f"{h['not_reproduced']} not reproduced. Of the own findings, {ov[REPRODUCED]} hold, {ov[PARTLY]} "
-            f"partly and {ov[NOT_REPRODUCED]} do not.")
+            f"hold partly and {ov[NOT_REPRODUCED]} {'does' if ov[NOT_REPRODUCED] == 1 else 'do'} not.")
