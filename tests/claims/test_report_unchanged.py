@@ -12,6 +12,7 @@ of the reference records are compared: keys added to the record since (``evidenc
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 from passive_last_joint import claims
@@ -86,6 +87,41 @@ DROPPED: dict[str, str] = {
 }
 
 
+#: Residuals below this are round-off: their digits depend on the floating-point environment (the BLAS and
+#: libm kernels the CPU selects, e.g. AMD EPYC against the machine of the reference), not on the code.
+ROUND_OFF = 1e-9
+
+#: claim id -> why its measured text depends on the floating-point environment, and how it is compared
+#: instead of byte for byte: ``"round-off"`` (numbers below :data:`ROUND_OFF` in both records may differ,
+#: every other character must not) or ``"optimizer path"`` (the text with its numbers masked and the verdict).
+FLOATING_POINT: dict[str, tuple[str, str]] = {
+    "swingup-1phase": ("round-off", "rho at its interior zero is a residual of 1e-12 m/s^2"),
+    "flat-planning": ("round-off", "both gaps between point_to_point and plan_transfer are residuals of 1e-12"),
+    "via-straight-line": ("round-off", "rho at the singular instant is a residual of 1e-17 m/s^2"),
+    "robots-eq11": ("round-off", "the residuals of (11) are 1e-14"),
+    "robots-gantry": ("round-off", "the residuals of (10) + (8) and the passive torque are 1e-15"),
+    "robots-tilted": ("round-off", "the residuals of (10) + (8) and the passive torque are 1e-16"),
+    "opt-zero-gravity": ("optimizer path", "SLSQP's iterates follow gradients whose last digits differ between "
+                                           "floating-point environments, and end at another point of a flat optimum "
+                                           "(peak 15.3 or 15.6 N m, 434 or 316 plans)"),
+    "opt-inverted": ("optimizer path", "as opt-zero-gravity (peak 496.0 or 496.3 N m, 336 or 394 plans)"),
+}
+
+_NUMBER = re.compile(r"(?<![\w.])[-+]?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?(?![\w.])")
+
+
+def _same_text(now, ref, rule):
+    """``now`` agrees with ``ref`` under ``rule`` (see :data:`FLOATING_POINT`)."""
+    if not (isinstance(now, str) and isinstance(ref, str)):
+        return now == ref
+    if _NUMBER.sub("#", now) != _NUMBER.sub("#", ref):
+        return False
+    if rule == "optimizer path":
+        return True
+    pairs = zip(_NUMBER.findall(now), _NUMBER.findall(ref))
+    return all(a == b or max(abs(float(a)), abs(float(b))) < ROUND_OFF for a, b in pairs)
+
+
 def _now():
     return {r.id: r.as_dict() for r in claims.evaluate()}
 
@@ -95,8 +131,15 @@ def _reference():
 
 
 def _same(now, ref):
-    """The record ``now`` agrees with the reference record ``ref`` on every key of ``ref``."""
-    return all(now.get(k) == v for k, v in ref.items())
+    """The record ``now`` agrees with the reference record ``ref`` on every key of ``ref``.
+
+    Byte for byte, except for the claims of :data:`FLOATING_POINT`: their verdict must be the same, their
+    measured text the same under their rule.
+    """
+    rule = FLOATING_POINT.get(ref["id"], (None,))[0]
+    if rule is None:
+        return all(now.get(k) == v for k, v in ref.items())
+    return all(now.get(k) == v if k != "measured" else _same_text(now.get(k), v, rule) for k, v in ref.items())
 
 
 def test_reference_claims_are_unchanged_unless_a_reason_is_given():
@@ -104,6 +147,20 @@ def test_reference_claims_are_unchanged_unless_a_reason_is_given():
     moved = [f"{i}: {ref[i]['measured']!r} -> {now[i]['measured']!r}"
              for i in ref if i in now and not _same(now[i], ref[i]) and i not in CHANGED]
     assert not moved, f"{len(moved)} claim(s) changed with no reason in CHANGED:\n" + "\n".join(moved[:10])
+
+
+def test_floating_point_comparison_still_sees_real_changes():
+    """The looser rules of :data:`FLOATING_POINT` accept round-off and nothing else (broken on purpose)."""
+    ref = "max difference 1.4e-14; passive torque max 2.0e-15 N m; peak |tau| = 106.0, 36.9 N"
+    assert _same_text("max difference 2.1e-14; passive torque max 2.9e-15 N m; peak |tau| = 106.0, 36.9 N",
+                      ref, "round-off")
+    assert not _same_text(ref.replace("106.0", "106.1"), ref, "round-off")
+    assert not _same_text(ref.replace("2.0e-15", "2.0e-8"), ref, "round-off")
+    assert not _same_text(ref.replace("N m", "N"), ref, "round-off")
+    assert not _same_text(ref.replace("passive", "active"), ref, "optimizer path")
+    assert _same_text(ref.replace("106.0", "106.1"), ref, "optimizer path")
+    assert set(FLOATING_POINT) <= set(_reference())
+    assert all(rule in ("round-off", "optimizer path") and why.strip() for rule, why in FLOATING_POINT.values())
 
 
 def test_dropped_claims_are_named_with_a_reason():
