@@ -36,6 +36,7 @@ dependencies:
       - control==0.10.2
       - matplotlib==3.11.2
       - mujoco==3.17.0
+      - casadi==3.7.2
       - numba==0.68.1
       - dask==2026.8.0
       - distributed==2026.8.0
