@@ -11,6 +11,7 @@ chapters:
   - file: book/07_swing_up
   - file: book/08_flatness
   - file: book/09_free_parameters
+  - file: book/09b_minimum_time
   - file: book/10_robustness
   - file: book/11_other_robots
   - file: book/12_engine

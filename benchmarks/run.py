@@ -75,6 +75,7 @@ TARGETS = {
     "import": 1.0,
     "book": 120.0,
     "test": 180.0,
+    "minimum_time": 1.0,
 }
 
 # MuJoCo closed loop at 1 kHz over simulate_tracking at rtol 1e-9, same case, same run.
@@ -571,6 +572,46 @@ def bench_engine(repeat):
     return out
 
 
+def bench_minimum_time(repeat):
+    """Issue 22: ``optimize.minimum_time_transfer`` (septic, then spline) against the CasADi/IPOPT OCP (told about
+    rho at its nodes), each case of the chapter in one run; the OCP once per case (it takes seconds)."""
+    try:
+        from passive_last_joint import optimize as O
+        from passive_last_joint.optimize.ocp import minimum_time_ocp
+        from passive_last_joint.studies import minimum_time as mt
+    except ImportError:      # --baseline on a commit before issue 22
+        return None
+    out = {}
+    for name in mt.CASES:
+        c = mt.case(name)
+        p = c.plan
+
+        def ours(knots, c=c, p=p):
+            return O.minimum_time_transfer(c.arm, p.states[0], p.states[-1], via=p.states[1:-1], times=p.times,
+                                           xi=p.xi, eta=p.eta, torque_limit=c.torque_limit, rho_margin=c.rho_margin,
+                                           knots=knots)
+
+        t, x, tau = mt.ocp_guess(name)
+        sign = math.copysign(1.0, p.xi[0] + c.arm.g0 * math.sin(p.states[0].theta))
+        row, times = {}, {"septic": [], "spline": [], "ocp": []}
+        for _ in range(max(1, repeat // 2)):
+            t0 = time.perf_counter()
+            row["septic_T"] = ours(0).T
+            times["septic"].append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        row["spline_T"] = ours(mt.KNOTS).T
+        times["spline"].append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        r = minimum_time_ocp(c.arm, x[0], x[-1], c.torque_limit, guess_t=t, guess_x=x, guess_u=tau,
+                             rho_margin=c.rho_margin, rho_sign=sign)
+        times["ocp"].append(time.perf_counter() - t0)
+        row.update(ocp_T=r.T, ocp_status=r.status, **{k: _stats(v) for k, v in times.items()})
+        row["ratio_septic"] = row["ocp"]["median_s"] / row["septic"]["median_s"]
+        row["ratio_spline"] = row["ocp"]["median_s"] / row["spline"]["median_s"]
+        out[name] = row
+    return out
+
+
 def bench_import(repeat):
     cmd = [sys.executable, "-c", "import passive_last_joint"]
     base = [sys.executable, "-c", "pass"]
@@ -803,6 +844,17 @@ def build_report(r):
                            "per run", "value": b[f"single_{method}_s"] / b["per_run_s"]})
         ratios.append({"id": "batch_compile_over_load", "label": "batch: numba compile / load from disk cache",
                        "value": b["compile_s"] / b["load_s"]})
+    for name, mtr in (r.get("minimum_time") or {}).items():
+        for method in ("septic", "spline"):
+            rows.append(_row(f"minimum_time_{method}_{name}", f"minimum_time_transfer, {method}, case {name}", mtr[method],
+                             "minimum_time", f"T* = {mtr[method + '_T']:.4g} s; the OCP (rho at its nodes) "
+                                             f"{mtr['ocp_T']:.4g} s in {mtr['ocp']['median_s']:.1f} s, "
+                                             f"{mtr['ratio_' + method]:.1f}x slower (target >= 10x)"))
+            ratios.append({"id": f"ocp_over_minimum_time_{method}_{name}",
+                           "label": f"OCP (CasADi/IPOPT) / minimum_time_transfer ({method}), case {name}, target >= 10",
+                           "value": mtr["ratio_" + method]})
+        rows.append(_row(f"minimum_time_ocp_{name}", f"OCP, CasADi/IPOPT, rho at its nodes, case {name}", mtr["ocp"],
+                         notes=f"T* = {mtr['ocp_T']:.4g} s, {mtr['ocp_status']}"))
     for key, label in (("book", "make book from clean"), ("test", "make test after set-up")):
         b = r.get("slow", {}).get(key)
         if b:
@@ -884,6 +936,8 @@ def _fast_steps(repeat, first_call_repeat, flatsys=True):
     if flatsys:                      # not on a --baseline commit
         steps.append(("engine", lambda: bench_engine(repeat)))
     steps.append(("batch", bench_batch))
+    if flatsys:
+        steps.append(("minimum_time", lambda: bench_minimum_time(repeat)))
     return steps
 
 

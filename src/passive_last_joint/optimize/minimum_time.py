@@ -23,7 +23,9 @@ How each constraint is checked:
   :data:`GAP_SAFETY`.  The result's ``torque_bound`` is that bound; it is what must not exceed
   the limit.  (It estimates ``tau''`` from the grid rather than bounding it analytically: on
   the fine grid the second differences of these smooth torques change by a few per cent from
-  one interval to the next, well inside the factor 2.)
+  one interval to the next, well inside the factor 2.  The bound needs a grid that resolves
+  ``tau''``: on the paper's three plans it covers a 40001-point grid from 101 points per piece
+  on, and fails at 41 on the spinning zero-gravity plan; the default is 2001.)
 * **feasibility, afterwards:** the returned plan is re-planned with the planner's own check,
   verified on the fine grid with the bound above and ``|sin q2| >= sin_q2_min``; if the bound
   exceeds a limit, ``T`` is stretched (exactly by ``sqrt(bound / L)`` in zero gravity, where
@@ -42,21 +44,19 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
-from types import SimpleNamespace
 
 import numpy as np
 from scipy.optimize import minimize
 
-from ..maps import flat as F
 from ..planning import LinkState, Plan, plan_via
 from ..robots import Arm3R
 from ..util.checks import positive
+from .feasibility import (GAP_SAFETY, _check_task, _grid_times, _rest, _torques_many, check_limits, rest_rho_bound,
+                          static_torques, torque_bound, verify)
 
-__all__ = ["GAP_SAFETY", "MinimumTimeResult", "minimum_time_transfer", "rest_rho_bound", "static_torques",
+__all__ = ["GAP_SAFETY", "MinimumTimeResult", "minimum_time_transfer", "rescale", "rest_rho_bound", "static_torques",
            "time_scaled_minimum", "torque_bound", "verify"]
 
-#: Factor on the estimated ``max |tau''|`` in the gap bound between grid points.
-GAP_SAFETY = 2.0
 #: The optimiser works against ``L (1 - SLACK)``: room for the gap bound of the verification.
 SLACK = 2e-3
 _FD = 1e-6
@@ -106,153 +106,6 @@ class MinimumTimeResult:
     nit: int
     n_check: int
     parameters: dict = field(default_factory=dict)
-
-
-# ----------------------------------------------------------------------------- inputs
-
-def _limits(torque_limit):
-    try:
-        vals = np.broadcast_to(np.asarray(torque_limit, dtype=float), (2,)).copy()
-    except (TypeError, ValueError):
-        raise ValueError(f"torque_limit must be a number or a pair of numbers (N m), got {torque_limit!r}") from None
-    if not np.all(np.isfinite(vals)) or np.any(vals <= 0):
-        raise ValueError(f"torque_limit must be finite and > 0 (N m), got {torque_limit!r}")
-    return vals
-
-
-def _rest(state):
-    return state.dx == 0.0 and state.dy == 0.0 and state.dtheta == 0.0
-
-
-def static_torques(arm, state):
-    """Active torques that hold ``arm`` at rest in ``state`` (``g(q)`` of the active joints), shape (2,)."""
-    q = arm.inverse_kinematics(state.x, state.y, state.theta)
-    return arm.gravity(q)[:2]
-
-
-def rest_rho_bound(arm, state, torque_limit):
-    """The largest ``|rho|`` any motion can have in ``state`` with ``|tau_j| <= L_j``.
-
-    In a state ``rho = cos(theta) a_x + sin(theta) (a_y + g0) - K dtheta^2`` (24), with ``(a_x, a_y)``
-    the base acceleration, which is affine in the torques (``ddq = M^-1 (tau - c - g)``); ``|rho|``
-    is convex in ``tau``, so its largest value over the box of limits is at one of its four vertices.
-    """
-    L = _limits(torque_limit)
-    q, dq, _ = arm.joint_motion(state.x, state.y, state.theta, state.dx, state.dy, state.dtheta)
-    th = state.theta
-    best = 0.0
-    for s1 in (-1.0, 1.0):
-        for s2 in (-1.0, 1.0):
-            ddq = arm.forward_dynamics(q, dq, np.array([s1 * L[0], s2 * L[1]]))
-            acc = arm.jacobian(q) @ ddq + arm.jdot_dq(q, dq)
-            r = math.cos(th) * acc[0] + math.sin(th) * (acc[1] + arm.g0) - arm.K * state.dtheta ** 2
-            best = max(best, abs(float(r)))
-    return best
-
-
-def _check_task(arm, states, L, margin):
-    for name, s in (("start", states[0]), ("goal", states[-1])):
-        if _rest(s) and arm.g0 != 0.0 and abs(math.cos(s.theta)) < 1e-12:
-            tau = static_torques(arm, s)
-            j = int(np.argmax(np.abs(tau) / L))
-            if abs(tau[j]) > L[j]:
-                raise ValueError(
-                    f"torque_limit {L[j]:g} N m on joint {j + 1} cannot hold the {name} state: at rest there gravity "
-                    f"needs tau = ({tau[0]:.4g}, {tau[1]:.4g}) N m (static torque), so no duration meets the limits")
-        bound = rest_rho_bound(arm, s, L)
-        if margin > bound:
-            raise ValueError(
-                f"rho_margin = {margin:g} m/s^2 is above what any plan can have at the {name}: with |tau| <= "
-                f"({L[0]:g}, {L[1]:g}) N m, |rho| there is at most {bound:.4g} m/s^2")
-
-
-# ----------------------------------------------------------------------------- torques and their bound
-
-def _grid_times(plan, n, extra=None):
-    """Per piece ``n`` uniform times and the fractions ``extra[i]`` of piece ``i``; the last one just inside
-    the piece (the left limit at a knot)."""
-    out = []
-    for i in range(plan.n_phases):
-        t0, t1 = plan.times[i], plan.times[i + 1]
-        lam = np.linspace(0.0, 1.0, n)
-        if extra is not None and len(extra[i]):
-            lam = np.sort(np.concatenate([lam, extra[i]]))
-        if i < plan.n_phases - 1:
-            lam[-1] = 1.0 - 1e-9
-        out.append(t0 + lam * (t1 - t0))
-    return np.concatenate(out)
-
-
-def _torques(arm, plan, t):
-    """Active torques and ``sin^2 q2`` at ``t`` from the flat output (wrapped theta: the torques depend on
-    sin and cos of the angles only, so no unwrapping is needed)."""
-    t = np.asarray(t, dtype=float)
-    k = np.clip(np.searchsorted(np.asarray(plan.times[:-1]), t, side="right") - 1, 0, plan.n_phases - 1)
-    flat = plan.flat(t, 4)
-    sign = np.array(plan.rho_signs)[k]
-    theta = F.theta_from_flat(flat, sign, plan.g0)
-    _, dtheta, _, x, y, dx, dy, _, _, ax, ay, ddtheta, _ = F.motion_from_flat(theta, flat, plan.K, plan.g0)
-    c2 = arm.cos_q2(x, y)
-    sin2 = 1.0 - c2 * c2
-    if not np.all(np.isfinite(sin2)) or sin2.min() <= 1e-12:
-        return None, sin2
-    s = SimpleNamespace(t=t, x=x, y=y, theta=theta, dx=dx, dy=dy, dtheta=dtheta, ddx=ax, ddy=ay, ddtheta=ddtheta)
-    return arm.nominal_torques(plan, t, sample=s), sin2
-
-
-def torque_bound(arm, plan, n_check=2001, *, worst=None):
-    """``(peak, bound, min |sin q2|)``: ``max |tau_j|`` on ``n_check`` points per piece, and the bound over the whole
-    motion with the gap term ``GAP_SAFETY h^2 / 8 max |tau''|`` of each interval (module docstring).
-
-    ``worst``: limits ``L``; then also, per piece, the fractions of the piece where the bound of an interval
-    exceeds ``0.98 L`` at a local maximum (the points a grid must add to see the peaks).
-    """
-    peak, bound, smin = np.zeros(2), np.zeros(2), 1.0
-    where = []
-    for i in range(plan.n_phases):
-        t0, t1 = plan.times[i], plan.times[i + 1]
-        h = (t1 - t0) / (n_check - 1)
-        t = np.linspace(t0, t1, n_check)
-        if i < plan.n_phases - 1:
-            t[-1] = t1 - 1e-9 * (t1 - t0)
-        tau, sin2 = _torques(arm, plan, t)
-        if tau is None:
-            raise ValueError(f"the plan reaches the elbow singularity or leaves the workspace on piece {i}")
-        smin = min(smin, float(np.sqrt(max(sin2.min(), 0.0))))
-        a = np.abs(tau)
-        d2 = np.abs(np.diff(tau, 2, axis=0)) / h**2                    # (n - 2, 2), at interior points
-        d2 = np.vstack([d2[:1], d2, d2[-1:]])                          # one per point
-        curv = np.maximum(np.maximum(d2[:-1], d2[1:]), np.vstack([d2[2:], d2[-1:]]))    # around each interval
-        gap = np.maximum(a[:-1], a[1:]) + GAP_SAFETY * h**2 / 8 * curv
-        peak = np.maximum(peak, a.max(axis=0))
-        bound = np.maximum(bound, gap.max(axis=0))
-        if worst is not None:
-            r = gap / np.asarray(worst)
-            pad = np.pad(r, ((1, 1), (0, 0)), constant_values=-np.inf)
-            local = (r >= pad[:-2]) & (r >= pad[2:]) & (r > 0.98)
-            where.append(np.unique(np.flatnonzero(local.any(axis=1)) / (n_check - 1)))
-    if worst is not None:
-        return peak, bound, smin, where
-    return peak, bound, smin
-
-
-def verify(arm, plan, torque_limit, rho_margin, *, sin_q2_min=0.1, n_check=2001):
-    """Check a plan against the limits: ``(ok, peak, bound, (min |rho|, t), min |sin q2|, why)``."""
-    L = _limits(torque_limit)
-    rho = plan.min_abs_rho()
-    r = np.array([a + plan.g0 * math.sin(s.theta) for s, a in zip(plan.states, plan.xi)])
-    try:
-        peak, bound, smin = torque_bound(arm, plan, n_check)
-    except ValueError as exc:
-        return False, np.full(2, np.inf), np.full(2, np.inf), rho, 0.0, str(exc)
-    why = []
-    if np.any(bound > L):
-        why.append(f"torque bound ({bound[0]:.6g}, {bound[1]:.6g}) above the limit")
-    if rho[0] < rho_margin * (1 - 1e-9) or np.any(r * r[0] <= 0):
-        why.append(f"min |rho| = {rho[0]:.4g} below the margin {rho_margin:g} or a change of sign")
-    if smin < sin_q2_min:
-        why.append(f"|sin q2| = {smin:.3g} below {sin_q2_min:g}")
-    return not why, peak, bound, rho, smin, "; ".join(why)
 
 
 # ----------------------------------------------------------------------------- shapes
@@ -331,7 +184,7 @@ class _Shape:
         out = []
         if self.free_times:
             out += [0.1] * (self.n - 1)
-        xs = max(0.1, float(np.abs([v for v in self.p0]).max()) * 0.1) if self.p0.size else 1.0
+        xs = max(1.0, 0.1 * abs(self.g0) * self.base.T**2 if self.homog else abs(self.g0), float(np.abs(self.p0).max()) * 0.1) if self.p0.size else 1.0
         for k in range(self.n):
             if self.free_xi:
                 out.append(xs)
@@ -342,53 +195,82 @@ class _Shape:
         return np.array(out)
 
 
-def _evaluate(arm, plan, L, margin, smin2, n_grid, sign0, extra):
-    """Constraint vector (>= 0 when feasible) of a plan: torques on the grid, knots' rho, min |rho|, sin q2."""
-    t = _grid_times(plan, n_grid, extra)
-    tau, sin2 = _torques(arm, plan, t)
-    r = np.array([a + plan.g0 * math.sin(s.theta) for s, a in zip(plan.states, plan.xi)])
-    rho = min(e[0] for e in plan.rho_extrema())
-    head = np.concatenate([(sign0 * r - margin) / margin, [(rho - margin) / margin]])
-    sin = np.minimum((sin2 - smin2) / smin2, 1e3)
-    if tau is None or not np.all(np.isfinite(tau)):
-        return np.concatenate([head, sin, np.full(2 * t.size, _FAIL)])
-    u = tau / (L * (1 - SLACK))
-    return np.concatenate([head, sin, (1 - u * u).ravel()])
+def _evaluate_many(arm, plans, L, margin, smin2, n_grid, sign0, extra):
+    """Constraint vectors (>= 0 when feasible) of plans (``None`` for one that could not be built): torques on the
+    grid, the knots' rho, the exact min |rho|, sin q2."""
+    good = [p for p in plans if p is not None]
+    grids = [_grid_times(p, n_grid, extra) for p in good]
+    results = iter(_torques_many(arm, good, grids) if good else [])
+    size = 3 * _grid_times(good[0], n_grid, extra).size + len(good[0].states) + 1 if good else 0
+    out = []
+    for p in plans:
+        if p is None:
+            out.append(None)
+            continue
+        tau, sin2 = next(results)
+        r = np.array([a + p.g0 * math.sin(s.theta) for s, a in zip(p.states, p.xi)])
+        rho = min(e[0] for e in p.rho_extrema())
+        head = np.concatenate([(sign0 * r - margin) / margin, [(rho - margin) / margin]])
+        sin = np.minimum((sin2 - smin2) / smin2, 1e3)
+        if tau is None:
+            g = np.concatenate([head, np.where(np.isfinite(sin), sin, _FAIL), np.full(2 * sin.size, _FAIL)])
+        else:
+            u = tau / (L * (1 - SLACK))
+            g = np.concatenate([head, sin, (1 - u * u).ravel()])
+        out.append(g if g.size == size else None)
+    return out
+
+
+DEBUG = False
+#: Constraint violation (relative) the optimiser's end point may have: the verification's stretch removes it.
+NEAR = 1e-3
 
 
 def _optimize(arm, shape, T0, L, margin, sin_q2_min, n_grid, maxiter, sign0, extra=None):
-    """SLSQP on ``(T, p)``: minimise ``T`` under the constraints of :func:`_evaluate`; the best feasible point."""
+    """SLSQP on ``(T, p)``: minimise ``T`` under the constraints of :func:`_evaluate_many`.
+
+    Returns ``((T, x) or None, nfev, nit)``: the shortest evaluated point whose constraints hold to :data:`NEAR`
+    (SLSQP's iterates sit on the constraints, a little outside them).
+    """
     scale = np.concatenate([[0.1 * T0], shape.scale()])
     x0 = np.concatenate([[T0], shape.p0])
     cache, count, best = {}, [0], [None]
-    smin2 = sin_q2_min**2
-    m = [3 * _grid_times(shape.base, n_grid, extra).size + shape.n + 1]
+    smin2 = sin_q2_min**2 * (1 + 2 * NEAR)       # iterates up to NEAR outside still meet the true margins
+    margin = margin * (1 + 2 * NEAR)
+    m = 3 * _grid_times(shape.base, n_grid, extra).size + shape.n + 1
+
+    def build(z):
+        x = x0 + np.asarray(z) * scale
+        try:
+            return shape.build(x[0], x[1:]) if x[0] > 0 else None
+        except (ValueError, FloatingPointError, np.linalg.LinAlgError):
+            return None
+
+    def run(zs):
+        todo = [z for z in zs if np.asarray(z).tobytes() not in cache]
+        if todo:
+            plans = [build(z) for z in todo]
+            try:
+                gs = _evaluate_many(arm, plans, L, margin, smin2, n_grid, sign0, extra)
+            except (ValueError, FloatingPointError, np.linalg.LinAlgError):
+                gs = [None] * len(todo)
+            for z, g in zip(todo, gs):
+                count[0] += 1
+                g = np.full(m, _FAIL) if g is None else g
+                x = x0 + np.asarray(z) * scale
+                if np.all(g >= -NEAR) and (best[0] is None or x[0] < best[0][0]):
+                    best[0] = (x[0], x.copy())
+                cache[np.asarray(z).tobytes()] = g
+        return [cache[np.asarray(z).tobytes()] for z in zs]
 
     def cons(z):
-        key = np.asarray(z).tobytes()
-        if key not in cache:
-            x = x0 + np.asarray(z) * scale
-            count[0] += 1
-            try:
-                if x[0] <= 0:
-                    raise ValueError("T <= 0")
-                plan = shape.build(x[0], x[1:])
-                g = _evaluate(arm, plan, L, margin, smin2, n_grid, sign0, extra)
-            except (ValueError, FloatingPointError, np.linalg.LinAlgError):
-                g = np.full(m[0], _FAIL)
-            if np.all(g >= -1e-9) and (best[0] is None or x[0] < best[0][0]):
-                best[0] = (x[0], x.copy())
-            cache[key] = g
-        return cache[key]
+        return run([z])[0]
 
     def jac(z):
-        g0 = cons(z)
-        cols = []
-        for i in range(len(z)):
-            dz = np.array(z, dtype=float)
-            dz[i] += _FD
-            cols.append((cons(dz) - g0) / _FD)
-        return np.stack(cols, axis=1)
+        z = np.asarray(z, dtype=float)
+        steps = [z + _FD * e for e in np.eye(z.size)]
+        g = run([z, *steps])
+        return np.stack([(gi - g[0]) / _FD for gi in g[1:]], axis=1)
 
     bounds = [(-(1 - 1e-3) * T0 / scale[0], None)]
     if shape.free_times:
@@ -400,6 +282,8 @@ def _optimize(arm, shape, T0, L, margin, sin_q2_min, n_grid, maxiter, sign0, ext
                    constraints=[{"type": "ineq", "fun": cons, "jac": jac}],
                    options={"maxiter": int(maxiter), "ftol": 1e-6})
     cons(res.x)
+    if DEBUG:
+        print("slsqp", res.nit, res.message, best[0] and best[0][0], T0)
     return best[0], count[0], int(res.nit)
 
 
@@ -420,9 +304,11 @@ def _stretch(arm, plan, shape_build, L, margin, sin_q2_min, n_check, homogeneous
 
 # ----------------------------------------------------------------------------- the fixed shape: time scaling
 
-def _scaled_plan(plan, T, homogeneous):
-    """The plan's shape over duration ``T``: knot times scaled; in zero gravity ``xi``, ``eta``, rates scaled
-    as ``1/c^2``, ``1/c^3``, ``1/c`` (an exact time scaling of the flat output)."""
+def rescale(plan, T, homogeneous=None):
+    """The plan's shape over duration ``T`` (unchecked): knot times scaled; in zero gravity (``homogeneous``, the
+    default when ``plan.g0 == 0``) also ``xi``, ``eta``, rates as ``1/c^2``, ``1/c^3``, ``1/c`` with ``c = T / plan.T``:
+    an exact time scaling of the flat output, under which every torque scales by ``1/c^2``."""
+    homogeneous = plan.g0 == 0.0 if homogeneous is None else homogeneous
     c = T / plan.T
     if homogeneous:
         states = [LinkState(s.x, s.y, s.theta, s.dx / c, s.dy / c, s.dtheta / c) for s in plan.states]
@@ -448,7 +334,7 @@ def time_scaled_minimum(arm, plan, torque_limit, rho_margin, *, sin_q2_min=0.1, 
     """
     if not isinstance(plan, Plan):
         raise ValueError(f"plan must be a Plan, got {type(plan).__name__}")
-    L = _limits(torque_limit)
+    L = check_limits(torque_limit)
     margin = positive("rho_margin", rho_margin, "m/s^2")
     homogeneous = plan.g0 == 0.0
     count = 0
@@ -457,7 +343,7 @@ def time_scaled_minimum(arm, plan, torque_limit, rho_margin, *, sin_q2_min=0.1, 
         nonlocal count
         count += 1
         try:
-            p = _scaled_plan(plan, T, homogeneous)
+            p = rescale(plan, T, homogeneous)
             ok = verify(arm, p, L, margin, sin_q2_min=sin_q2_min, n_check=max(101, n_check // 8))[0]
         except (ValueError, np.linalg.LinAlgError):
             return False
@@ -467,6 +353,11 @@ def time_scaled_minimum(arm, plan, torque_limit, rho_margin, *, sin_q2_min=0.1, 
         _, bound, _ = torque_bound(arm, plan, n_check)
         T = plan.T * math.sqrt(float(np.max(bound / L)))
         count = 1
+        rho = plan.min_abs_rho()[0] * (plan.T / T) ** 2
+        if rho < margin:
+            raise ValueError(f"this shape cannot meet both limits: at T = {T:.4g} s, the shortest its torques allow, "
+                             f"min |rho| = {rho:.4g} m/s^2 is below rho_margin = {margin:g}, and a longer T only "
+                             "lowers it (rho ~ 1/T^2 in zero gravity)")
     else:
         Ts = plan.T * np.geomspace(*T_range, n_scan)
         ok = [feasible(T) for T in Ts]
@@ -480,8 +371,8 @@ def time_scaled_minimum(arm, plan, torque_limit, rho_margin, *, sin_q2_min=0.1, 
             if hi / lo < 1 + 1e-6:
                 break
         T = hi
-    p = _scaled_plan(plan, T, homogeneous)
-    p, peak, bound, rho, smin = _stretch(arm, p, lambda T_: _scaled_plan(plan, T_, homogeneous), L, margin,
+    p = rescale(plan, T, homogeneous)
+    p, peak, bound, rho, smin = _stretch(arm, p, lambda T_: rescale(plan, T_, homogeneous), L, margin,
                                          sin_q2_min, n_check, homogeneous)
     p = plan_via(p.states, p.times, K=p.K, g0=p.g0, xi=p.xi, eta=p.eta, check=True)
     return MinimumTimeResult(p, p.T, "time-scaled", tuple(L), margin, tuple(peak), tuple(bound), rho, smin, count, 0,
@@ -565,7 +456,7 @@ def minimum_time_transfer(arm, start, goal, *, torque_limit, rho_margin, via=(),
     """
     if not isinstance(arm, Arm3R):
         raise ValueError(f"arm must be an Arm3R, got {type(arm).__name__}")
-    L = _limits(torque_limit)
+    L = check_limits(torque_limit)
     margin = positive("rho_margin", rho_margin, "m/s^2")
     states = [start, *via, goal]
     for i, s in enumerate(states):
@@ -585,23 +476,34 @@ def minimum_time_transfer(arm, start, goal, *, torque_limit, rho_margin, via=(),
         times = np.linspace(0.0, T_start, n)
     eta = np.zeros(n) if eta is None else eta
     first = plan_via(states, times, K=arm.K, g0=arm.g0, xi=xi, eta=eta, check=False)
-    base = time_scaled_minimum(arm, first, L, margin, sin_q2_min=sin_q2_min, n_check=n_check)
     homogeneous = arm.g0 == 0.0
-    sign0 = math.copysign(1.0, base.plan.xi[0] + arm.g0 * math.sin(start.theta))
+    try:
+        base = time_scaled_minimum(arm, first, L, margin, sin_q2_min=sin_q2_min, n_check=n_check)
+        start_plan, nfev0 = base.plan, base.nfev
+    except ValueError:            # the given shape cannot meet the limits: start from it anyway, infeasible
+        base = None
+        start_plan, nfev0 = first, 0
+        if homogeneous:
+            _, bound, _ = torque_bound(arm, first, n_check)
+            start_plan = rescale(first, first.T * math.sqrt(float(np.max(bound / L))))
+    sign0 = math.copysign(1.0, start_plan.xi[0] + arm.g0 * math.sin(start.theta))
     free_times = (n > 2) if free_times is None else bool(free_times)
 
     solve = dict(L=L, margin=margin, sin_q2_min=sin_q2_min, n_grid=n_grid, n_check=n_check, maxiter=maxiter,
                  sign0=sign0, homogeneous=homogeneous)
-    plan, nfev, nit = _solve(arm, base.plan, free_times, (), **solve)
-    nfev += base.nfev
+    plan, nfev, nit = _solve(arm, start_plan, free_times, (), **solve)
+    nfev += nfev0
     method = "septic"
     if knots:
-        refined, new = _refine(plan if plan is not None else base.plan, int(knots))
+        refined, new = _refine(plan if plan is not None else start_plan, int(knots))
         plan2, nf2, nit2 = _solve(arm, refined, True, new, **solve)
         nfev, nit, method = nfev + nf2, nit + nit2, "spline"
         if plan2 is not None and (plan is None or plan2.T < plan.T):
             plan = plan2
-    if plan is None or plan.T >= base.T:
+    if plan is None and base is None:
+        raise ValueError("no plan found that meets torque_limit and rho_margin from this starting shape: give "
+                         "other xi, eta or via states, or a smaller rho_margin")
+    if plan is None or (base is not None and plan.T >= base.T):
         return replace(base, method=method, nfev=nfev, nit=nit)
     ok, peak, bound, rho, smin, why = verify(arm, plan, L, margin, sin_q2_min=sin_q2_min, n_check=n_check)
     plan = plan_via(plan.states, plan.times, K=plan.K, g0=plan.g0, xi=plan.xi, eta=plan.eta, check=True)
@@ -611,37 +513,47 @@ def minimum_time_transfer(arm, start, goal, *, torque_limit, rho_margin, via=(),
 
 #: Rounds of the exchange method: the fine grid's peaks are added to the optimiser's grid.
 ROUNDS = 4
+#: Headroom on the rho margin in zero gravity, where fitting T to the limits exactly may stretch T (rho ~ 1/T^2).
+STRETCH = 0.01
 
 
 def _solve(arm, plan, free_times, free_states, *, L, margin, sin_q2_min, n_grid, n_check, maxiter, sign0,
            homogeneous):
-    """Minimum ``T`` from ``plan`` (feasible or not), its grid refined where the verification finds the bound
-    above the limit (a semi-infinite program solved by exchange); then, if still needed, ``T`` stretched.
+    """Minimum ``T`` from ``plan`` (feasible or not) as a semi-infinite program solved by exchange: after each
+    SLSQP run the verification's worst points join the grid and the limits it exceeds are tightened by the
+    excess; in zero gravity a small excess is removed exactly by stretching ``T``.
 
     Returns ``(verified plan or None, nfev, nit)``.
     """
     extra, nfev, nit = None, 0, 0
-    current = plan
+    current, L_opt = plan, np.array(L, dtype=float)
+    m_opt = margin * (1 + 2 * STRETCH) if homogeneous else margin
     for _ in range(ROUNDS):
         shape = _Shape(current, homogeneous, free_times, free_states)
-        best, nf, it = _optimize(arm, shape, current.T, L, margin, sin_q2_min, n_grid, maxiter, sign0, extra)
+        best, nf, it = _optimize(arm, shape, current.T, L_opt, m_opt, sin_q2_min, n_grid, maxiter, sign0, extra)
         nfev, nit = nfev + nf, nit + it
         if best is None:
             break
         current = shape.build(best[0], best[1][1:])
-        peak, bound, smin, where = torque_bound(arm, current, n_check, worst=L)
-        if np.all(bound <= L):
+        try:
+            peak, bound, smin, where = torque_bound(arm, current, n_check, worst=L)
+        except ValueError:
             break
+        over = float(np.max(bound / L))
+        if homogeneous:
+            # exact: T -> T sqrt(over) scales the torques and their bound by 1 / over (shorter when over < 1)
+            fitted = rescale(current, current.T * math.sqrt(over) * (1 + 1e-9), True)
+            try:
+                return _stretch(arm, fitted, lambda T: rescale(fitted, T, True), L, margin, sin_q2_min,
+                                n_check, True)[0], nfev, nit
+            except ValueError:
+                pass
+        ok = verify(arm, current, L, margin, sin_q2_min=sin_q2_min, n_check=n_check)
+        if ok[0]:
+            return current, nfev, nit
+        if DEBUG:
+            print("round: not verified", ok[-1])
         extra = [np.unique(np.concatenate([extra[i] if extra else [], w])) for i, w in enumerate(where)]
-    if homogeneous:
-        def rebuild(T):
-            return _scaled_plan(current, T, True)
-    else:
-        def rebuild(T):
-            return plan_via(current.states, [t * T / current.T for t in current.times], K=current.K, g0=current.g0,
-                            xi=current.xi, eta=current.eta, check=False)
-    try:
-        out = _stretch(arm, current, rebuild, L, margin, sin_q2_min, n_check, homogeneous)[0]
-    except ValueError:
-        return None, nfev, nit
-    return out, nfev, nit
+        L_opt = L_opt * np.minimum(1.0, L / np.maximum(bound, 1e-300))
+    return None, nfev, nit
+

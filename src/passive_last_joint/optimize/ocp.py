@@ -85,7 +85,7 @@ class OcpResult:
 
 
 def minimum_time_ocp(arm, x_start, x_goal, torque_limit, *, guess_t, guess_x, guess_u, N=60, T_bounds=(1e-2, 1e3),
-                     max_iter=500, tol=1e-8):
+                     rho_margin=None, rho_sign=1.0, max_iter=500, tol=1e-8):
     """Solve the minimum-time OCP (module docstring) with IPOPT.
 
     Parameters
@@ -100,6 +100,9 @@ def minimum_time_ocp(arm, x_start, x_goal, torque_limit, *, guess_t, guess_x, gu
         Joint states and torques of the guess, interpolated onto the nodes.
     N : int
         Shooting intervals.
+    rho_margin : float, optional
+        When given, also ``rho_sign * rho >= rho_margin`` at every node (with the torque of the interval that
+        starts there; the goal with the last one): the OCP told about the singularity, at its nodes only.
 
     Returns
     -------
@@ -125,6 +128,10 @@ def minimum_time_ocp(arm, x_start, x_goal, torque_limit, *, guess_t, guess_x, gu
     opti.subject_to(opti.bounded(-L[0], U[0, :], L[0]))
     opti.subject_to(opti.bounded(-L[1], U[1, :], L[1]))
     opti.subject_to(opti.bounded(T_bounds[0], T, T_bounds[1]))
+    if rho_margin is not None:
+        rho = _rho_function(arm)
+        for k in range(N + 1):
+            opti.subject_to(rho_sign * rho(X[:, k], U[:, min(k, N - 1)]) >= float(rho_margin))
     opti.minimize(T)
     gt = np.asarray(guess_t, dtype=float)
     T0 = float(gt[-1])
@@ -164,27 +171,26 @@ def minimum_time_ocp(arm, x_start, x_goal, torque_limit, *, guess_t, guess_x, gu
                      max_defect=float(max(gaps)), max_torque=tuple(float(v) for v in np.abs(uv).max(axis=0)), N=N)
 
 
-def ocp_rho(arm, result):
-    """Signed ``rho`` along the OCP's solution at its nodes (torque of the following interval; the last node
-    with the last interval's): ``e(theta) . (CP acceleration + g0 e_y)``, (24), by CasADi's differentiation of
-    the CP position."""
+def _rho_function(arm):
+    """CasADi ``rho(x, u)``: ``e(theta) . (CP acceleration + g0 e_y)`` (24), the CP differentiated by CasADi."""
     ca = _casadi()
     _, cp, acc = arm_dynamics(arm)
-    q = ca.SX.sym("q", 3)
-    dq = ca.SX.sym("dq", 3)
-    ddq = ca.SX.sym("ddq", 3)
+    x = ca.SX.sym("x", 6)
+    u = ca.SX.sym("u", 2)
+    q, dq = x[:3], x[3:]
+    ddq = acc(x, u)
     vel = ca.jtimes(cp(q), q, dq)
     a_cp = ca.jtimes(vel, q, dq) + ca.jtimes(cp(q), q, ddq)
     th = q[0] + q[1] + q[2]
-    rho = ca.cos(th) * a_cp[0] + ca.sin(th) * (a_cp[1] + arm.g0)
-    fr = ca.Function("rho", [q, dq, ddq], [rho])
-    out = []
-    for k in range(result.x.shape[0]):
-        uk = result.u[min(k, result.u.shape[0] - 1)]
-        xk = result.x[k]
-        a = np.asarray(acc(xk, uk)).ravel()
-        out.append(float(fr(xk[:3], xk[3:], a)))
-    return np.array(out)
+    return ca.Function("rho", [x, u], [ca.cos(th) * a_cp[0] + ca.sin(th) * (a_cp[1] + arm.g0)])
+
+
+def ocp_rho(arm, result):
+    """Signed ``rho`` along the OCP's solution at its nodes (torque of the following interval; the last node
+    with the last interval's), by :func:`_rho_function`."""
+    rho = _rho_function(arm)
+    return np.array([float(rho(result.x[k], result.u[min(k, result.u.shape[0] - 1)]))
+                     for k in range(result.x.shape[0])])
 
 
 def crosses_zero(values):

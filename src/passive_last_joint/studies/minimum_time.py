@@ -1,0 +1,177 @@
+"""The minimum-time chapter (issue 22): three transfers of the paper under torque limits, three methods, the OCP.
+
+Cases (``"zero"``, ``"fast"``, ``"swing"``): the zero-gravity transfer of 5.1.1, the inverted transfer of
+5.2.1 (from the T = 1 s plan) and the two-phase swing-up through its intermediate state.  The torque
+limits are the peak torques of the paper's own plan of each case (:func:`case`): motors just
+strong enough for what the paper does, so the question is how much faster the same motors allow.
+The margin on ``|rho|`` is half the paper plan's own ``min |rho|``.
+
+Methods: ``"time-scaled"`` (the paper's shape, only ``T`` varies), ``"septic"`` (free ``xi``, ``eta``
+and knot times, :func:`optimize.minimum_time_transfer`), ``"spline"`` (also one free intermediate flat
+state per phase).  The anchor: :func:`optimize.ocp.minimum_time_ocp` (CasADi, IPOPT), not told about
+``rho``, and told about it at its nodes.  Each minimum-time plan is run on MuJoCo with the motors
+clamped at the limits.  Everything expensive is cached on disk.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from .. import paper
+from ..engines import simulate_tracking_mujoco
+from ..optimize import minimum_time_transfer, plan_metrics, time_scaled_minimum
+from ..optimize.minimum_time import rescale, verify
+from ..simulation import initial_state_on_plan
+from ..util.cache import disk_cached
+from ..util.checks import one_of
+
+__all__ = ["CASES", "METHODS", "SCALES", "KNOTS", "CONTROL_RATE", "case", "solve", "pareto", "ocp_comparison",
+           "mujoco_check", "ocp_guess"]
+
+CASES = {"zero": "zero-gravity transfer (5.1.1)", "fast": "inverted transfer (5.2.1)",
+         "swing": "two-phase swing-up (5.2.1)"}
+METHODS = ("time-scaled", "septic", "spline")
+#: Torque limits of the Pareto curves, as multiples of the paper plan's peaks.
+SCALES = (0.5, 1.0, 2.0, 4.0)
+#: Free interior knots per phase of the richer output.
+KNOTS = 1
+#: Control rate of the MuJoCo runs (Hz).
+CONTROL_RATE = 1000.0
+_SOURCE = {"zero": paper.ZERO_GRAVITY, "fast": paper.INVERTED_FAST, "swing": paper.SWING_UP}
+
+
+@dataclass(frozen=True)
+class Case:
+    """A case: the paper's plan and arm, the torque limits (its peaks, N m) and the rho margin (m/s^2)."""
+
+    name: str
+    plan: object
+    arm: object
+    torque_limit: tuple
+    rho_margin: float
+
+
+@lru_cache(maxsize=None)
+def case(name):
+    """The :class:`Case` ``name``."""
+    one_of("case", name, tuple(CASES))
+    c = _SOURCE[name]
+    plan, arm = paper.case_plan(c), paper.case_arm(c)
+    m = plan_metrics(plan, arm)
+    return Case(name, plan, arm, tuple(float(v) for v in m.peak_tau), 0.5 * float(m.min_abs_rho[0]))
+
+
+def _run(c, method, scale):
+    L = tuple(scale * v for v in c.torque_limit)
+    p = c.plan
+    if method == "time-scaled":
+        return time_scaled_minimum(c.arm, p, L, c.rho_margin)
+    return minimum_time_transfer(c.arm, p.states[0], p.states[-1], via=p.states[1:-1], times=p.times, xi=p.xi,
+                                 eta=p.eta, torque_limit=L, rho_margin=c.rho_margin,
+                                 knots=KNOTS if method == "spline" else 0)
+
+
+@lru_cache(maxsize=None)
+@disk_cached
+def solve(name, method, scale=1.0):
+    """``(MinimumTimeResult, seconds)`` of ``method`` on case ``name`` with the limits times ``scale``."""
+    one_of("method", method, METHODS)
+    c = case(name)
+    t0 = time.perf_counter()
+    r = _run(c, method, scale)
+    return r, time.perf_counter() - t0
+
+
+@lru_cache(maxsize=None)
+def pareto(name):
+    """``{method: [T* for each of SCALES]}``, NaN where the method finds no plan (the time-scaled shape in zero
+    gravity, when the margin fails at the duration the torques allow).
+
+    Under zero gravity the optimal shape does not depend on a common factor ``s`` of the limits (time
+    scaling maps the problem at ``s`` onto the one at 1): each point is the optimum at ``s = 1`` rescaled
+    by ``1 / sqrt(s)`` and verified, or solved afresh when the margin fails at that duration.
+    """
+    c = case(name)
+    out = {}
+    for method in METHODS:
+        Ts = []
+        for s in SCALES:
+            try:
+                Ts.append(_rescaled(c, method, s) if c.arm.g0 == 0.0 and s != 1.0 else solve(name, method, s)[0].T)
+            except ValueError:       # this method has no plan within these limits and the margin
+                Ts.append(math.nan)
+        out[method] = Ts
+    return out
+
+
+def _rescaled(c, method, s):
+    r = solve(c.name, method, 1.0)[0]
+    q = rescale(r.plan, r.plan.T / math.sqrt(s))
+    if verify(c.arm, q, tuple(s * v for v in c.torque_limit), c.rho_margin)[0]:
+        return q.T
+    return solve(c.name, method, s)[0].T
+
+
+def ocp_guess(name):
+    """The OCP's start: the joint trajectory and torques of the paper's plan time-scaled to the limits."""
+    c = case(name)
+    p = solve(name, "time-scaled")[0].plan
+    t = np.linspace(0.0, p.T, 401)
+    q, dq, _ = c.arm.joint_trajectory(p, t)
+    tau = c.arm.nominal_torques(p, t)
+    return t, np.hstack([q, dq]), tau
+
+
+@lru_cache(maxsize=None)
+@disk_cached
+def ocp_comparison(name, N=60):
+    """The OCP next to ours on case ``name`` (limits: the paper's peaks), in one run.
+
+    Returns
+    -------
+    dict
+        ``"free"``, ``"rho"``: OcpResult of the OCP without and with ``rho`` at its nodes; ``"rho_free"``,
+        ``"rho_nodes"``: ``rho`` along each; ``"crosses"``: whether each crosses 0; ``"seconds"``: solve times of
+        ``"free"``, ``"rho"``, ``"septic"``, ``"spline"`` measured here one after the other; ``"ours"``: T* of
+        septic and spline.
+    """
+    from ..optimize.ocp import crosses_zero, minimum_time_ocp, ocp_rho
+    c = case(name)
+    t, x, tau = ocp_guess(name)
+    sign = math.copysign(1.0, c.plan.xi[0] + c.arm.g0 * math.sin(c.plan.states[0].theta))
+    out, sec = {}, {}
+    for key, margin in (("free", None), ("rho", c.rho_margin)):
+        t0 = time.perf_counter()
+        out[key] = minimum_time_ocp(c.arm, x[0], x[-1], c.torque_limit, guess_t=t, guess_x=x, guess_u=tau, N=N,
+                                    rho_margin=margin, rho_sign=sign)
+        sec[key] = time.perf_counter() - t0
+    ours = {}
+    for method in ("septic", "spline"):
+        t0 = time.perf_counter()
+        ours[method] = _run(c, method, 1.0).T
+        sec[method] = time.perf_counter() - t0
+    rho = {k: ocp_rho(c.arm, out[k]) for k in ("free", "rho")}
+    return {**out, "rho_free": rho["free"], "rho_nodes": rho["rho"],
+            "crosses": {k: crosses_zero(v) for k, v in rho.items()}, "seconds": sec, "ours": ours}
+
+
+@lru_cache(maxsize=None)
+@disk_cached
+def mujoco_check(name, method):
+    """The minimum-time plan of ``method`` (limits 1x) tracked on MuJoCo with the motors clamped at the limits.
+
+    Returns ``(SimulationResult, final CP error in m, fraction of samples saturated)``.
+    """
+    c = case(name)
+    plan = solve(name, method)[0].plan
+    q0, dq0, xi0, eta0 = initial_state_on_plan(c.arm, plan)
+    r = simulate_tracking_mujoco(c.arm, plan, q0, dq0, xi0=xi0, eta0=eta0, control_rate=CONTROL_RATE,
+                                 torque_limit=c.torque_limit)
+    err = float(np.hypot(*r.cp_error[-1]))
+    sat = r.extra.get("saturated")
+    return r, err, float(np.mean(sat.any(axis=1))) if sat is not None and sat.size else 0.0

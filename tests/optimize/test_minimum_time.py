@@ -1,0 +1,179 @@
+"""Minimum-time transfers (issue 22): feasibility on a dense grid, the error paths, a brute-force search over T,
+the gap bound, the bound on rho at a state, and the OCP's dynamics against the arm's.
+
+Independent routes: the plan's public sampling (theta unwrapped) with ``Arm3R.nominal_torques`` on dense
+grids, fresh plans from ``plan_transfer`` on a scan of durations, random torques in the box, and the
+CasADi transcription against the lambdified SymPy model.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+import passive_last_joint as plj
+from passive_last_joint import optimize as O, paper
+from passive_last_joint.optimize import minimum_time as MT
+
+ZG, FAST = paper.ZERO_GRAVITY, paper.INVERTED_FAST
+
+
+def _dense_ratio(arm, plan, L, n=20001):
+    t = np.linspace(0.0, plan.T, n)
+    tau = arm.nominal_torques(plan, t)
+    return float(np.max(np.abs(tau).max(axis=0) / np.asarray(L)))
+
+
+@pytest.fixture(scope="module")
+def zero():
+    plan, arm = paper.case_plan(ZG), paper.case_arm(ZG)
+    m = O.plan_metrics(plan, arm)
+    L, margin = m.peak_tau, 0.5 * m.min_abs_rho[0]
+    r = O.minimum_time_transfer(arm, plan.states[0], plan.states[1], times=plan.times, xi=plan.xi, eta=plan.eta,
+                                torque_limit=L, rho_margin=margin, maxiter=30)
+    return plan, arm, L, margin, r
+
+
+def test_septic_is_feasible_on_a_dense_grid_and_faster_than_time_scaling(zero):
+    plan, arm, L, margin, r = zero
+    assert _dense_ratio(arm, r.plan, L) <= 1.0
+    assert r.plan.min_abs_rho()[0] >= margin
+    assert np.all(np.array(r.torque_bound) <= np.array(L))
+    base = O.time_scaled_minimum(arm, plan, L, margin)
+    assert r.T < 0.8 * base.T
+    # the plan is tight: 1 % shorter (exact time scaling) breaks a limit
+    shorter = MT.rescale(r.plan, 0.99 * r.T)
+    assert _dense_ratio(arm, shorter, L) > 1.0
+
+
+def test_zero_gravity_time_scaling_is_exact(zero):
+    plan, arm, L, _, _ = zero
+    t = np.linspace(0.0, 1.0, 501)
+    tau1 = arm.nominal_torques(plan, t * plan.T)
+    q = MT.rescale(plan, 2.5 * plan.T)
+    tau2 = arm.nominal_torques(q, t * q.T)
+    assert np.allclose(tau2 * 2.5**2, tau1, rtol=1e-9, atol=1e-9 * np.abs(tau1).max())
+
+
+def _brute_force_T(arm, plan, L, margin, Ts):
+    """Shortest T of the scan at which a fresh plan_transfer of the same states and xi, eta meets the limits on a
+    dense grid and the margin exactly."""
+    for T in Ts:
+        try:
+            p = plj.plan_transfer(*plan.states, T, K=plan.K, g0=plan.g0, xi=plan.xi, eta=plan.eta)
+        except plj.SingularPlanError:
+            continue
+        if p.min_abs_rho()[0] >= margin and _dense_ratio(arm, p, L, 4001) <= 1.0:
+            return T
+    return None
+
+
+def test_time_scaled_septic_under_gravity_agrees_with_a_brute_force_search_over_T():
+    plan, arm = paper.case_plan(FAST), paper.case_arm(FAST)
+    L = (0.7 * 729.46, 0.7 * 106.43)
+    r = O.time_scaled_minimum(arm, plan, L, 4.9)
+    Ts = np.arange(0.5, 3.0, 0.002)
+    brute = _brute_force_T(arm, plan, L, 4.9, Ts)
+    assert brute is not None
+    assert abs(r.T - brute) / brute < 0.01
+    assert r.T >= brute - 0.002 - 1e-9          # ours is verified with a bound: never shorter than the scan
+
+
+def test_zero_gravity_closed_form_agrees_with_a_brute_force_search_over_T(zero):
+    plan, arm, L, margin, _ = zero
+    L2 = (0.5 * L[0], 0.5 * L[1])
+    r = O.time_scaled_minimum(arm, plan, L2, margin * 0.1)
+    Ts = np.arange(10.0, 20.0, 0.01)
+    scans = []
+    for T in Ts:
+        p = MT.rescale(plan, T)
+        if _dense_ratio(arm, p, L2, 4001) <= 1.0:
+            scans.append(T)
+            break
+    assert scans and abs(r.T - scans[0]) / scans[0] < 0.01
+    assert abs(r.T - plan.T * math.sqrt(2.0)) / r.T < 1e-3
+
+
+def test_gap_bound_covers_the_gaps():
+    for case in (ZG, FAST, paper.SWING_UP):
+        plan, arm = paper.case_plan(case), paper.case_arm(case)
+        t = np.linspace(0.0, plan.T, 40001)
+        dense = np.abs(arm.nominal_torques(plan, t)).max(axis=0)
+        for n in (101, 501):
+            peak, bound, _ = MT.torque_bound(arm, plan, n_check=n)
+            assert np.all(bound >= dense), (case.name, n, bound, dense)
+            assert np.all(peak <= dense * (1 + 1e-12))
+    # a grid that does not resolve tau'' (41 points on the 10 s zero-gravity plan, whose link spins) is not covered
+    plan, arm = paper.case_plan(ZG), paper.case_arm(ZG)
+    assert MT.torque_bound(arm, plan, n_check=41)[1][0] < 78.99
+
+
+def test_rest_rho_bound_is_the_largest_rho_of_the_torque_box():
+    arm = paper.case_arm(FAST)
+    s = plj.LinkState(0.75, 1.0, math.pi / 2)
+    L = np.array([300.0, 80.0])
+    bound = MT.rest_rho_bound(arm, s, L)
+    rng = np.random.default_rng(1)
+    q = arm.inverse_kinematics(s.x, s.y, s.theta)
+    values = []
+    for tau in rng.uniform(-1, 1, (400, 2)) * L:
+        ddq = arm.forward_dynamics(q, np.zeros(3), tau)
+        # the CP acceleration by finite differences of the CP position along q + ddq h^2 / 2
+        h = 1e-4
+        cp = lambda qq: np.array([*arm.joint_points(qq)[2]]) + arm.K * np.array(  # noqa: E731
+            [math.cos(qq.sum()), math.sin(qq.sum())])
+        acc = (cp(q + 0.5 * ddq * h * h) - cp(q)) * 2 / h**2
+        values.append(math.cos(s.theta) * acc[0] + math.sin(s.theta) * (acc[1] + arm.g0))
+    assert max(abs(v) for v in values) <= bound * (1 + 1e-4)
+    assert max(abs(v) for v in values) > 0.8 * bound
+
+
+@pytest.mark.parametrize("limit", [math.inf, math.nan, -1.0, 0.0, "x"])
+def test_bad_torque_limit(limit):
+    plan, arm = paper.case_plan(ZG), paper.case_arm(ZG)
+    with pytest.raises(ValueError, match="torque_limit") as err:
+        O.minimum_time_transfer(arm, *plan.states, xi=plan.xi, torque_limit=limit, rho_margin=0.01)
+    assert "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize("margin", [math.inf, math.nan, -1.0, 0.0])
+def test_bad_margin(margin):
+    plan, arm = paper.case_plan(ZG), paper.case_arm(ZG)
+    with pytest.raises(ValueError, match="rho_margin"):
+        O.minimum_time_transfer(arm, *plan.states, xi=plan.xi, torque_limit=50.0, rho_margin=margin)
+
+
+def test_limit_below_the_static_torque():
+    plan, arm = paper.case_plan(FAST), paper.case_arm(FAST)
+    with pytest.raises(ValueError, match="static torque") as err:
+        O.minimum_time_transfer(arm, *plan.states, xi=plan.xi, torque_limit=(500.0, 40.0), rho_margin=1.0)
+    msg = str(err.value)
+    assert "\n" not in msg and "50.33" in msg
+
+
+def test_margin_above_what_any_plan_can_have():
+    plan, arm = paper.case_plan(ZG), paper.case_arm(ZG)
+    bound = min(MT.rest_rho_bound(arm, s, (79.0, 18.1)) for s in plan.states)
+    with pytest.raises(ValueError, match="above what any plan can have"):
+        O.minimum_time_transfer(arm, *plan.states, xi=plan.xi, torque_limit=(79.0, 18.1), rho_margin=1.01 * bound)
+
+
+def test_verify_refuses_a_plan_over_the_limit(zero):
+    plan, arm, L, margin, r = zero
+    ok, *_ , why = MT.verify(arm, MT.rescale(r.plan, 0.98 * r.T), L, margin)
+    assert not ok and "torque bound" in why
+
+
+def test_ocp_dynamics_agree_with_the_arm():
+    pytest.importorskip("casadi")
+    from passive_last_joint.optimize.ocp import arm_dynamics
+    rng = np.random.default_rng(3)
+    for case in (ZG, FAST, paper.SWING_UP):
+        arm = paper.case_arm(case)
+        f, cp, acc = arm_dynamics(arm)
+        for _ in range(5):
+            q, dq, tau = rng.uniform(-2, 2, 3), rng.uniform(-2, 2, 3), rng.uniform(-50, 50, 2)
+            mine = np.asarray(acc(np.concatenate([q, dq]), tau)).ravel()
+            assert np.allclose(mine, arm.forward_dynamics(q, dq, tau), rtol=1e-10, atol=1e-10)
+            x, y, th = arm.forward_kinematics(q)
+            assert np.allclose(np.asarray(cp(q)).ravel(), [x + arm.K * math.cos(th), y + arm.K * math.sin(th)])
