@@ -221,7 +221,6 @@ def _evaluate_many(arm, plans, L, margin, smin2, n_grid, sign0, extra):
     return out
 
 
-DEBUG = False
 #: Constraint violation (relative) the optimiser's end point may have: the verification's stretch removes it.
 NEAR = 1e-3
 
@@ -282,8 +281,6 @@ def _optimize(arm, shape, T0, L, margin, sin_q2_min, n_grid, maxiter, sign0, ext
                    constraints=[{"type": "ineq", "fun": cons, "jac": jac}],
                    options={"maxiter": int(maxiter), "ftol": 1e-6})
     cons(res.x)
-    if DEBUG:
-        print("slsqp", res.nit, res.message, best[0] and best[0][0], T0)
     return best[0], count[0], int(res.nit)
 
 
@@ -551,8 +548,6 @@ def _solve(arm, plan, free_times, free_states, *, L, margin, sin_q2_min, n_grid,
         ok = verify(arm, current, L, margin, sin_q2_min=sin_q2_min, n_check=n_check)
         if ok[0]:
             return current, nfev, nit
-        if DEBUG:
-            print("round: not verified", ok[-1])
         extra = [np.unique(np.concatenate([extra[i] if extra else [], w])) for i, w in enumerate(where)]
         L_opt = L_opt * np.minimum(1.0, L / np.maximum(bound, 1e-300))
     return None, nfev, nit

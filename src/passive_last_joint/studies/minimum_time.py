@@ -40,8 +40,10 @@ METHODS = ("time-scaled", "septic", "spline")
 SCALES = (0.5, 1.0, 2.0, 4.0)
 #: Free interior knots per phase of the richer output.
 KNOTS = 1
-#: Control rate of the MuJoCo runs (Hz).
-CONTROL_RATE = 1000.0
+#: Control rate of the MuJoCo runs (Hz).  The minimum-time motions are several times faster than the paper's
+#: and the digital controller's error grows with the rate of change of the torques (chapter 12): at 1 kHz the
+#: swing-up's septic ends 15 cm off its goal (with the clamps), at 20 kHz 2 mm.
+CONTROL_RATE = 20000.0
 _SOURCE = {"zero": paper.ZERO_GRAVITY, "fast": paper.INVERTED_FAST, "swing": paper.SWING_UP}
 
 
