@@ -28,7 +28,7 @@ logger = logging.getLogger(__name__)
 PAPER_CLASS = re.compile(r"^paper-fig-(\d+)$")
 #: How a caption names the paper's figure: "the paper's Fig. 10", "after the paper's Fig. 4".
 CAPTION_CITES = re.compile(r"paper['\u2019]s Fig\.\s*(\d+)")
-CHAPTER = re.compile(r"(?:^|/)(\d+)_[^/]*$")
+CHAPTER = re.compile(r"(?:^|/)(\d+)([a-z]?)_[^/]*$")
 #: The paper has Figs. 1-15.
 PAPER_FIGURES = range(1, 16)
 
@@ -47,10 +47,13 @@ def caption_numbers(figure) -> list[int]:
     return [int(n) for n in CAPTION_CITES.findall(text)]
 
 
-def chapter_number(docname: str) -> int | None:
-    """The chapter of a page from its file name: ``book/06_inverted`` -> 6."""
+def chapter_number(docname: str) -> int | str | None:
+    """The chapter of a page from its file name: ``book/06_inverted`` -> 6; a chapter inserted after another
+    keeps its letter, ``book/09b_minimum_time`` -> ``"9b"`` (its figures are 9b.1, 9b.2, ...)."""
     m = CHAPTER.search(docname)
-    return int(m.group(1)) if m else None
+    if not m:
+        return None
+    return f"{int(m.group(1))}{m.group(2)}" if m.group(2) else int(m.group(1))
 
 
 def _collect(app, doctree) -> None:

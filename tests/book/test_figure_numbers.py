@@ -42,6 +42,7 @@ def test_caption_numbers_read_the_paper_citation_only():
 
 
 @pytest.mark.parametrize("docname, chapter", [("book/06_inverted", 6), ("book/11_other_robots", 11),
+                                              ("book/09b_minimum_time", "9b"),
                                               ("book/errata", None), ("book/intro", None)])
 def test_chapter_number_from_the_file_name(docname, chapter):
     assert fn.chapter_number(docname) == chapter
