@@ -15,22 +15,18 @@ How each constraint is checked:
 * **rho margin, exactly:** ``min |rho|`` of every polynomial piece by the planner's exact test
   (:meth:`planning.Plan.rho_extrema`, the roots of a degree-9 polynomial), and the same sign
   of ``rho`` at every knot.
-* **torque limit, on a grid with a gap bound:** ``tau`` is smooth on each piece; on an interval
-  ``[t_k, t_k + h]`` between two grid points the linear interpolant of ``tau`` is off by at
-  most ``h^2 / 8 max |tau''|``, so ``|tau(t)| <= max(|tau_k|, |tau_{k+1}|) + h^2 / 8 max |tau''|``.
-  ``tau''`` is taken from the second divided differences of the fine verification grid
-  (``n_check`` points per piece), the largest of the three around the interval, times
-  :data:`GAP_SAFETY`.  The result's ``torque_bound`` is that bound; it is what must not exceed
-  the limit.  (It estimates ``tau''`` from the grid rather than bounding it analytically: on
-  the fine grid the second differences of these smooth torques change by a few per cent from
-  one interval to the next, well inside the factor 2.  The bound needs a grid that resolves
-  ``tau''``: on the paper's three plans it covers a 40001-point grid from 101 points per piece
-  on, and fails at 41 on the spinning zero-gravity plan; the default is 2001.)
-* **feasibility, afterwards:** the returned plan is re-planned with the planner's own check,
-  verified on the fine grid with the bound above and ``|sin q2| >= sin_q2_min``; if the bound
-  exceeds a limit, ``T`` is stretched (exactly by ``sqrt(bound / L)`` in zero gravity, where
-  time scaling ``T -> c T`` scales every torque by ``1 / c^2``; by small steps under gravity)
-  until it holds, and a plan that still fails raises instead of being returned.
+* **torque limit, on a grid with a gap bound:** ``|tau(t)| <= max(|tau_k|, |tau_{k+1}|) +
+  GAP_SAFETY h^2 / 8 max |tau''|`` between grid points ``h`` apart, with ``tau''`` from the second
+  differences of the grid (:func:`feasibility.torque_bound`, where the bound and its limits are
+  stated); the result's ``torque_bound`` is that bound on ``n_check`` points per piece.
+* **feasibility, afterwards:** SLSQP works on a coarse grid (``n_grid`` points per piece); the
+  fine grid then checks its result, and where the bound exceeds a limit those points join the
+  coarse grid, the limit is tightened by the excess and SLSQP runs again (an exchange method for
+  the semi-infinite program, :data:`ROUNDS` at most).  In zero gravity each result is fitted to
+  the limits exactly, ``T -> T sqrt(max bound / L)`` (time scaling ``T -> c T`` scales every
+  torque by ``1 / c^2``).  The plan returned is re-planned with the planner's own check and
+  verified (:func:`feasibility.verify`: bound, exact ``min |rho|``, ``|sin q2| >= sin_q2_min``);
+  a plan that fails is never returned.
 
 The optimiser is SLSQP on ``T`` (objective) and the shape parameters, with forward-difference
 gradients; the start is the fixed shape time-scaled to its own minimum time
@@ -184,7 +180,7 @@ class _Shape:
         out = []
         if self.free_times:
             out += [0.1] * (self.n - 1)
-        xs = max(1.0, 0.1 * abs(self.g0) * self.base.T**2 if self.homog else abs(self.g0), float(np.abs(self.p0).max()) * 0.1) if self.p0.size else 1.0
+        xs = max(1.0, abs(self.g0), 0.1 * float(np.abs(self.p0).max())) if self.p0.size else 1.0
         for k in range(self.n):
             if self.free_xi:
                 out.append(xs)
