@@ -849,7 +849,7 @@ def build_report(r):
             rows.append(_row(f"minimum_time_{method}_{name}", f"minimum_time_transfer, {method}, case {name}", mtr[method],
                              "minimum_time", f"T* = {mtr[method + '_T']:.4g} s; the OCP (rho at its nodes) "
                                              f"{mtr['ocp_T']:.4g} s in {mtr['ocp']['median_s']:.1f} s, "
-                                             f"{mtr['ratio_' + method]:.1f}x slower (target >= 10x)"))
+                                             f"{mtr['ratio_' + method]:.1f}x our time (target >= 10x)"))
             ratios.append({"id": f"ocp_over_minimum_time_{method}_{name}",
                            "label": f"OCP (CasADi/IPOPT) / minimum_time_transfer ({method}), case {name}, target >= 10",
                            "value": mtr["ratio_" + method]})
