@@ -37,6 +37,7 @@ OWN_FINDINGS = frozenset({
     "engine-open-loop", "engine-closed-loop-limit", "engine-step", "engine-tracking-1khz", "engine-tracking-50hz",
     "robust-mismatch-zero-g", "robust-mismatch-inverted", "robust-noise", "robust-map-zero-g", "robust-map-inverted",
     "robust-saturation-scale", "opt-zero-gravity", "opt-inverted", "via-straight-line", "sec6-swing-cost",
+    "mt-feasible", "mt-mujoco", "mt-richer", "mt-ocp-rho", "mt-ocp-time",
 })
 
 

@@ -1,0 +1,550 @@
+"""Minimum-time transfers under torque limits, through the flat output (issue 22).
+
+:func:`minimum_time_transfer` finds the shortest duration ``T`` of a transfer of an
+:class:`robots.Arm3R` between two states such that, along the whole motion, the active torques
+stay within ``|tau_j| <= L_j`` and the regularity index stays away from the singularity,
+``|rho| >= rho_margin``.  The decision variables are ``T`` and the free choices of the flat
+output: the compensator values ``xi``, ``eta`` at the knots, the knot times, and, for the richer
+output (``knots > 0``), whole intermediate flat states: the CP then is a piecewise septic, a
+spline of class C^3 with ``knots`` free interior knots per phase (position, rates, ``xi``,
+``eta`` and time of each knot free), whose fourth derivative, and so the torque, is continuous
+on each piece.
+
+How each constraint is checked:
+
+* **rho margin, exactly:** ``min |rho|`` of every polynomial piece by the planner's exact test
+  (:meth:`planning.Plan.rho_extrema`, the roots of a degree-9 polynomial), and the same sign
+  of ``rho`` at every knot.
+* **torque limit, on a grid with a gap bound:** ``|tau(t)| <= max(|tau_k|, |tau_{k+1}|) +
+  GAP_SAFETY h^2 / 8 max |tau''|`` between grid points ``h`` apart, with ``tau''`` from the second
+  differences of the grid (:func:`feasibility.torque_bound`, where the bound and its limits are
+  stated); the result's ``torque_bound`` is that bound on ``n_check`` points per piece.
+* **feasibility, afterwards:** SLSQP works on a coarse grid (``n_grid`` points per piece); the
+  fine grid then checks its result, and where the bound exceeds a limit those points join the
+  coarse grid, the limit is tightened by the excess and SLSQP runs again (an exchange method for
+  the semi-infinite program, :data:`ROUNDS` at most).  In zero gravity each result is fitted to
+  the limits exactly, ``T -> T sqrt(max bound / L)`` (time scaling ``T -> c T`` scales every
+  torque by ``1 / c^2``).  The plan returned is re-planned with the planner's own check and
+  verified (:func:`feasibility.verify`: bound, exact ``min |rho|``, ``|sin q2| >= sin_q2_min``);
+  a plan that fails is never returned.
+
+The optimiser is SLSQP on ``T`` (objective) and the shape parameters, with forward-difference
+gradients; the start is the fixed shape time-scaled to its own minimum time
+(:func:`time_scaled_minimum`: closed form in zero gravity, a scan and bisection over ``T`` under
+gravity), so the result is never slower than that baseline.  Under zero gravity the shape is
+parametrised by ``xi T^2``, ``eta T^3`` and ``T`` times the rates, which makes ``T`` and the
+shape independent (the structure of time scaling).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from scipy.optimize import minimize
+
+from ..planning import LinkState, Plan, plan_via
+from ..robots import Arm3R
+from ..util.checks import positive
+from .feasibility import (GAP_SAFETY, _check_task, _grid_times, _rest, _torques_many, check_limits, rest_rho_bound,
+                          static_torques, torque_bound, verify)
+
+__all__ = ["GAP_SAFETY", "MinimumTimeResult", "minimum_time_transfer", "rescale", "rest_rho_bound", "static_torques",
+           "time_scaled_minimum", "torque_bound", "verify"]
+
+#: The optimiser works against ``L (1 - SLACK)``: room for the gap bound of the verification.
+SLACK = 2e-3
+_FD = 1e-6
+_FAIL = -1e3
+
+
+@dataclass(frozen=True)
+class MinimumTimeResult:
+    """A minimum-time plan and its verification.
+
+    Attributes
+    ----------
+    plan : Plan
+        Checked by the planner (``check=True``).
+    T : float
+        Its duration (s).
+    method : str
+        ``"time-scaled"`` (the given shape, only ``T`` varies), ``"septic"`` (free ``xi``, ``eta``,
+        knot times of the given knots) or ``"spline"`` (also free intermediate flat states).
+    torque_limit : (float, float)
+    rho_margin : float
+    peak : (float, float)
+        ``max |tau_j|`` on the fine grid (N m).
+    torque_bound : (float, float)
+        ``max |tau_j|`` over the whole motion, bounded: fine grid plus the gap bound (<= the limit).
+    min_abs_rho : (float, float)
+        Exact ``min |rho|`` (m/s^2) and its time (>= the margin).
+    min_sin_q2 : float
+    nfev, nit : int
+        Plans evaluated; SLSQP iterations (0 for ``"time-scaled"``).
+    n_check : int
+        Fine-grid points per polynomial piece.
+    parameters : dict
+        ``T``, knot times, ``xi``, ``eta`` of the result.
+    """
+
+    plan: object
+    T: float
+    method: str
+    torque_limit: tuple
+    rho_margin: float
+    peak: tuple
+    torque_bound: tuple
+    min_abs_rho: tuple
+    min_sin_q2: float
+    nfev: int
+    nit: int
+    n_check: int
+    parameters: dict = field(default_factory=dict)
+
+
+# ----------------------------------------------------------------------------- shapes
+
+class _Shape:
+    """The plan as a function of ``(T, p)``: knot times, states, ``xi``, ``eta`` at each knot.
+
+    ``p`` holds, in order: the phase fractions (``free_times``), then per knot ``xi``, ``eta`` and, for the
+    knots in ``free_states``, ``(x, y, theta, dx, dy, dtheta)``.  Under zero gravity ``xi``, ``eta`` and the
+    rates are stored as ``xi T^2``, ``eta T^3``, ``T rates``: the shape of the flat output then does not
+    depend on ``T``.
+    """
+
+    def __init__(self, plan, homogeneous, free_times, free_states, free_xi=True, free_eta=True):
+        self.K, self.g0 = plan.K, plan.g0
+        self.n = len(plan.states)
+        self.homog = homogeneous
+        self.free_times, self.free_states = free_times, tuple(free_states)
+        self.free_xi, self.free_eta = free_xi, free_eta
+        self.base = plan
+        T = plan.T
+        self.fixed_frac = np.diff(plan.times) / T
+        p = []
+        if free_times:
+            p += list(self.fixed_frac)
+        for k, s in enumerate(plan.states):
+            xi, eta = plan.xi[k], plan.eta[k]
+            if homogeneous:
+                xi, eta = xi * T**2, eta * T**3
+            if free_xi:
+                p.append(xi)
+            if free_eta:
+                p.append(eta)
+            if k in self.free_states:
+                c = T if homogeneous else 1.0
+                p += [s.x, s.y, s.theta, s.dx * c, s.dy * c, s.dtheta * c]
+        self.p0 = np.array(p, dtype=float)
+
+    def build(self, T, p, check=False):
+        i = 0
+        if self.free_times:
+            frac = np.asarray(p[: self.n - 1])
+            i = self.n - 1
+        else:
+            frac = self.fixed_frac
+        times = np.concatenate([[0.0], np.cumsum(frac) / np.sum(frac) * T])
+        times[-1] = T
+        states, xi, eta = [], [], []
+        c = T if self.homog else 1.0
+        for k, s in enumerate(self.base.states):
+            a, b = self.base.xi[k], self.base.eta[k]
+            if self.homog:
+                a, b = a * self.base.T**2, b * self.base.T**3
+            if self.free_xi:
+                a = p[i]
+                i += 1
+            if self.free_eta:
+                b = p[i]
+                i += 1
+            if k in self.free_states:
+                x, y, th, dx, dy, dth = p[i: i + 6]
+                i += 6
+                s = LinkState(x, y, th, dx / c, dy / c, dth / c)
+            elif self.homog and not _rest(s):
+                f = self.base.T / T
+                s = LinkState(s.x, s.y, s.theta, s.dx * f, s.dy * f, s.dtheta * f)
+            if self.homog:
+                a, b = a / T**2, b / T**3
+            states.append(s)
+            xi.append(a)
+            eta.append(b)
+        return plan_via(states, times, K=self.K, g0=self.g0, xi=xi, eta=eta, check=check)
+
+    def scale(self):
+        """Typical sizes of the parameters (for the optimiser's variables)."""
+        out = []
+        if self.free_times:
+            out += [0.1] * (self.n - 1)
+        xs = max(1.0, abs(self.g0), 0.1 * float(np.abs(self.p0).max())) if self.p0.size else 1.0
+        for k in range(self.n):
+            if self.free_xi:
+                out.append(xs)
+            if self.free_eta:
+                out.append(xs)
+            if k in self.free_states:
+                out += [0.05, 0.05, 0.1, 0.1, 0.1, 0.1]
+        return np.array(out)
+
+
+def _evaluate_many(arm, plans, L, margin, smin2, n_grid, sign0, extra):
+    """Constraint vectors (>= 0 when feasible) of plans (``None`` for one that could not be built): torques on the
+    grid, the knots' rho, the exact min |rho|, sin q2."""
+    good = [p for p in plans if p is not None]
+    grids = [_grid_times(p, n_grid, extra) for p in good]
+    results = iter(_torques_many(arm, good, grids) if good else [])
+    size = 3 * _grid_times(good[0], n_grid, extra).size + len(good[0].states) + 1 if good else 0
+    out = []
+    for p in plans:
+        if p is None:
+            out.append(None)
+            continue
+        tau, sin2 = next(results)
+        r = np.array([a + p.g0 * math.sin(s.theta) for s, a in zip(p.states, p.xi)])
+        rho = min(e[0] for e in p.rho_extrema())
+        head = np.concatenate([(sign0 * r - margin) / margin, [(rho - margin) / margin]])
+        sin = np.minimum((sin2 - smin2) / smin2, 1e3)
+        if tau is None:
+            g = np.concatenate([head, np.where(np.isfinite(sin), sin, _FAIL), np.full(2 * sin.size, _FAIL)])
+        else:
+            u = tau / (L * (1 - SLACK))
+            g = np.concatenate([head, sin, (1 - u * u).ravel()])
+        out.append(g if g.size == size else None)
+    return out
+
+
+#: Constraint violation (relative) the optimiser's end point may have: the verification's stretch removes it.
+NEAR = 1e-3
+
+
+def _optimize(arm, shape, T0, L, margin, sin_q2_min, n_grid, maxiter, sign0, extra=None):
+    """SLSQP on ``(T, p)``: minimise ``T`` under the constraints of :func:`_evaluate_many`.
+
+    Returns ``((T, x) or None, nfev, nit)``: the shortest evaluated point whose constraints hold to :data:`NEAR`
+    (SLSQP's iterates sit on the constraints, a little outside them).
+    """
+    scale = np.concatenate([[0.1 * T0], shape.scale()])
+    x0 = np.concatenate([[T0], shape.p0])
+    cache, count, best = {}, [0], [None]
+    smin2 = sin_q2_min**2 * (1 + 2 * NEAR)       # iterates up to NEAR outside still meet the true margins
+    margin = margin * (1 + 2 * NEAR)
+    m = 3 * _grid_times(shape.base, n_grid, extra).size + shape.n + 1
+
+    def build(z):
+        x = x0 + np.asarray(z) * scale
+        try:
+            return shape.build(x[0], x[1:]) if x[0] > 0 else None
+        except (ValueError, FloatingPointError, np.linalg.LinAlgError):
+            return None
+
+    def run(zs):
+        todo = [z for z in zs if np.asarray(z).tobytes() not in cache]
+        if todo:
+            plans = [build(z) for z in todo]
+            try:
+                gs = _evaluate_many(arm, plans, L, margin, smin2, n_grid, sign0, extra)
+            except (ValueError, FloatingPointError, np.linalg.LinAlgError):
+                gs = [None] * len(todo)
+            for z, g in zip(todo, gs):
+                count[0] += 1
+                g = np.full(m, _FAIL) if g is None else g
+                x = x0 + np.asarray(z) * scale
+                if np.all(g >= -NEAR) and (best[0] is None or x[0] < best[0][0]):
+                    best[0] = (x[0], x.copy())
+                cache[np.asarray(z).tobytes()] = g
+        return [cache[np.asarray(z).tobytes()] for z in zs]
+
+    def cons(z):
+        return run([z])[0]
+
+    def jac(z):
+        z = np.asarray(z, dtype=float)
+        steps = [z + _FD * e for e in np.eye(z.size)]
+        g = run([z, *steps])
+        return np.stack([(gi - g[0]) / _FD for gi in g[1:]], axis=1)
+
+    bounds = [(-(1 - 1e-3) * T0 / scale[0], None)]
+    if shape.free_times:
+        bounds += [((0.05 - f) / 0.1, None) for f in shape.p0[: shape.n - 1]]
+    bounds += [(None, None)] * (len(x0) - len(bounds))
+    cons(np.zeros(len(x0)))
+    res = minimize(lambda z: (x0[0] + z[0] * scale[0]) / T0, np.zeros(len(x0)),
+                   jac=lambda z: np.eye(len(z))[0] * scale[0] / T0, method="SLSQP", bounds=bounds,
+                   constraints=[{"type": "ineq", "fun": cons, "jac": jac}],
+                   options={"maxiter": int(maxiter), "ftol": 1e-6})
+    cons(res.x)
+    return best[0], count[0], int(res.nit)
+
+
+def _stretch(arm, plan, shape_build, L, margin, sin_q2_min, n_check, homogeneous):
+    """Lengthen ``T`` until the verification passes (exact factor in zero gravity); the verified plan."""
+    for _ in range(40):
+        ok, peak, bound, rho, smin, why = verify(arm, plan, L, margin, sin_q2_min=sin_q2_min, n_check=n_check)
+        if ok:
+            return plan, peak, bound, rho, smin
+        over = float(np.max(bound / L))
+        if homogeneous and over > 1:
+            factor = math.sqrt(over) * (1 + 1e-9)
+        else:
+            factor = 1.0 + min(max(2e-3, 0.5 * (over - 1)), 0.02)
+        plan = shape_build(plan.T * factor)
+    raise ValueError(f"no verified plan found: {why}")
+
+
+# ----------------------------------------------------------------------------- the fixed shape: time scaling
+
+def rescale(plan, T, homogeneous=None):
+    """The plan's shape over duration ``T`` (unchecked): knot times scaled; in zero gravity (``homogeneous``, the
+    default when ``plan.g0 == 0``) also ``xi``, ``eta``, rates as ``1/c^2``, ``1/c^3``, ``1/c`` with ``c = T / plan.T``:
+    an exact time scaling of the flat output, under which every torque scales by ``1/c^2``."""
+    homogeneous = plan.g0 == 0.0 if homogeneous is None else homogeneous
+    c = T / plan.T
+    if homogeneous:
+        states = [LinkState(s.x, s.y, s.theta, s.dx / c, s.dy / c, s.dtheta / c) for s in plan.states]
+        xi, eta = [a / c**2 for a in plan.xi], [b / c**3 for b in plan.eta]
+    else:
+        states, xi, eta = plan.states, plan.xi, plan.eta
+    return plan_via(states, [t * c for t in plan.times], K=plan.K, g0=plan.g0, xi=xi, eta=eta, check=False)
+
+
+def time_scaled_minimum(arm, plan, torque_limit, rho_margin, *, sin_q2_min=0.1, n_check=2001, T_range=(0.05, 20.0),
+                        n_scan=80):
+    """The shortest duration of a plan's own shape within the limits: the time-scaling baseline.
+
+    In zero gravity ``T -> c T`` (with ``xi / c^2``, ``eta / c^3``) scales every torque and ``rho`` by
+    ``1 / c^2`` exactly: ``T* = T sqrt(max_j bound_j / L_j)`` in closed form, feasible when ``min |rho|`` at
+    ``T*`` is above the margin (``rho`` falls as ``T`` grows, so no longer duration helps then).  Under
+    gravity (states, ``xi``, ``eta`` kept) the torques are not homogeneous in ``T``: the shortest feasible
+    ``T`` is found by a scan of ``n_scan`` durations ``T_range`` times the plan's (geometric) and bisection.
+
+    Returns
+    -------
+    MinimumTimeResult
+    """
+    if not isinstance(plan, Plan):
+        raise ValueError(f"plan must be a Plan, got {type(plan).__name__}")
+    L = check_limits(torque_limit)
+    margin = positive("rho_margin", rho_margin, "m/s^2")
+    homogeneous = plan.g0 == 0.0
+    count = 0
+
+    def feasible(T):
+        nonlocal count
+        count += 1
+        try:
+            p = rescale(plan, T, homogeneous)
+            ok = verify(arm, p, L, margin, sin_q2_min=sin_q2_min, n_check=max(101, n_check // 8))[0]
+        except (ValueError, np.linalg.LinAlgError):
+            return False
+        return ok
+
+    if homogeneous:
+        _, bound, _ = torque_bound(arm, plan, n_check)
+        T = plan.T * math.sqrt(float(np.max(bound / L)))
+        count = 1
+        rho = plan.min_abs_rho()[0] * (plan.T / T) ** 2
+        if rho < margin:
+            raise ValueError(f"this shape cannot meet both limits: at T = {T:.4g} s, the shortest its torques allow, "
+                             f"min |rho| = {rho:.4g} m/s^2 is below rho_margin = {margin:g}, and a longer T only "
+                             "lowers it (rho ~ 1/T^2 in zero gravity)")
+    else:
+        Ts = plan.T * np.geomspace(*T_range, n_scan)
+        ok = [feasible(T) for T in Ts]
+        if not any(ok):
+            raise ValueError(f"no duration in [{Ts[0]:.3g}, {Ts[-1]:.3g}] s meets the limits with this shape")
+        j = ok.index(True)
+        lo, hi = (Ts[j - 1] if j > 0 else Ts[0] * 0.5), Ts[j]
+        for _ in range(30):
+            mid = math.sqrt(lo * hi)
+            lo, hi = (lo, mid) if feasible(mid) else (mid, hi)
+            if hi / lo < 1 + 1e-6:
+                break
+        T = hi
+    p = rescale(plan, T, homogeneous)
+    p, peak, bound, rho, smin = _stretch(arm, p, lambda T_: rescale(plan, T_, homogeneous), L, margin,
+                                         sin_q2_min, n_check, homogeneous)
+    p = plan_via(p.states, p.times, K=p.K, g0=p.g0, xi=p.xi, eta=p.eta, check=True)
+    return MinimumTimeResult(p, p.T, "time-scaled", tuple(L), margin, tuple(peak), tuple(bound), rho, smin, count, 0,
+                             n_check, _parameters(p))
+
+
+def _parameters(plan):
+    out = {"T": plan.T}
+    for k in range(len(plan.states)):
+        out[f"t[{k}]"] = plan.times[k]
+        out[f"xi[{k}]"] = plan.xi[k]
+        out[f"eta[{k}]"] = plan.eta[k]
+    return out
+
+
+def _refine(plan, knots):
+    """The same motion with ``knots`` more knots inside each phase (states and ``xi``, ``eta`` sampled on it:
+    the septic through sampled flat states is the original polynomial) and the indices of the new knots."""
+    times = [plan.times[0]]
+    for i in range(plan.n_phases):
+        t0, t1 = plan.times[i], plan.times[i + 1]
+        times += list(np.linspace(t0, t1, knots + 2)[1:])
+    s = plan.sample(np.array(times))
+    states = [LinkState(s.x[k], s.y[k], s.theta[k], s.dx[k], s.dy[k], s.dtheta[k]) for k in range(len(times))]
+    old = {round(t / plan.T, 12) for t in plan.times}
+    new = tuple(k for k, t in enumerate(times) if round(t / plan.T, 12) not in old)
+    for k, st in enumerate(plan.states):          # keep the given knots exactly
+        states[times.index(plan.times[k])] = st
+    xi, eta = s.xi.copy(), s.eta.copy()
+    for k, t in enumerate(plan.times):
+        j = times.index(t)
+        xi[j], eta[j] = plan.xi[k], plan.eta[k]
+    return plan_via(states, times, K=plan.K, g0=plan.g0, xi=xi, eta=eta, check=False), new
+
+
+# ----------------------------------------------------------------------------- the solver
+
+def minimum_time_transfer(arm, start, goal, *, torque_limit, rho_margin, via=(), times=None, xi, eta=None,
+                          knots=0, free_times=None, T0=None, sin_q2_min=0.1, n_grid=41, n_check=2001, maxiter=60):
+    """The shortest transfer from ``start`` to ``goal`` with ``|tau_j| <= L_j`` and ``|rho| >= rho_margin`` throughout.
+
+    Parameters
+    ----------
+    arm : Arm3R
+    start, goal : LinkState
+    torque_limit : float or pair of float
+        ``L_1, L_2`` (N m) on the active joints.
+    rho_margin : float > 0
+        Required ``|rho|`` (m/s^2), checked exactly on every polynomial piece.
+    via : sequence of LinkState
+        Intermediate states the motion must pass (kept fixed; their times are free).
+    times : sequence of float, optional
+        Knot times of the starting shape (``0, ..., T``; default evenly spaced over ``T0`` or 1 s).
+    xi, eta : sequence of float
+        Compensator values at the knots of the starting shape (``eta`` default 0); they are free.
+    knots : int
+        Free interior knots per phase of the richer output (the CP as a C^3 piecewise septic; 0: the septic).
+    free_times : bool, optional
+        Whether the phase fractions vary (default: when there is more than one phase).
+    T0 : float, optional
+        Duration of the starting shape (default: the last of ``times``, or 1 s).
+    sin_q2_min : float in (0, 1)
+        Required ``|sin q2|`` (distance from the elbow singularity), on the grids.
+    n_grid, n_check : int
+        Torque grid of the optimiser and of the verification, points per polynomial piece.
+    maxiter : int
+        SLSQP iterations.
+
+    Returns
+    -------
+    MinimumTimeResult
+        The septic or spline minimum; it is never slower than the starting shape time-scaled
+        (:func:`time_scaled_minimum`), which is also the start of the search.
+
+    Raises
+    ------
+    ValueError
+        A non-finite or non-positive limit or margin; a limit below the static torque that holds a rest
+        equilibrium at the start or goal; a margin above :func:`rest_rho_bound` at the start or goal; no
+        verified plan.
+    """
+    if not isinstance(arm, Arm3R):
+        raise ValueError(f"arm must be an Arm3R, got {type(arm).__name__}")
+    L = check_limits(torque_limit)
+    margin = positive("rho_margin", rho_margin, "m/s^2")
+    states = [start, *via, goal]
+    for i, s in enumerate(states):
+        if not isinstance(s, LinkState):
+            raise ValueError(f"start, via and goal must be LinkStates, got {type(s).__name__} at knot {i}")
+    if int(knots) != knots or knots < 0:
+        raise ValueError(f"knots must be an integer >= 0, got {knots!r}")
+    for name, v, lo in (("n_grid", n_grid, 5), ("n_check", n_check, 11), ("maxiter", maxiter, 1)):
+        if int(v) != v or v < lo:
+            raise ValueError(f"{name} must be an integer >= {lo}, got {v!r}")
+    if not 0 < float(sin_q2_min) < 1:
+        raise ValueError(f"sin_q2_min must be in (0, 1), got {sin_q2_min!r}")
+    _check_task(arm, states, L, margin)
+    n = len(states)
+    if times is None:
+        T_start = 1.0 if T0 is None else positive("T0", T0, "s")
+        times = np.linspace(0.0, T_start, n)
+    eta = np.zeros(n) if eta is None else eta
+    first = plan_via(states, times, K=arm.K, g0=arm.g0, xi=xi, eta=eta, check=False)
+    homogeneous = arm.g0 == 0.0
+    try:
+        base = time_scaled_minimum(arm, first, L, margin, sin_q2_min=sin_q2_min, n_check=n_check)
+        start_plan, nfev0 = base.plan, base.nfev
+    except ValueError:            # the given shape cannot meet the limits: start from it anyway, infeasible
+        base = None
+        start_plan, nfev0 = first, 0
+        if homogeneous:
+            _, bound, _ = torque_bound(arm, first, n_check)
+            start_plan = rescale(first, first.T * math.sqrt(float(np.max(bound / L))))
+    sign0 = math.copysign(1.0, start_plan.xi[0] + arm.g0 * math.sin(start.theta))
+    free_times = (n > 2) if free_times is None else bool(free_times)
+
+    solve = dict(L=L, margin=margin, sin_q2_min=sin_q2_min, n_grid=n_grid, n_check=n_check, maxiter=maxiter,
+                 sign0=sign0, homogeneous=homogeneous)
+    plan, nfev, nit = _solve(arm, start_plan, free_times, (), **solve)
+    nfev += nfev0
+    method = "septic"
+    if knots:
+        refined, new = _refine(plan if plan is not None else start_plan, int(knots))
+        plan2, nf2, nit2 = _solve(arm, refined, True, new, **solve)
+        nfev, nit, method = nfev + nf2, nit + nit2, "spline"
+        if plan2 is not None and (plan is None or plan2.T < plan.T):
+            plan = plan2
+    if plan is None and base is None:
+        raise ValueError("no plan found that meets torque_limit and rho_margin from this starting shape: give "
+                         "other xi, eta or via states, or a smaller rho_margin")
+    if plan is None or (base is not None and plan.T >= base.T):
+        return replace(base, method=method, nfev=nfev, nit=nit)
+    ok, peak, bound, rho, smin, why = verify(arm, plan, L, margin, sin_q2_min=sin_q2_min, n_check=n_check)
+    plan = plan_via(plan.states, plan.times, K=plan.K, g0=plan.g0, xi=plan.xi, eta=plan.eta, check=True)
+    return MinimumTimeResult(plan, plan.T, method, tuple(L), margin, tuple(peak), tuple(bound), rho, smin, nfev, nit,
+                             n_check, _parameters(plan))
+
+
+#: Rounds of the exchange method: the fine grid's peaks are added to the optimiser's grid.
+ROUNDS = 4
+#: Headroom on the rho margin in zero gravity, where fitting T to the limits exactly may stretch T (rho ~ 1/T^2).
+STRETCH = 0.01
+
+
+def _solve(arm, plan, free_times, free_states, *, L, margin, sin_q2_min, n_grid, n_check, maxiter, sign0,
+           homogeneous):
+    """Minimum ``T`` from ``plan`` (feasible or not) as a semi-infinite program solved by exchange: after each
+    SLSQP run the verification's worst points join the grid and the limits it exceeds are tightened by the
+    excess; in zero gravity a small excess is removed exactly by stretching ``T``.
+
+    Returns ``(verified plan or None, nfev, nit)``.
+    """
+    extra, nfev, nit = None, 0, 0
+    current, L_opt = plan, np.array(L, dtype=float)
+    m_opt = margin * (1 + 2 * STRETCH) if homogeneous else margin
+    for _ in range(ROUNDS):
+        shape = _Shape(current, homogeneous, free_times, free_states)
+        best, nf, it = _optimize(arm, shape, current.T, L_opt, m_opt, sin_q2_min, n_grid, maxiter, sign0, extra)
+        nfev, nit = nfev + nf, nit + it
+        if best is None:
+            break
+        current = shape.build(best[0], best[1][1:])
+        try:
+            peak, bound, smin, where = torque_bound(arm, current, n_check, worst=L)
+        except ValueError:
+            break
+        over = float(np.max(bound / L))
+        if homogeneous:
+            # exact: T -> T sqrt(over) scales the torques and their bound by 1 / over (shorter when over < 1)
+            fitted = rescale(current, current.T * math.sqrt(over) * (1 + 1e-9), True)
+            try:
+                return _stretch(arm, fitted, lambda T: rescale(fitted, T, True), L, margin, sin_q2_min,
+                                n_check, True)[0], nfev, nit
+            except ValueError:
+                pass
+        ok = verify(arm, current, L, margin, sin_q2_min=sin_q2_min, n_check=n_check)
+        if ok[0]:
+            return current, nfev, nit
+        extra = [np.unique(np.concatenate([extra[i] if extra else [], w])) for i, w in enumerate(where)]
+        L_opt = L_opt * np.minimum(1.0, L / np.maximum(bound, 1e-300))
+    return None, nfev, nit
+
