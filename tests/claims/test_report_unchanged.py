@@ -87,11 +87,13 @@ DROPPED: dict[str, str] = {
 }
 
 
-#: Residuals below this are round-off: their digits depend on the floating-point environment (the BLAS and
-#: libm kernels the CPU selects, e.g. AMD EPYC against the machine of the reference), not on the code.
+#: Residuals below this are round-off: their digits depend on the order of floating-point operations, not on
+#: the code's meaning.  On a fresh cache, badb2b8 itself gave 8 records that differ from the reference only so
+#: (seen on an AMD EPYC machine; the order of the sums in the generated sources, which SymPy's symbol numbering
+#: in the generating process sets, and the BLAS kernel are the likely sources).
 ROUND_OFF = 1e-9
 
-#: claim id -> why its measured text depends on the floating-point environment, and how it is compared
+#: claim id -> why its measured text depends on the order of floating-point operations, and how it is compared
 #: instead of byte for byte: ``"round-off"`` (numbers below :data:`ROUND_OFF` in both records may differ,
 #: every other character must not) or ``"optimizer path"`` (the text with its numbers masked and the verdict).
 FLOATING_POINT: dict[str, tuple[str, str]] = {
@@ -101,8 +103,8 @@ FLOATING_POINT: dict[str, tuple[str, str]] = {
     "robots-eq11": ("round-off", "the residuals of (11) are 1e-14"),
     "robots-gantry": ("round-off", "the residuals of (10) + (8) and the passive torque are 1e-15"),
     "robots-tilted": ("round-off", "the residuals of (10) + (8) and the passive torque are 1e-16"),
-    "opt-zero-gravity": ("optimizer path", "SLSQP's iterates follow gradients whose last digits differ between "
-                                           "floating-point environments, and end at another point of a flat optimum "
+    "opt-zero-gravity": ("optimizer path", "SLSQP's iterates follow gradients whose last digits differ with that order"
+                                           ", and end at another point of a flat optimum "
                                            "(peak 15.3 or 15.6 N m, 434 or 316 plans)"),
     "opt-inverted": ("optimizer path", "as opt-zero-gravity (peak 496.0 or 496.3 N m, 336 or 394 plans)"),
 }
