@@ -17,6 +17,7 @@ import numpy as np
 from .. import paper, robots
 from ..studies import other_robots as orb
 from ..derivation import tilted_plane
+from ..util.cache import lambdify
 from .registry import Claim, REPRODUCED, NOT_REPRODUCED, past
 
 #: Tolerances: torque-route agreement (N m or N), passive torque (N m), prediction of the error (m).
@@ -174,9 +175,7 @@ G0_TOL = 1e-12
 
 def _tilted_g0():
     """``robots.g0_tilted`` against the in-plane gravity derived by rotating the plane (91 angles in [0, 90] deg)."""
-    import sympy as sp
-
-    derived = sp.lambdify(tilted_plane.psi, tilted_plane.in_plane_gravity().subs(tilted_plane.g, robots.G))
+    derived = lambdify(tilted_plane.psi, tilted_plane.in_plane_gravity().subs(tilted_plane.g, robots.G))
     angles = np.linspace(0.0, 90.0, 91)
     diff = max(abs(robots.g0_tilted(a, degrees=True) - float(derived(np.radians(a)))) for a in angles)
     return float(diff), robots.g0_tilted(orb.TILT_DEG, degrees=True), robots.g0_tilted(90.0, degrees=True)

@@ -7,23 +7,25 @@ it), each under ``numba.njit(cache=True)``, then a kernel's source (plain Python
 arrays, e.g. :mod:`simulation.batch_kernel`).  The file is named by a hash of its text, so numba's
 on-disk cache of its compiled code (``__pycache__`` beside it) is as stale as the text: the first
 process compiles (tens of seconds), every later one loads.  It lives under
-``$PASSIVE_LAST_JOINT_CACHE/numba``; without that variable, in a temporary folder of the process
-(compiled once per process).
+``$PASSIVE_LAST_JOINT_CACHE/numba``, verified against its content hash before it is imported, with
+numba's cache beside it (:func:`util.cache.generated_module`); without that variable, in a private
+temporary folder of the process, removed at exit (compiled once per process).
+
+numba's threading layer is ``workqueue`` unless ``NUMBA_THREADING_LAYER`` says otherwise: GNU
+OpenMP (numba's ``omp`` layer, its choice where it is installed) breaks a process forked after
+its first parallel region, as ``ProcessPoolExecutor`` does on Linux, and workqueue is fork-safe;
+it must not run two parallel regions at once, so the batch holds a lock around each.
 """
 
 from __future__ import annotations
 
 import hashlib
-import importlib.util
 import os
 import re
-import sys
-import tempfile
 from functools import lru_cache
-from pathlib import Path
 
 from ..derivation.closed_loop import closed_loop_expressions, forward_dynamics_expressions
-from ..util.cache import ENV, lambdified_source
+from ..util.cache import generated_module, lambdified_source
 
 __all__ = ["compiled_module", "numba_source"]
 
@@ -61,14 +63,6 @@ def numba_source(kernel_source):
 
 
 @lru_cache(maxsize=None)
-def _folder():
-    cache = os.environ.get(ENV)
-    if cache:
-        return Path(cache) / "numba"
-    return Path(tempfile.mkdtemp(prefix="passive-last-joint-numba-"))
-
-
-@lru_cache(maxsize=None)
 def compiled_module(name, kernel_source):
     """Import (writing it first if needed) the generated module of ``kernel_source``.
 
@@ -89,18 +83,7 @@ def compiled_module(name, kernel_source):
 
     text = numba_source(kernel_source)
     key = hashlib.sha256(f"{numba.__version__}|{text}".encode()).hexdigest()[:20]
-    folder = _folder()
-    path = folder / f"{name}_{key}.py"
-    if not path.exists():
-        folder.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
-        tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, path)
-    module_name = f"passive_last_joint_compiled_{name}_{key}"
-    if module_name in sys.modules:
-        return sys.modules[module_name]
-    spec = importlib.util.spec_from_file_location(module_name, path)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[module_name] = module
-    spec.loader.exec_module(module)
-    return module
+    if not os.environ.get("NUMBA_THREADING_LAYER"):    # fork-safe (module docstring); before any parallel run
+        numba.config.THREADING_LAYER = "workqueue"
+    return generated_module("numba", f"{name}_{key}", text, f"passive_last_joint_compiled_{name}_{key}",
+                            numba_cache=True)

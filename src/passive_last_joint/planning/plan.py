@@ -17,6 +17,7 @@ import numpy as np
 from ..maps import flat as F
 from ..maps.septic import septic_derivatives, septic_solve
 from ..util.checks import check_K_g0, duration, finite, positive, vector
+from ..util.codec import storable
 from .precision import PLAN_LIMIT, check_K_representable, check_plannable, check_rho_representable
 from .rho import RHO_RTOL, certainly_regular, min_abs_rho
 
@@ -151,6 +152,7 @@ def _unwrap_to_reference(reference, tau, wrapped):
     return wrapped + 2 * np.pi * np.round((ref - wrapped) / (2 * np.pi))
 
 
+@storable           # a study's result may hold a plan: the results cache stores its attributes
 class Plan:
     """A planned motion of the last link (one or more phases). Make it with
     :func:`plan_transfer` or :func:`plan_via`.

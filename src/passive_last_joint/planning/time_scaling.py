@@ -24,6 +24,7 @@ from numpy.polynomial import Chebyshev
 from ..maps import flat as F
 from ..maps.septic import septic_coefficients, septic_derivatives
 from ..util.checks import check_K_g0, duration, vector
+from ..util.codec import storable
 from .plan import RHO_RTOL, LinkState, PlanSample, SingularPlanError, boundary_conditions
 
 __all__ = ["TimeScaledPlan", "plan_time_scaled", "chain_rule", "end_directions", "hermite_coefficients"]
@@ -120,6 +121,7 @@ def end_directions(start, goal, *, K, g0, xi, eta=(0.0, 0.0)):
     return out
 
 
+@storable           # cached in the studies' results, as Plan
 class TimeScaledPlan:
     """A rest-to-rest plan ``y(t) = p(s(t))``: cubic CP path, septic timing law. Make it with
     :func:`plan_time_scaled`.

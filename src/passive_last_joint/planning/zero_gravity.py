@@ -21,6 +21,7 @@ from numpy.polynomial import polynomial as P
 from ..derivation import linearization as S
 from ..derivation.boundary import derived_boundary_conditions
 from ..derivation.septic import septic_matrix
+from ..util.cache import lambdify
 from .resultant import LAM, basis_coefficients, basis_quintics
 
 __all__ = ["RESULTANT_CONSTANT", "resultant_quintic", "quintic_form", "ZeroGravityResultant", "zero_gravity_resultant",
@@ -65,7 +66,7 @@ def resultant_quintic():
 @lru_cache(maxsize=None)
 def _quintic_numeric():
     F, cs = resultant_quintic()
-    return sp.lambdify(cs, F, modules="numpy")
+    return lambdify(cs, F, modules="numpy")
 
 
 def quintic_form(c):
@@ -77,7 +78,7 @@ def quintic_form(c):
 @lru_cache(maxsize=None)
 def _quintic_gradient():
     F, cs = resultant_quintic()
-    return sp.lambdify(cs, [sp.diff(F, c) for c in cs], modules="numpy")
+    return lambdify(cs, [sp.diff(F, c) for c in cs], modules="numpy")
 
 
 class ZeroGravityResultant(NamedTuple):

@@ -26,6 +26,7 @@ from functools import lru_cache
 import numpy as np
 
 from ..derivation.chain import check_joint_types, derive_chain_model
+from ..util.cache import lambdify
 from ..util.checks import broadcast_scalars, trailing_vector
 from .base import _REACH_TOL, PassiveLastJointArm, _check_g0_and_elbow, _evaluate_matrix
 
@@ -96,14 +97,14 @@ def _chain_numeric(types):
     args = (*m.q, *m.dq, *m.params)
 
     def make(matrix):
-        return sp.lambdify(args, list(matrix), modules="numpy", cse=True), matrix.shape
+        return lambdify(args, list(matrix), modules="numpy", cse=True), matrix.shape
 
     fns = {name: make(getattr(m, attr)) for name, attr in
            (("M", "M"), ("c", "c"), ("g", "g"), ("J", "jacobian"), ("Jt", "task_jacobian"),
             ("h", "task_jdot_dq"), ("pts", "points"), ("fk", "fk"))}
     fns["E"] = make(sp.Matrix([m.kinetic + m.potential]))
     scalar = [*m.M, *m.c, *m.g, *m.fk, *m.task_jacobian, *m.task_jdot_dq]
-    fns["all"] = sp.lambdify(args, scalar, modules="math", cse=True)
+    fns["all"] = lambdify(args, scalar, modules="math", cse=True)
     return fns
 
 

@@ -13,12 +13,12 @@ import math
 from functools import lru_cache
 
 import numpy as np
-import sympy as sp
 from scipy.integrate import solve_ivp
 
 from .. import paper
 from ..derivation import linearization as S
 from ..maps import flat as F
+from ..util.cache import lambdify
 from . import gravity as gc
 from . import zero_gravity as zg
 
@@ -27,7 +27,7 @@ __all__ = ["controller_loop", "inverse_dynamics_agreement", "arm_motion", "track
 
 @lru_cache(maxsize=None)
 def _model12():
-    return sp.lambdify((S.theta, S.ax, S.ay, S.g0, S.K), S.reduced_model()[2], "math")
+    return lambdify((S.theta, S.ax, S.ay, S.g0, S.K), S.reduced_model()[2], "math")
 
 
 def controller_loop(v=(0.3, -0.2), T=1.0, inits=((2.0, 0.0), (-1.5, 0.4)), K=paper.K_PAPER, g0=0.0):
