@@ -66,3 +66,93 @@ def test_plan_csv_bad_arguments(extra, tmp_path, monkeypatch):
     r = run("plan", "--start", "0.5,1,0", "--goal", "1.5,2,45", "--T", "10", "--xi", "-0.1,-0.1", *extra)
     assert r.returncode == 2
     assert "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+
+
+# ----------------------------------------------------------------- options first, short echoes, whole files
+
+PLAN = ["plan", "--start", "0.5,1,0", "--goal", "1.5,2,45", "--T", "10", "--xi", "-0.1,-0.1"]
+
+
+def _one_line(r, status=2):
+    assert r.returncode == status, (r.returncode, r.stderr)
+    assert "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    return r.stderr.strip()
+
+
+@pytest.mark.parametrize("extra, says", [
+    (["--arm", "1.5,1.5,1"], "--arm goes with --csv"),
+    (["--arm", "1.5,1.5,1", "--masses", "10,5,1"], "--arm goes with --csv"),
+    (["--csv", "x.csv", "--rate", "10", "--masses", "10,5,1"], "--masses goes with --arm"),
+    (["--rate", "10"], "go together"),
+    (["--csv", "x.csv", "--rate", "1e7"], "more than 10^7 rows"),
+    (["--csv", "no/such/folder/x.csv", "--rate", "10"], "folder does not exist"),
+    (["--csv", ".", "--rate", "10"], "it is a folder"),
+    (["--csv", "x.csv", "--rate", "10", "--arm", "1.5,1.5,1", "--masses", "10,5"], "--masses must be 3"),
+])
+def test_every_option_is_checked_before_anything_is_printed(extra, says, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    r = run(*PLAN, *extra)
+    assert says in _one_line(r)
+    assert r.stdout == ""
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_arm_torques_that_cannot_be_written_leave_no_file_and_print_nothing(tmp_path):
+    out = tmp_path / "plan.csv"
+    r = run("plan", "--start", "0.5,1,0", "--goal", "1.5,2,45", "--T", "10", "--xi", "-0.1,-0.1", "--K", "6.666666666666667e-41",
+            "--csv", str(out), "--rate", "1", "--arm", "1e-40,1e-40,1e-40", "--masses", "1e40,1e40,1e40")
+    _one_line(r)
+    assert r.stdout == "" and not out.exists()
+
+
+@pytest.mark.parametrize("where", ["--T", "--start", "--xi", "--rate", "--csv-folder", "unknown"])
+def test_huge_values_are_echoed_as_a_short_prefix(where, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    huge = "7" * 100_000 + "x"
+    args = {"--T": [*PLAN[:5], "--T", huge, "--xi", "-0.1,-0.1"],
+            "--start": ["plan", "--start", huge, *PLAN[3:]],
+            "--xi": [*PLAN[:7], "--xi", huge],
+            "--rate": [*PLAN, "--csv", "x.csv", "--rate", huge],
+            "--csv-folder": [*PLAN, "--csv", "d" * 100_000 + "/x.csv", "--rate", "10"],
+            "unknown": [*PLAN, huge]}[where]
+    line = _one_line(run(*args))
+    assert len(line) < 400, len(line)
+    assert "7777777" in line or "ddddddd" in line          # a prefix of the value is still shown
+
+
+def test_a_failed_rewrite_keeps_the_previous_file(tmp_path):
+    """A file-size limit (RLIMIT_FSIZE) cuts the rewrite: the old CSV stays whole, no temporary file is left."""
+    import resource
+
+    out = tmp_path / "plan.csv"
+    args = (*PLAN, "--csv", str(out), "--rate", "200", "--arm", "1.5,1.5,1")
+    assert run(*args).returncode == 0
+    before = out.read_bytes()
+    assert len(before) > 500_000
+
+    def limit():
+        resource.setrlimit(resource.RLIMIT_FSIZE, (100_000, 100_000))
+
+    r = subprocess.run([sys.executable, "-m", "passive_last_joint", *args[:-2], "--rate", "201", "--arm", "1.5,1.5,1"],
+                       capture_output=True, text=True, preexec_fn=limit)
+    assert "cannot write --csv" in _one_line(r) and r.stdout == ""
+    assert out.read_bytes() == before
+    assert [p.name for p in tmp_path.iterdir()] == ["plan.csv"]
+
+
+def test_ctrl_c_during_the_export_exits_130_with_one_line_and_no_partial_file(tmp_path):
+    import signal
+    import time
+
+    out = tmp_path / "plan.csv"
+    proc = subprocess.Popen([sys.executable, "-m", "passive_last_joint", *PLAN, "--csv", str(out), "--rate", "50000"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 240
+    while not any(p.name.endswith(".tmp") for p in tmp_path.iterdir()):      # the export has begun
+        assert proc.poll() is None and time.monotonic() < deadline, "the export ended before it could be interrupted"
+        time.sleep(0.01)
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130, stderr
+    assert stderr.strip() == "interrupted" and stdout == ""
+    assert list(tmp_path.iterdir()) == []

@@ -10,8 +10,8 @@
 - :mod:`.precision`: the bounds of what double precision can plan, checked before planning.
 """
 
-from .plan import (RHO_RTOL, LinkState, Plan, PlanSample, SingularPlanError, boundary_conditions, plan_transfer,
-                   plan_via, plan_window)
+from .plan import (RHO_RTOL, LinkState, Plan, PlanSample, SingularPlanError, boundary_conditions, csv_rows,
+                   plan_transfer, plan_via, plan_window)
 
 __all__ = ["RHO_RTOL", "LinkState", "Plan", "PlanSample", "SingularPlanError", "boundary_conditions",
-           "plan_transfer", "plan_via", "plan_window"]
+           "plan_transfer", "plan_via", "plan_window", "csv_rows"]

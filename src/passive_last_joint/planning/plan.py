@@ -18,13 +18,28 @@ from ..maps import flat as F
 from ..maps.septic import septic_derivatives, septic_solve
 from ..util.checks import check_K_g0, duration, finite, positive, vector
 from ..util.codec import storable
+from ..util.files import atomic_write
 from .precision import PLAN_LIMIT, check_K_representable, check_plannable, check_rho_representable
 from .rho import RHO_RTOL, certainly_regular, min_abs_rho
 
 __all__ = [
     "RHO_RTOL", "LinkState", "SingularPlanError", "Plan", "PlanSample", "plan_transfer", "plan_via",
-    "plan_window", "boundary_conditions",
+    "plan_window", "boundary_conditions", "csv_rows",
 ]
+
+#: Most rows :meth:`Plan.to_csv` writes.
+CSV_MAX_ROWS = 10_000_000
+
+
+def csv_rows(T, rate):
+    """Rows of :meth:`Plan.to_csv` at ``rate`` Hz over ``[0, T]`` before the last sample at ``T``;
+    a one-line ValueError beyond :data:`CSV_MAX_ROWS` (checkable before planning)."""
+    T, rate = duration(T), positive("rate", rate, "samples per second")
+    rows = math.floor(T * rate + 1e-9) + 1.0 if T * rate < 1e8 else math.inf
+    if rows > CSV_MAX_ROWS:
+        raise ValueError(f"rate {rate:g} Hz over T = {T:g} s gives more than 10^7 rows "
+                         f"({T * rate:.3g}); choose a rate <= {CSV_MAX_ROWS / T:.3g} Hz")
+    return int(rows)
 
 
 class SingularPlanError(ValueError):
@@ -284,7 +299,9 @@ class Plan:
 
         Columns: ``t, x, y, theta, dx, dy, dtheta, xi, eta, rho``; with an ``arm``
         also its joint positions ``q1..qn``, speeds ``dq1..dqn`` and the nominal
-        torques of its active joints ``tau1..tau(n-1)``. SI units, radians.
+        torques of its active joints ``tau1..tau(n-1)``. SI units, radians.  The file is
+        written to a temporary file beside ``path`` and renamed over it (:func:`util.files.atomic_write`):
+        a write that fails or is interrupted leaves ``path`` as it was and no partial file.
 
         Parameters
         ----------
@@ -299,11 +316,7 @@ class Plan:
             Number of rows written.
         """
         rate = positive("rate", rate, "samples per second")
-        rows = math.floor(self.T * rate + 1e-9) + 1.0 if self.T * rate < 1e8 else math.inf
-        if rows > 10_000_000:
-            raise ValueError(f"rate {rate:g} Hz over T = {self.T:g} s gives more than 10^7 rows "
-                             f"({self.T * rate:.3g}); choose a rate <= {1e7 / self.T:.3g} Hz")
-        n = int(rows)
+        n = csv_rows(self.T, rate)
         t = np.arange(n) / rate
         if t[-1] < self.T - 1e-12:
             t = np.append(t, self.T)
@@ -324,8 +337,8 @@ class Plan:
             names += [f"q{i}" for i in range(1, n + 1)] + [f"dq{i}" for i in range(1, n + 1)]
             names += [f"tau{i}" for i in range(1, tau.shape[1] + 1)]
             cols += [*q.T, *dq.T, *tau.T]
-        np.savetxt(path, np.column_stack(cols), delimiter=",", header=",".join(names), comments="",
-                   fmt="%.12g")
+        with atomic_write(path) as fh:      # whole or not at all: a failed or interrupted write keeps the old file
+            np.savetxt(fh, np.column_stack(cols), delimiter=",", header=",".join(names), comments="", fmt="%.12g")
         return t.size
 
     def rho_extrema(self):
