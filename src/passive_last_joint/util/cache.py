@@ -242,8 +242,8 @@ def _write_source(path, key, text):
     return _write(path, f"{_SOURCE_HEADER}{key} sha256 {hashlib.sha256(body).hexdigest()}\n".encode() + body)
 
 
-def lambdify(args, exprs, **options):
-    """``sympy.lambdify(args, exprs, **options)`` under the build lock.
+def lambdify(args, exprs, *more, **options):
+    """``sympy.lambdify(args, exprs, *more, **options)`` under the build lock.
 
     SymPy fills its per-module namespaces (``"math"``, ``"numpy"``) in place on first use, and a
     thread that lambdifies meanwhile gets a namespace with a few of its names (then a NameError).
@@ -252,7 +252,7 @@ def lambdify(args, exprs, **options):
     import sympy as sp
 
     with _BUILD_LOCK:
-        return sp.lambdify(args, exprs, **options)
+        return sp.lambdify(args, exprs, *more, **options)
 
 
 #: Python builtins that lambdified code may name (the generated code of this package names none).

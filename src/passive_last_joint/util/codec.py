@@ -101,7 +101,8 @@ def _sympy_node(v, enc):
     if isinstance(v, sp.Rational):              # Integer, Zero, One, Half, ... too
         return {"t": "sympy.rational", "v": [int(v.p), int(v.q)]}
     if type(v) is sp.Symbol:
-        assumptions = sorted(v.assumptions0.items())
+        # the assumptions it was made with (SymPy >= 1.12), so that it prints the same; else all of them
+        assumptions = sorted(getattr(v, "_assumptions_orig", v.assumptions0).items())
         if not all(type(a) is str and type(b) is bool for a, b in assumptions):
             return None
         return {"t": "sympy.symbol", "name": v.name, "v": [[a, b] for a, b in assumptions]}
