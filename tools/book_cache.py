@@ -16,8 +16,9 @@ build would double the slowest part of both.  This script instead
 3. stores the result in a jupyter-cache, keyed by myst-nb's own hash of the notebook, and
 4. writes a copy of ``_config.yml`` that builds from that cache (``execute_notebooks: cache``).
 
-A chapter with no executed twin, or whose code differs, is not cached: the build executes
-it as usual, so a missing entry costs time, never correctness.  Nothing is cached when the
+A chapter with no executed twin, or whose code differs, or whose twin cannot be read (cut off,
+not a notebook), is not cached: the build executes it as usual, so a missing or bad entry costs
+time, never correctness, and one bad notebook does not stop the others.  Nothing is cached when the
 sources the chapters run on (``src/``, ``book/``, the benchmark results the Performance page
 reads, the pins) changed after nbmake ran: ``convert`` records them before the run.
 ``jupyter-book build`` with the repository's own ``_config.yml`` uses none of this: it
@@ -67,9 +68,13 @@ def prime(executed_dir, cache_dir, book_dir=ROOT / "book"):
         twin = executed_dir / "book" / (md.stem + ".ipynb")
         if not twin.exists():
             continue
-        nb = _myst_notebook(md)
-        done = nbformat.read(str(twin), as_version=4)
-        mine, theirs = _code_cells(nb), _code_cells(done)
+        try:
+            nb = _myst_notebook(md)
+            done = nbformat.read(str(twin), as_version=4)
+            mine, theirs = _code_cells(nb), _code_cells(done)
+        except Exception as exc:       # a cut-off or unreadable twin: the build executes the chapter itself
+            skipped.append(f"{md.name} (its executed twin cannot be read: {type(exc).__name__})")
+            continue
         if len(mine) != len(theirs) or any(a.source != b.source for a, b in zip(mine, theirs)):
             skipped.append(f"{md.name} (code differs from {twin})")
             continue

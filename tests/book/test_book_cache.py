@@ -87,3 +87,16 @@ def test_an_execution_with_an_error_is_not_reused(book_cache, tmp_path, capsys):
     twin.write_text(json.dumps(nb))
     assert _prime(book_cache, out, tmp_path) is None
     assert "error" in capsys.readouterr().out
+
+
+def test_one_unreadable_execution_does_not_stop_the_others(book_cache, tmp_path, capsys):
+    out = tmp_path / "nbmake"
+    _fake_execution(book_cache, out)
+    others = sorted(p for p in (out / "book").glob("*.ipynb") if p.stem != CHAPTER)
+    bad, *rest = others
+    for p in rest:
+        p.unlink()
+    bad.write_bytes(bad.read_bytes()[: bad.stat().st_size // 2])     # cut off, as by a killed nbmake
+    assert _prime(book_cache, out, tmp_path) is not None            # the good chapter is still reused
+    printed = capsys.readouterr().out
+    assert f"{bad.stem}.md (its executed twin cannot be read" in printed and "1 chapter(s) from nbmake" in printed
