@@ -425,3 +425,24 @@ def test_parallel_processes_compute_once(tmp_path):
     outs = [p.communicate(timeout=60)[0].strip() for p in procs]
     assert outs == ["42", "42"]
     assert log.read_text().count("computed") == 1
+
+
+def test_without_the_variable_generated_modules_live_in_a_folder_removed_at_exit(tmp_path):
+    """No /tmp/passive-last-joint-* folder is left per process (nor removed by a forked child's exit)."""
+    code = (
+        "import os, sys\n"
+        "from passive_last_joint.util import cache\n"
+        "m = cache.generated_module('numba', 'kernel_x', 'VALUE = 6 * 7\\n', 'plj_test_exit')\n"
+        "folder = os.path.dirname(m.__file__)\n"
+        "pid = os.fork()\n"
+        "if pid == 0:\n"
+        "    sys.exit(0)          # a child that exits normally runs the parent's atexit handlers\n"
+        "os.waitpid(pid, 0)\n"
+        "print(m.VALUE, folder, os.path.isdir(folder), oct(os.stat(os.path.dirname(folder)).st_mode & 0o777))\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k != _cache.ENV}
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
+    assert r.returncode == 0, r.stderr
+    value, folder, alive_after_fork, mode = r.stdout.split()
+    assert value == "42" and alive_after_fork == "True" and mode == "0o700"
+    assert not os.path.exists(folder)
