@@ -93,18 +93,20 @@ def test_a_corrupt_entry_is_recomputed_and_rewritten_with_one_line(counted, monk
     assert _equal(square(6), {"x": 6, "square": 36, "array": np.arange(6.0) ** 2}) and calls == [6, 6, 6, 6]
 
 
-def test_a_changed_array_byte_is_caught_by_the_checksum(counted, monkeypatch, tmp_path):
-    """Inside the npz the archive stays valid (stored members, no CRC check of ours): the checksum catches it."""
+def test_a_consistently_rewritten_member_is_caught_by_the_checksum(counted, monkeypatch, tmp_path):
+    """Random damage inside the archive already fails zip's CRC-32; a member rewritten whole (a valid archive,
+    CRCs right, as a tool or a partial update would leave it) is caught by the entry's own checksum."""
     square, calls = counted
     monkeypatch.setenv(_cache.ENV, str(tmp_path))
     square(7)
     (entry,) = tmp_path.glob("*.npz")
-    data = bytearray(entry.read_bytes())
-    raw = (np.arange(7.0) ** 2).tobytes()
-    at = bytes(data).index(raw) + 9                     # a byte of 9.0 = 3 ** 2
-    data[at] ^= 0x10
-    entry.write_bytes(bytes(data))
-    assert square(7)["array"].tobytes() == raw
+    with np.load(entry, allow_pickle=False) as z:
+        members = {name: z[name] for name in z.files}
+    (name,) = [n for n, a in members.items() if a.dtype == float]
+    members[name] = members[name] + 1.0
+    with open(entry, "wb") as fh:
+        np.savez(fh, allow_pickle=False, **members)
+    assert square(7)["array"].tobytes() == (np.arange(7.0) ** 2).tobytes()
     assert calls == [7, 7]
 
 
