@@ -448,3 +448,26 @@ def test_without_the_variable_generated_modules_live_in_a_folder_removed_at_exit
     value, folder, alive_after_fork, mode = r.stdout.split()
     assert value == "42" and alive_after_fork == "True" and mode == "0o700"
     assert not os.path.exists(folder)
+
+
+@pytest.mark.parametrize("node", [
+    {"t": "object", "cls": "os:system", "v": []},
+    {"t": "dataclass", "cls": "subprocess:CompletedProcess", "v": []},
+    {"t": "namedtuple", "cls": "passive_last_joint.util.codec:__builtins__", "v": []},
+    {"t": "object", "cls": "passive_last_joint.planning.plan:LinkState", "v": []},     # a dataclass, not storable
+    {"t": "sympy.expr", "f": "sympify", "v": ["__import__('os')"]},
+])
+def test_an_entry_naming_anything_else_is_refused_when_read(node):
+    """Even a well-formed entry with a right checksum only rebuilds the package's own classes and SymPy's math."""
+    import io
+    import json as _json
+
+    from passive_last_joint.util import codec
+
+    tree = _json.dumps({"format": codec.FORMAT, "key": "k", "value": node}).encode()
+    members = {"tree": np.frombuffer(tree, dtype=np.uint8)}
+    members["sha256"] = np.frombuffer(codec._digest(members).encode(), dtype=np.uint8)
+    buf = io.BytesIO()
+    np.savez(buf, **members)
+    with pytest.raises(codec.CorruptEntry):
+        codec.decode(buf.getvalue(), "k")

@@ -5,7 +5,7 @@
 :func:`util.cache.lambdified_source` gives them (the same text ``lambdify`` generated, keyed like
 it), each under ``numba.njit(cache=True)``, then a kernel's source (plain Python over float
 arrays, e.g. :mod:`simulation.batch_kernel`).  The file is named by a hash of its text, so numba's
-on-disk cache of its compiled code (``__pycache__`` beside it) is as stale as the text: the first
+on-disk cache of its compiled code (``numba-cache`` beside it) is as stale as the text: the first
 process compiles (tens of seconds), every later one loads.  It lives under
 ``$PASSIVE_LAST_JOINT_CACHE/numba``, verified against its content hash before it is imported, with
 numba's cache beside it (:func:`util.cache.generated_module`); without that variable, in a private

@@ -4,7 +4,9 @@ Nothing here knows about robots or the paper; every other subpackage may use it.
 
 - :mod:`.checks`: validators whose one-line ``ValueError`` names the argument;
 - :mod:`.arrays`: evaluating generated functions on long inputs block by block;
-- :mod:`.cache`: :func:`disk_cached` studies and :func:`lambdified` generated code on disk.
+- :mod:`.cache`: :func:`disk_cached` studies and :func:`lambdified` generated code on disk, private and verified;
+- :mod:`.codec`: the cache's data format (plain data and arrays, no pickle);
+- :mod:`.files`: :func:`atomic_write`, a file whole or not at all.
 """
 
 from .arrays import evaluate_blocked
