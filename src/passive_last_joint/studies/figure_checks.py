@@ -13,12 +13,12 @@ import math
 from functools import lru_cache
 
 import numpy as np
-import sympy as sp
 from scipy.integrate import solve_ivp
 
 from .. import paper
 from ..derivation import linearization as S
 from ..maps import flat as F
+from ..util.cache import lambdify
 from . import gravity as gc
 from . import zero_gravity as zg
 
@@ -28,7 +28,7 @@ __all__ = ["controller_loop", "printed_controller_loops", "inverse_dynamics_agre
 
 @lru_cache(maxsize=None)
 def _model12():
-    return sp.lambdify((S.theta, S.ax, S.ay, S.g0, S.K), S.reduced_model()[2], "math")
+    return lambdify((S.theta, S.ax, S.ay, S.g0, S.K), S.reduced_model()[2], "math")
 
 
 @lru_cache(maxsize=None)
