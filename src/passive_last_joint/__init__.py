@@ -26,6 +26,11 @@ def __getattr__(name):
     # The simulations pull in scipy.integrate: load them on first use, keep `import` light.
     if name in _LAZY:
         from . import simulation
+        if name == "simulate_tracking":
+            try:                      # registers engine="mujoco" (engines sits above simulation)
+                from . import engines  # noqa: F401
+            except ImportError:       # pragma: no cover - MuJoCo not installed
+                pass
         return getattr(simulation, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 

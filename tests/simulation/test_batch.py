@@ -195,4 +195,4 @@ def test_bad_shapes_and_memory(monkeypatch):
     monkeypatch.setattr(bt, "_available_memory", lambda: 2**20)
     with pytest.raises(ValueError, match=r"need 0\.\d+ GiB"):
         plj.simulate_tracking_batch(arm, plan, **start, plants=[arm] * 100, t_eval=np.linspace(0, 10, 1001))
-    assert bt.batch_memory(10_000, 201) == 10_000 * 201 * 160
+    assert bt.batch_memory(10_000, 201) == 10_000 * 201 * 216      # 27 doubles: 11 kernel, 9 outputs (cp, cp_error, cp_model, pose_error), 7 temporaries

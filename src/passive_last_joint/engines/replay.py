@@ -15,9 +15,9 @@ import math
 import mujoco
 import numpy as np
 
-from ..simulation.integrate import initial_state_on_plan, joint_vector
+from ..simulation.checks import joint_vector
 from ..simulation.open_loop import open_loop_result
-from ..simulation.reference import nominal_torque_function
+from ..simulation.reference import initial_state_on_plan, nominal_torque_function
 from .model import TIMESTEP, check_arm3r, engine_warnings, mujoco_model, substeps, unstable
 
 __all__ = ["simulate_open_loop_mujoco"]

@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import os
 import threading
-from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
@@ -29,67 +28,24 @@ import numpy as np
 
 from ..robots import Arm3R
 from ..tracking.law import tracking_gains
-from ..util.checks import check_tolerances, one_of
-from .integrate import centre_of_percussion, check_rho_min, output_times
+from ..util.checks import one_of
+from . import defaults as D
+from .checks import check_elbow_start, check_plant, check_settings, check_start, output_times
 from .reference import plan_arrays
+from .result import STATUSES, SimulationResult, stop_message
+from .truth import outputs, planned_outputs
 
 __all__ = ["BatchResult", "STATUSES", "simulate_tracking_batch", "batch_memory", "compiled_kernel"]
 
-#: Status words by code (those of :attr:`SimulationResult.status`).
-STATUSES = ("completed", "singular", "elbow singular", "diverged", "stalled")
 #: Bytes per run and output time: the kernel's arrays (11 doubles; q, dq, xi, eta, rho, tau are views of
-#: them), the CP error (2) and the temporaries of the forward kinematics (7): 160 B, so 10^4 runs x 201
-#: output times take 0.32 GB.
-BYTES_PER_SAMPLE = 8 * (11 + 2 + 7)
+#: them), the plant's CP, its error, the model's CP and the pose error (9), and the temporaries of the
+#: forward kinematics (7): 216 B, so 10^4 runs x 201 output times take 0.43 GB.
+BYTES_PER_SAMPLE = 8 * (11 + 9 + 7)
 #: numba's default threading layer (workqueue) must not be entered by two threads at once (a Dask worker
 #: with several threads, say): one batch at a time per process.
 _KERNEL_LOCK = threading.Lock()
-
-
-@dataclass(frozen=True)
-class BatchResult:
-    """N closed-loop runs on common output times ``t`` (nt,).
-
-    Attributes
-    ----------
-    t : (nt,)
-    status : (N,) str
-        ``"completed"``, ``"singular"``, ``"elbow singular"``, ``"diverged"`` or ``"stalled"``.
-    q, dq : (N, nt, 3)
-    xi, eta, rho : (N, nt)
-    tau : (N, nt, 2)
-        Applied (clipped) torques.
-    cp_error : (N, nt, 2)
-        Desired minus actual centre of percussion (with the controller's kinematics, as
-        :attr:`SimulationResult.cp_error`).
-    min_abs_rho : (N,)
-        Smallest |rho| over the output times and the stop.
-    stop_time : (N,)
-        When the run stopped (``T`` for a completed run); rows after it hold the values at the stop.
-    nfev : (N,) int
-        Right-hand-side evaluations (the numpy engine: those of the common steps).
-    """
-
-    t: np.ndarray
-    status: np.ndarray
-    q: np.ndarray
-    dq: np.ndarray
-    xi: np.ndarray
-    eta: np.ndarray
-    rho: np.ndarray
-    tau: np.ndarray
-    cp_error: np.ndarray
-    min_abs_rho: np.ndarray
-    stop_time: np.ndarray
-    nfev: np.ndarray
-
-    @property
-    def completed(self):
-        """(N,) bool: the runs that reached the final time."""
-        return self.status == "completed"
-
-    def __len__(self):
-        return self.status.shape[0]
+#: A batch is a :class:`SimulationResult` with a leading run axis.
+BatchResult = SimulationResult
 
 
 def batch_memory(n_runs, n_times):
@@ -114,7 +70,10 @@ def compiled_kernel():
 
 def _per_run(name, value, n, width):
     """``value`` broadcast to (n, width) finite floats, or a one-line ValueError."""
-    a = np.asarray(value, dtype=float)
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number or an array of numbers (one per run)") from None
     shapes = [(width,), (n, width)] if width > 1 else [(), (n,)]
     if a.shape not in shapes:
         raise ValueError(f"{name} must have shape {' or '.join(map(str, shapes))} (one per run), got {a.shape}")
@@ -123,18 +82,20 @@ def _per_run(name, value, n, width):
     return np.broadcast_to(a.reshape(-1, width) if width > 1 else a.reshape(-1, 1), (n, width)).astype(float)
 
 
-def _check_plants(plants):
+def _check_plants(arm, plants):
+    """The plants' parameters (n, 7); each plant an :class:`robots.Arm3R` (the model's kind), or one line."""
     if isinstance(plants, Arm3R) or not hasattr(plants, "__len__"):
         raise ValueError("plants must be a sequence of Arm3R (one true plant per run)")
     if len(plants) == 0:
         raise ValueError("plants is empty: give at least one Arm3R")
-    bad = [type(p).__name__ for p in plants if not isinstance(p, Arm3R)]
-    if bad:
-        raise ValueError(f"plants must all be Arm3R, got {bad[0]}")
+    for p in plants:
+        if not isinstance(p, Arm3R):
+            raise ValueError(f"plants must all be Arm3R (the model's kind), got {type(p).__name__}")
+        check_plant(arm, p, "plants")
     return np.array([(*p.lengths, *p.masses, p.g0) for p in plants], dtype=float)
 
 
-def _noise_arrays(noise, n):
+def _noise_arrays(noise, n, T):
     """Per-run spline coefficients (n, 4, intervals, 6) and ``(T, hold)`` (n, 2); zeros without noise."""
     if noise is None:
         return np.zeros((n, 4, 1, 6)), np.zeros((n, 2))
@@ -145,6 +106,9 @@ def _noise_arrays(noise, n):
     if not all(isinstance(x, SensorNoise) and x.hold == "spline" for x in noise):
         raise ValueError("measurement_noise must hold SensorNoise(..., hold='spline') only (a zero-order hold "
                          "needs a capped step: use simulate_tracking)")
+    short = [x.T for x in noise if not x.T >= T * (1 - 1e-12)]
+    if short:
+        raise ValueError(f"measurement_noise covers [0, {short[0]:g}] s only, shorter than the plan's T = {T:g} s")
     shapes = {x.spline_coefficients().shape for x in noise}
     if len(shapes) != 1:
         raise ValueError("measurement_noise: every SensorNoise needs the same rate and horizon")
@@ -152,9 +116,9 @@ def _noise_arrays(noise, n):
             np.array([(x.T, 1.0 / x.rate) for x in noise], dtype=float))
 
 
-def simulate_tracking_batch(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=(-2, -2, -2, -2), plants,
-                            t_eval=None, rtol=1e-7, atol=1e-7, torque_limit=None, rho_min=1e-6, blowup=1e6,
-                            max_nfev=50_000, measurement_noise=None, engine="numba"):
+def simulate_tracking_batch(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=D.POLES, plants,
+                            t_eval=None, rtol=D.BATCH_RTOL, atol=D.BATCH_ATOL, torque_limit=None, rho_min=D.RHO_MIN,
+                            blowup=D.BLOWUP, max_nfev=D.MAX_NFEV, measurement_noise=None, engine="numba"):
     """N closed loops of :func:`simulate_tracking` at once: the controller built on ``arm``, the plants ``plants``.
 
     Parameters
@@ -170,9 +134,10 @@ def simulate_tracking_batch(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=(-2
     plants : sequence of N Arm3R
         The true plants.
     t_eval : array_like, optional
-        Output times (default: 201 points on [0, T]).
+        Output times (default: :data:`defaults.BATCH_OUTPUT_POINTS` on [0, T]).
     rtol, atol : float
-        As for ``simulate_tracking(method="RK45")`` (the same controller of the same pair).
+        As for ``simulate_tracking(method="RK45")`` (the same controller of the same pair);
+        default :data:`defaults.BATCH_RTOL`.
     torque_limit : float, pair, or array_like (N, 2), optional
         Actuator limits (clipped torques), one for all runs or one pair per run.
     rho_min, blowup, max_nfev :
@@ -185,25 +150,27 @@ def simulate_tracking_batch(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=(-2
 
     Returns
     -------
-    BatchResult
+    SimulationResult
+        With a leading run axis: ``status`` (N,), ``q`` (N, nt, 3), ..., ``cp`` (the plants' CPs),
+        ``cp_error``, ``pose_error``, ``cp_model``; a run that stopped holds its state at the stop
+        in the later rows.  ``result.run(k)`` is run ``k`` as a single run.
 
     Raises
     ------
     ValueError
         On empty or non-Arm3R plants, a plan for another ``K`` or ``g0``, shapes that do not
-        match the number of plants, a start with |rho| < ``rho_min``, or arrays that would not
-        fit in the available memory.
+        match the number of plants, a start with |rho| < ``rho_min`` or on the elbow singularity,
+        or arrays that would not fit in the available memory.
     """
     if not isinstance(arm, Arm3R):
         raise ValueError(f"arm must be an Arm3R (the generated closed loop), got {type(arm).__name__}")
     one_of("engine", engine, ("numba", "numpy"))
-    check_tolerances(rtol, atol)
-    check_rho_min(rho_min)
+    rtol, atol, rho_min, blowup, max_nfev = check_settings(rtol, atol, rho_min, blowup, max_nfev)
     arm.check_plan(plan)
-    plant_params = _check_plants(plants)
+    plant_params = _check_plants(arm, plants)
     n = plant_params.shape[0]
-    t_out = output_times(plan, t_eval, 201)
-    noise_c, noise_h = _noise_arrays(measurement_noise, n)
+    t_out = output_times(plan, t_eval, D.BATCH_OUTPUT_POINTS)
+    noise_c, noise_h = _noise_arrays(measurement_noise, n, plan.T)
     need, have = batch_memory(n, t_out.size) + noise_c.nbytes, _available_memory()
     if need > have:
         raise ValueError(f"{n} runs x {t_out.size} output times need {need / 2**30:.2f} GiB, "
@@ -214,19 +181,22 @@ def simulate_tracking_batch(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=(-2
     if torque_limit is None:
         limits = np.full((n, 2), np.inf)
     else:
-        limits = _per_run("torque_limit", np.broadcast_to(torque_limit, (2,)) if np.ndim(torque_limit) == 0
-                          else torque_limit, n, 2)
+        try:
+            given = np.broadcast_to(torque_limit, (2,)) if np.ndim(torque_limit) == 0 else torque_limit
+        except (TypeError, ValueError):
+            given = np.nan
+        limits = _per_run("torque_limit", given, n, 2)
         if not np.all(limits > 0):
             raise ValueError(f"torque_limit must be positive, got {torque_limit!r}")
     z0 = np.concatenate([q0, dq0, xi0[:, None], eta0[:, None]], axis=1)
     rho0 = z0[:, 6] + plan.g0 * np.sin(z0[:, :3].sum(axis=1))
-    if np.any(np.abs(rho0) < rho_min):
-        k = int(np.argmax(np.abs(rho0) < rho_min))
-        raise ValueError(f"run {k}: xi0 gives rho = xi0 + g0 sin(theta0) = {rho0[k]:.3g} at t = 0: the controller is "
-                         "singular there; choose xi0 with |rho| > rho_min")
-    ctrl = np.array([*tracking_gains(poles).tolist(), plan.K, *arm.lengths, *arm.masses, arm.g0], dtype=float)
-    knots, D, starts, durations = plan_arrays(plan)
-    args = (z0, t_out, knots, D, starts, durations, float(plan.T), ctrl, plant_params, limits, noise_c, noise_h,
+    for k in range(n):
+        check_start(rho0[k], rho_min, run=k if n > 1 else None)
+        check_elbow_start(np.sin(q0[k, 1]), "sin q2", run=k if n > 1 else None)
+    gains = tracking_gains(poles)
+    ctrl = np.array([*gains.tolist(), plan.K, *arm.lengths, *arm.masses, arm.g0], dtype=float)
+    knots, Dm, starts, durations = plan_arrays(plan)
+    args = (z0, t_out, knots, Dm, starts, durations, float(plan.T), ctrl, plant_params, limits, noise_c, noise_h,
             float(rtol), float(atol), float(rho_min), float(plan.g0), float(blowup), int(max_nfev), np.sign(rho0))
     zs = np.empty((n, t_out.size, 8))
     taus = np.empty((n, t_out.size, 2))
@@ -242,18 +212,34 @@ def simulate_tracking_batch(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=(-2
         from .batch_numpy import run_batch
 
         run_batch(*args, zs, taus, rhos, code, stop, nfev)
+    undefined = ~np.isfinite(taus)
+    if undefined.any():          # the stop of a diverged run, where the controller has no finite value
+        diverged = code == STATUSES.index("diverged")
+        if not np.all(diverged[np.flatnonzero(undefined.any(axis=(1, 2)))]):
+            raise RuntimeError("simulate_tracking_batch produced a non-finite tau in a run that did not diverge")
+        taus[undefined] = 0.0
     q = zs[:, :, :3]
-    cp_error = centre_of_percussion(arm, q)
-    np.subtract(plan.flat(np.clip(t_out, 0, plan.T), 0)[:, 0][None], cp_error, out=cp_error)
+    # the planned outputs at the output times, and for the frozen rows of a stopped run at its stop
+    cp_plan, pose_plan = planned_outputs(plan, t_out)
+    cp_plan, pose_plan = np.repeat(cp_plan[None], n, axis=0), np.repeat(pose_plan[None], n, axis=0)
     stopped = np.flatnonzero(code != 0)
-    if stopped.size:               # frozen rows: the CP error at the stop (the desired CP of the stop time)
-        at_stop = plan.flat(np.clip(stop[stopped], 0, plan.T), 0)[:, 0] - centre_of_percussion(arm, zs[stopped, -1, :3])
-        for r, e, ts in zip(stopped, at_stop, stop[stopped]):
-            cp_error[r, t_out > ts] = e
-    result = BatchResult(t=t_out, status=np.array(STATUSES)[code], q=q, dq=zs[:, :, 3:6], xi=zs[:, :, 6],
-                         eta=zs[:, :, 7], rho=rhos, tau=taus, cp_error=cp_error,
-                         min_abs_rho=np.abs(rhos).min(axis=1), stop_time=stop, nfev=nfev)
-    for name in ("q", "dq", "xi", "eta", "rho", "tau", "cp_error"):
+    if stopped.size:
+        cp_stop, pose_stop = planned_outputs(plan, stop[stopped])
+        for r, c, ps, ts in zip(stopped, cp_stop, pose_stop, stop[stopped]):
+            cp_plan[r, t_out > ts], pose_plan[r, t_out > ts] = c, ps
+    out = _plant_outputs(arm, plants, q, (cp_plan, pose_plan))
+    status = np.array(STATUSES)[code]
+    result = SimulationResult(t=t_out, status=status, q=q, dq=zs[:, :, 3:6], xi=zs[:, :, 6], eta=zs[:, :, 7],
+                              rho=rhos, tau=taus, min_abs_rho=np.abs(rhos).min(axis=1), stop_time=stop,
+                              message=np.array([stop_message(s_, ts) for s_, ts in zip(status, stop)]), nfev=nfev,
+                              extra={"gains": gains}, **out)
+    for name in ("q", "dq", "xi", "eta", "rho", "tau", "cp", "cp_error", "pose_error"):
         if not np.all(np.isfinite(getattr(result, name))):       # never NaN: a failure of ours, say so
             raise RuntimeError(f"simulate_tracking_batch produced a non-finite {name}")
     return result
+
+
+def _plant_outputs(arm, plants, q, planned):
+    """:func:`truth.outputs` per run (each plant its own kinematics and K), stacked on the run axis."""
+    rows = [outputs(arm, p, q[k], (planned[0][k], planned[1][k])) for k, p in enumerate(plants)]
+    return {key: np.stack([r[key] for r in rows]) for key in rows[0]}

@@ -6,7 +6,7 @@ compiles it with ``cache=True``; imported as it is, the same functions run as pl
 math-lambdified closed loop (slow, but the very same algorithm).
 
 Each run is integrated as ``scipy.integrate.solve_ivp(method="RK45")`` inside
-:func:`simulation.integrate.integrate_phases` integrates it, step for step: the same tableau
+:func:`simulation.phases.integrate_phases` integrates it, step for step: the same tableau
 (Dormand & Prince 1980, Shampine's dense output), the same error norm (RMS over the state of
 ``err / (atol + rtol max(|y|, |y_new|))``, a step accepted when it is below 1), the same step
 control (safety 0.9, factors in [0.2, 10], no growth right after a rejection, the minimum step
@@ -15,7 +15,11 @@ the plan from the dense output there, the same terminal events (located on the d
 4 eps) and the same evaluation budget.  The tolerances therefore mean what they mean for
 ``simulate_tracking(method="RK45")``, and the tests compare the two run by run.
 
-Status codes: 0 completed, 1 singular, 2 elbow singular, 3 diverged, 4 stalled.
+Status codes: 0 completed, 1 singular, 2 elbow singular, 3 diverged, 4 stalled (the order of
+:data:`simulation.result.STATUSES`).  The kernel cannot spin: a state, slope or step that is not finite
+ends the run with ``diverged`` (a NaN compares false with everything, so every test of a step is
+written to fail on NaN), and the evaluation budget is counted inside the retry loop of rejected
+steps too.
 """
 
 import math
@@ -115,7 +119,7 @@ def rhs(t, z, D, starts, durations, T, c, p, limit, nc, nh, yd, f, tau):
 
 @kernel
 def event_values(z, sign0, rho_min, g0, blowup, g):
-    """The terminal events of :func:`simulation.integrate.stop_events` (singular, elbow, diverged) into ``g``."""
+    """The terminal events of :func:`simulation.phases.stop_events` (singular, elbow, diverged) into ``g``."""
     g[0] = sign0 * (z[6] + g0 * math.sin(z[0] + z[1] + z[2])) - rho_min
     g[1] = abs(math.sin(z[1])) - ELBOW
     m = 0.0
@@ -174,6 +178,21 @@ def store(j, tt, y, D, starts, durations, T, c, p, limit, nc, nh, yd, f, tau, zs
 
 
 @kernel
+def finite_vector(v):
+    for x in v:
+        if not math.isfinite(x):
+            return False
+    return True
+
+
+@kernel
+def freeze(j, t, z, D, starts, durations, T, c, p, limit, nc, nh, yd, f, tau, zs, taus, rhos):
+    """Every output row from ``j`` on holds the state ``z`` at the stop ``t``."""
+    for jj in range(j, zs.shape[0]):
+        store(jj, t, z, D, starts, durations, T, c, p, limit, nc, nh, yd, f, tau, zs, taus, rhos)
+
+
+@kernel
 def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, nc, nh, rtol, atol, rho_min, g0, blowup, max_nfev,
             sign0, zs, taus, rhos):
     """One closed loop from ``z0``; fills the output rows; returns ``(status, stop time, evaluations)``."""
@@ -200,6 +219,9 @@ def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, nc, nh, rtol
         last = ph == n_phases - 1
         rhs(a, z, D, starts, durations, T, c, p, limit, nc, nh, yd, f, tau)
         nfev += 1
+        if not finite_vector(f):          # a slope that is not finite at the start: nothing to integrate
+            freeze(j, a, z, D, starts, durations, T, c, p, limit, nc, nh, yd, y, tau, zs, taus, rhos)
+            return 3, a, nfev
         # initial step (scipy.integrate._ivp.common.select_initial_step, error order 4)
         interval = abs(b - a)
         for i in range(n):
@@ -222,6 +244,8 @@ def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, nc, nh, rtol
         else:
             h1 = (0.01 / max(d1, d2)) ** (1 / 5)
         h_abs = min(100 * h0, h1, interval)
+        if not h_abs > 0:                 # NaN (a slope that is not finite at a + h0) or zero
+            h_abs = 1e-6 * interval
         event_values(z, sign0, rho_min, g0, blowup, g_old)
         t = a
         t_prev = a
@@ -232,10 +256,12 @@ def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, nc, nh, rtol
                 h_abs = min_step
             rejected = False
             while True:
-                if h_abs < min_step:       # scipy's "step size too small": the integrator failed
-                    for jj in range(j, nt):
-                        store(jj, t, z, D, starts, durations, T, c, p, limit, nc, nh, yd, y, tau, zs, taus, rhos)
+                if not h_abs >= min_step:   # scipy's "step size too small" (or a NaN step): the integrator failed
+                    freeze(j, t, z, D, starts, durations, T, c, p, limit, nc, nh, yd, y, tau, zs, taus, rhos)
                     return 3, t, nfev
+                if nfev > max_nfev:         # the budget, also while steps are rejected
+                    freeze(j, t, z, D, starts, durations, T, c, p, limit, nc, nh, yd, y, tau, zs, taus, rhos)
+                    return 4, t, nfev
                 t_new = t + h_abs
                 if t_new - b > 0:
                     t_new = b

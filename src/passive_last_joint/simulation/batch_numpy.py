@@ -4,7 +4,9 @@ All active runs take one common step; the largest of their error norms (each the
 ``simulate_tracking(method="RK45")``) controls it, so every run meets its tolerance at least as
 well as alone.  Initial step: the smallest of the runs'.  Events per run, located on the dense
 output by bisection; a run with a terminal event freezes and leaves the active set.  The
-evaluation budget counts the common steps' evaluations.  Same arguments and output arrays as
+evaluation budget counts the common steps' evaluations, rejected steps included.  A run whose slope is
+not finite at a phase's start freezes there as ``diverged``; a step that is not finite fails the
+runs still active (as the kernel's "step size too small").  Same arguments and output arrays as
 :func:`simulation.batch_kernel.run_batch` (the compiled engine, which the tests compare with this).
 """
 
@@ -105,19 +107,29 @@ def run_batch(z0, t_out, knots, D, starts, durations, T, ctrl, plants, limits, n
         last = ph == n_phases - 1
         if active.size == 0:
             break
-        f, _, _ = loop(a, Z, active)
+        with np.errstate(all="ignore"):
+            f, _, _ = loop(a, Z, active)
         count += 1
+        bad = ~np.all(np.isfinite(f), axis=1)
+        if bad.any():                   # nothing to integrate from a state whose slope is not finite
+            freeze(active[bad], np.full(bad.sum(), a), Z[bad], 3)
+            active, Z, f = active[~bad], Z[~bad], f[~bad]
+            if active.size == 0:
+                break
         scale = atol + np.abs(Z) * rtol
         d0, d1 = _rms(Z / scale), _rms(f / scale)
         h0 = np.where((d0 < 1e-5) | (d1 < 1e-5), 1e-6, 0.01 * d0 / np.where(d1 > 0, d1, 1.0))
         h0 = float(min(h0.min(), abs(b - a)))
-        f1, _, _ = loop(a + h0, Z + h0 * f, active)
+        with np.errstate(all="ignore"):
+            f1, _, _ = loop(a + h0, Z + h0 * f, active)
+            d2 = _rms((f1 - f) / scale) / h0
         count += 1
-        d2 = _rms((f1 - f) / scale) / h0
         dmax = np.maximum(d1, d2)
         h1 = np.where((d1 <= 1e-15) & (d2 <= 1e-15), max(1e-6, h0 * 1e-3),
                       (0.01 / np.where(dmax > 0, dmax, 1)) ** 0.2)
         h_abs = float(min(100 * h0, h1.min(), abs(b - a)))
+        if not h_abs > 0:              # NaN (a slope that is not finite at a + h0)
+            h_abs = 1e-6 * abs(b - a)
         g_old = _events(Z, sign0[active], rho_min, g0, blowup)
         t = a
         while t < b and active.size:
@@ -125,8 +137,12 @@ def run_batch(z0, t_out, knots, D, starts, durations, T, ctrl, plants, limits, n
             h_abs = max(h_abs, min_step)
             rejected = False
             while True:
-                if h_abs < min_step:
+                if not h_abs >= min_step:
                     freeze(active, np.full(active.size, t), Z, 3)
+                    active = active[:0]
+                    break
+                if count > max_nfev:           # the budget, also while steps are rejected
+                    freeze(active, np.full(active.size, t), Z, 4)
                     active = active[:0]
                     break
                 t_new = min(t + h_abs, b)
@@ -134,10 +150,11 @@ def run_batch(z0, t_out, knots, D, starts, durations, T, ctrl, plants, limits, n
                 h_abs = abs(h)
                 K = np.empty((7, active.size, 8))
                 K[0] = f
-                for s in range(1, 6):
-                    K[s], _, _ = loop(t + RK_C[s] * h, Z + np.tensordot(RK_A[s, :s], K[:s], axes=1) * h, active)
-                Y_new = Z + h * np.tensordot(RK_B, K[:6], axes=1)
-                K[6], _, _ = loop(t + h, Y_new, active)
+                with np.errstate(all="ignore"):
+                    for s in range(1, 6):
+                        K[s], _, _ = loop(t + RK_C[s] * h, Z + np.tensordot(RK_A[s, :s], K[:s], axes=1) * h, active)
+                    Y_new = Z + h * np.tensordot(RK_B, K[:6], axes=1)
+                    K[6], _, _ = loop(t + h, Y_new, active)
                 count += 6
                 with np.errstate(invalid="ignore", over="ignore"):
                     err = _rms(np.tensordot(RK_E, K, axes=1) * h / (atol + np.maximum(np.abs(Z), np.abs(Y_new)) * rtol))

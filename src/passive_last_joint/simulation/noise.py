@@ -6,6 +6,9 @@ import math
 
 import numpy as np
 
+from ..util.checks import number, positive
+from .defaults import MAX_NOISE_SAMPLES
+
 __all__ = ["SensorNoise"]
 
 
@@ -40,10 +43,16 @@ class SensorNoise:
     def __init__(self, sigma_q, sigma_dq, rate, T, seed, hold="spline"):
         if hold not in ("spline", "zoh"):
             raise ValueError(f"hold must be 'spline' or 'zoh', got {hold!r}")
-        if not (rate > 0 and T > 0 and sigma_q >= 0 and sigma_dq >= 0):
-            raise ValueError("need rate > 0, T > 0 and non-negative sigmas")
+        rate, T = positive("rate", rate, "Hz"), positive("T", T, "s")
+        for name, v in (("sigma_q", sigma_q), ("sigma_dq", sigma_dq)):
+            v = number(name, v)
+            if not (math.isfinite(v) and v >= 0):
+                raise ValueError(f"{name} must be finite and >= 0, got {v}")
+        if T * rate > MAX_NOISE_SAMPLES:
+            raise ValueError(f"rate = {rate:g} Hz over T = {T:g} s needs {T * rate:.3g} samples; at most "
+                             f"{MAX_NOISE_SAMPLES:g} (rate <= {MAX_NOISE_SAMPLES / T:g} Hz)")
         self.sigma_q, self.sigma_dq, self.rate, self.T, self.seed, self.hold = (
-            float(sigma_q), float(sigma_dq), float(rate), float(T), seed, hold)
+            float(sigma_q), float(sigma_dq), rate, T, seed, hold)
         n = int(math.ceil(T * rate)) + 4
         rng = np.random.default_rng(seed)
         scale = np.array([sigma_q] * 3 + [sigma_dq] * 3, dtype=float)

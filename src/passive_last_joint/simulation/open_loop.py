@@ -5,17 +5,19 @@ from __future__ import annotations
 import numpy as np
 
 from ..maps.generated import open_loop_functions
-from ..util.checks import check_tolerances
-from .integrate import (centre_of_percussion, initial_state_on_plan, integrate_phases, joint_vector, output_times,
-                        stop_events)
-from .reference import nominal_torque_function
+from ..util.checks import check_tolerances, count, positive
+from . import defaults as D
+from .checks import joint_vector, output_times
+from .phases import integrate_phases, stop_events
+from .reference import initial_state_on_plan, nominal_torque_function
 from .result import SimulationResult
+from .truth import outputs, planned_outputs
 
 __all__ = ["simulate_open_loop", "open_loop_result"]
 
 
-def simulate_open_loop(arm, plan, q0=None, dq0=None, *, t_eval=None, rtol=1e-9, atol=1e-9,
-                       method="DOP853", blowup=1e6, max_nfev=50_000):
+def simulate_open_loop(arm, plan, q0=None, dq0=None, *, t_eval=None, rtol=D.RTOL, atol=D.ATOL,
+                       method=D.METHOD, blowup=D.BLOWUP, max_nfev=D.MAX_NFEV):
     """Replay the plan's nominal torques on the full joint-space dynamics.
 
     Parameters
@@ -41,7 +43,8 @@ def simulate_open_loop(arm, plan, q0=None, dq0=None, *, t_eval=None, rtol=1e-9, 
         plan's, when the run completed.
     """
     check_tolerances(rtol, atol)
-    t_out = output_times(plan, t_eval)
+    blowup, max_nfev = positive("blowup", blowup), count("max_nfev", max_nfev)
+    t_out = output_times(plan, t_eval, D.OUTPUT_POINTS)
     qs, dqs, _, _ = initial_state_on_plan(arm, plan)
     q0 = qs if q0 is None else joint_vector("q0", q0, 3)
     dq0 = dqs if dq0 is None else joint_vector("dq0", dq0, 3)
@@ -61,12 +64,13 @@ def simulate_open_loop(arm, plan, q0=None, dq0=None, *, t_eval=None, rtol=1e-9, 
     return open_loop_result(arm, plan, t, z, tau, status, message, t_stop, nfev)
 
 
-def open_loop_result(arm, plan, t, z, tau, status, message, t_stop, nfev):
-    """The :class:`SimulationResult` of an open-loop replay, whichever engine integrated it.
+def open_loop_result(arm, plan, t, z, tau, status, message, stop_time, nfev, extra=None, goal=True):
+    """The :class:`SimulationResult` of a replay (no linearizing controller), whichever engine integrated it.
 
     Parameters
     ----------
     arm : Arm3R
+        The arm replayed (the plant).
     plan : Plan
     t : ndarray, shape (nt,)
     z : ndarray, shape (nt, 6)
@@ -74,8 +78,11 @@ def open_loop_result(arm, plan, t, z, tau, status, message, t_stop, nfev):
     tau : ndarray, shape (nt, 2)
         The torques applied from ``t``.
     status, message : str
-    t_stop : float
+    stop_time : float
     nfev : int
+    extra : dict, optional
+    goal : bool
+        Record ``extra["goal_error"]``.
 
     Returns
     -------
@@ -85,13 +92,14 @@ def open_loop_result(arm, plan, t, z, tau, status, message, t_stop, nfev):
     """
     q, dq = z[:, :3], z[:, 3:]
     s = plan.sample(np.clip(t, 0, plan.T))
-    cp = centre_of_percussion(arm, q)
     x, y, th = arm.forward_kinematics(q)
-    extra = {}
-    if status == "completed":
+    extra = {} if extra is None else dict(extra)
+    if goal and status == "completed":
         dx, dy, dth = arm.task_velocity(q[-1], dq[-1])
         fin = s.x[-1], s.y[-1], s.theta[-1], s.dx[-1], s.dy[-1], s.dtheta[-1]
         extra["goal_error"] = np.array([x[-1], y[-1], th[-1], dx, dy, dth]) - np.array(fin)
+    rho = s.xi + plan.g0 * np.sin(th)
+    out = outputs(arm, arm, q, planned_outputs(plan, t))
     return SimulationResult(
-        t=t, q=q, dq=dq, xi=s.xi, eta=s.eta, rho=s.xi + plan.g0 * np.sin(th), tau=tau, cp=cp,
-        cp_error=s.flat[:, 0] - cp, status=status, message=message, t_stop=t_stop, nfev=nfev, extra=extra)
+        t=t, q=q, dq=dq, xi=s.xi, eta=s.eta, rho=rho, tau=tau, status=status, message=message,
+        min_abs_rho=float(np.abs(rho).min()), stop_time=float(stop_time), nfev=int(nfev), extra=extra, **out)

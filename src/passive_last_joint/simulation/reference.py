@@ -1,4 +1,4 @@
-"""Fast scalar evaluation of a plan at one time, for the simulations' right-hand sides.
+"""Fast scalar evaluation of a plan at one time, for the simulations' right-hand sides; the start on a plan.
 
 The flat coordinates 0..4 (:func:`desired_flat_function`), the planned joint motion of an
 :class:`robots.Arm3R` (:func:`planned_joint_motion_function`) and its nominal torques
@@ -14,7 +14,13 @@ from ..maps.generated import open_loop_functions
 from ..maps.septic import FALLING
 
 __all__ = ["plan_arrays", "flat_at", "desired_flat_function", "planned_joint_motion_function",
-           "nominal_torque_function"]
+           "nominal_torque_function", "initial_state_on_plan"]
+
+
+def initial_state_on_plan(arm, plan):
+    """Joint state ``(q0, dq0)`` and compensator ``(xi0, eta0)`` of the plan at t = 0."""
+    q, dq, _ = arm.joint_trajectory(plan, [0.0])
+    return q[0], dq[0], plan.xi[0], plan.eta[0]
 
 
 def plan_arrays(plan):

@@ -34,7 +34,10 @@ from ..maps import flat as F
 from ..maps.generated import open_loop_functions
 from ..planning import LinkState
 from ..simulation import SimulationResult, initial_state_on_plan, simulate_open_loop, simulate_tracking
-from ..simulation.integrate import centre_of_percussion, integrate_phases, joint_vector, output_times, stop_events
+from ..simulation.checks import joint_vector, output_times
+from ..simulation.defaults import OUTPUT_POINTS
+from ..simulation.open_loop import open_loop_result
+from ..simulation.phases import integrate_phases, stop_events
 from ..simulation.reference import nominal_torque_function, planned_joint_motion_function
 from ..util.cache import disk_cached
 from ..util.checks import check_K_g0, check_tolerances
@@ -450,7 +453,7 @@ def simulate_feedforward_pd(arm, plan, q0, dq0=(0.0, 0.0, 0.0), *, kp, kd, t_eva
 
     check_tolerances(rtol, atol)
     arm.check_plan(plan)
-    t_out = output_times(plan, t_eval)
+    t_out = output_times(plan, t_eval, OUTPUT_POINTS)
     q0, dq0 = joint_vector("q0", q0, 3), joint_vector("dq0", dq0, 3)
     kp = np.broadcast_to(np.asarray(kp, dtype=float), (2,)).copy()
     kd = np.broadcast_to(np.asarray(kd, dtype=float), (2,)).copy()
@@ -474,15 +477,10 @@ def simulate_feedforward_pd(arm, plan, q0, dq0=(0.0, 0.0, 0.0), *, kp, kd, t_eva
     events = stop_events(None, 0.0, 1.0, blowup)[1:]     # no linearizing controller: elbow and blow-up only
     t, z, status, message, t_stop, nfev = integrate_phases(
         rhs, np.concatenate([q0, dq0]), plan, t_out, events, rtol, atol, method, max_nfev)
-    q, dq = z[:, :3], z[:, 3:]
     tc = np.clip(t, 0, plan.T)
-    s = plan.sample(tc)
-    _, _, th = arm.forward_kinematics(q)
-    cp = centre_of_percussion(arm, q)
     tau = np.array([torques(tk, zk) for tk, zk in zip(tc, z)]).reshape(-1, 2)
-    return SimulationResult(t=t, q=q, dq=dq, xi=s.xi, eta=s.eta, rho=s.xi + plan.g0 * np.sin(th), tau=tau, cp=cp,
-                            cp_error=s.flat[:, 0] - cp, status=status, message=message, t_stop=t_stop, nfev=nfev,
-                            extra={"gains": (kp, kd)})
+    return open_loop_result(arm, plan, t, z, tau, status, message, t_stop, nfev, extra={"gains": (kp, kd)},
+                            goal=False)
 
 
 @dataclass(frozen=True)

@@ -57,7 +57,10 @@ def tracking_gains(poles=(-2.0, -2.0, -2.0, -2.0)):
         raise ValueError(f"complex poles must come in conjugate pairs, got {poles!r}")
     A, B = chain_of_integrators()
     # acker returns [k0, k1, k2, k3] acting on (e, e', e'', e'''); 1-D in control 0.10.2.
-    k = np.atleast_2d(ct.acker(A, B, p)).ravel().real
+    with np.errstate(all="ignore"):
+        k = np.atleast_2d(ct.acker(A, B, p)).ravel().real
+    if not np.all(np.isfinite(k)):
+        raise ValueError(f"poles {poles!r} give gains that are not finite in double precision (|pole|^4 overflows)")
     return k[::-1].copy()
 
 

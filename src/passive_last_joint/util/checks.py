@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 __all__ = ["PARAM_RTOL", "broadcast_finite", "broadcast_scalars", "check_K_g0", "check_tolerances", "close",
-           "duration", "finite", "one_of", "positive", "trailing_vector", "vector"]
+           "count", "duration", "finite", "number", "one_of", "positive", "trailing_vector", "vector"]
 
 
 def finite(name, value):
@@ -100,13 +100,39 @@ def close(a, b):
     return abs(a - b) <= PARAM_RTOL * max(abs(a), abs(b))
 
 
+def _short(value, limit=60):
+    """``repr(value)`` cut to ``limit`` characters (an echoed argument stays one short line)."""
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def number(name, value, unit=""):
+    """``value`` as a float: a real number (not a string, not a boolean); a one-line ValueError otherwise.
+
+    Python's ``float("100")`` and ``float(True)`` succeed; an argument that is a count, a rate or a
+    tolerance must not: ``"100"`` is a mistake of the caller, not a number.
+    """
+    what = f" ({unit})" if unit else ""
+    if isinstance(value, (str, bytes, bool, np.bool_)) or value is None:
+        raise ValueError(f"{name} must be a number{what}, got {_short(value)}")
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number{what}, got {_short(value)}") from None
+
+
+def count(name, value, minimum=1):
+    """``value`` as an int >= ``minimum``: a whole, finite number (``1e4`` is fine; ``inf``, ``2.5``, ``True`` are not)."""
+    v = number(name, value)
+    if not math.isfinite(v) or v != math.floor(v) or v < minimum:
+        raise ValueError(f"{name} must be a whole number >= {minimum}, got {_short(value)}")
+    return int(v)
+
+
 def positive(name, value, unit=""):
     """``value`` as a float, finite and > 0; a one-line ValueError naming ``name`` (and ``unit``) otherwise."""
     what = f" ({unit})" if unit else ""
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number{what}, got {value!r}") from None
+    v = number(name, value, unit)
     if not math.isfinite(v) or v <= 0:
         raise ValueError(f"{name} must be finite and > 0{what}, got {v}")
     return v
@@ -120,8 +146,7 @@ def duration(T):
 def check_tolerances(rtol, atol):
     """Integrator tolerances finite and > 0, or a one-line ValueError."""
     for name, v in (("rtol", rtol), ("atol", atol)):
-        if not (np.isfinite(v) and v > 0):
-            raise ValueError(f"{name} must be finite and > 0, got {v!r}")
+        positive(name, v)
 
 
 def one_of(name, value, options):

@@ -1,0 +1,180 @@
+"""The sample-and-hold clock: the controller as a digital controller at ``control_rate``, on any plant.
+
+At the instants ``t_k = k / control_rate`` the controller reads the plant's joint state (plus the
+measurement noise), evaluates :mod:`.controller` (for an :class:`robots.Arm3R` the one generated
+function) with its own compensator state ``(xi, eta)``, and holds the torques until the next
+sample (zero-order hold) while the plant moves.  The compensator (17)-(18), ``xi' = eta``,
+``eta' = sigma1``, is integrated exactly over the period with ``sigma1`` held as well:
+``xi += h eta + h^2 sigma1 / 2``, ``eta += h sigma1``.
+
+A plant is anything with ``reset(q0, dq0)``, ``state() -> (q..., dq...)`` (a list) and
+``advance(tau, h) -> None`` (or a :class:`Status` with a message when the plant could not go on: a NaN,
+Inf or huge state, a spent budget); ``HeldODEPlant`` is the scipy one (``solve_ivp`` over each
+period with the torques held), and :mod:`engines.digital` gives MuJoCo's.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from ..maps.generated import open_loop_functions
+from ..robots import Arm3R
+from .checks import sample_times
+from .controller import arm3r_parameters, controller
+from .defaults import ELBOW, KINEMATIC
+from .reference import desired_flat_function
+from .result import Status
+
+__all__ = ["HeldODEPlant", "run_sampled"]
+
+
+class HeldODEPlant:
+    """The plant's forward dynamics integrated by ``solve_ivp`` over each control period, the torques held."""
+
+    def __init__(self, plant, rtol, atol, method, blowup, max_nfev):
+        self.plant, self.rtol, self.atol, self.method = plant, rtol, atol, method
+        self.blowup, self.max_nfev = blowup, max_nfev
+        self.n = plant.n_joints
+        if isinstance(plant, Arm3R):
+            forward, params = open_loop_functions()[2], arm3r_parameters(plant)
+
+            def accel(z, tau):
+                return forward(*z.tolist(), *tau, *params)
+        else:
+            def accel(z, tau):
+                return plant.forward_dynamics(z[:self.n], z[self.n:], tau)
+        self._accel = accel
+        self.nfev = 0
+
+    def reset(self, q0, dq0):
+        self.z = np.concatenate([q0, dq0]).astype(float)
+
+    def state(self):
+        return self.z.tolist()
+
+    def advance(self, tau, h):
+        tau = [float(v) for v in tau]
+        n = self.n
+        spent = [0]
+
+        def rhs(t, z):
+            self.nfev += 1
+            spent[0] += 1
+            if spent[0] > self.max_nfev:          # the budget of one control period
+                raise _Spent
+            return np.concatenate([z[n:], np.asarray(self._accel(z, tau), dtype=float)])
+
+        def diverged(t, z):
+            return self.blowup - np.abs(z).max()
+        diverged.terminal, diverged.direction = True, -1
+
+        try:
+            with np.errstate(all="ignore"):
+                sol = solve_ivp(rhs, (0.0, h), self.z, method=self.method, rtol=self.rtol, atol=self.atol,
+                                events=diverged)
+        except _Spent:
+            return Status.STALLED, (f"the plant's integration spent the evaluation budget max_nfev = {self.max_nfev}"
+                                    " within one control period; raise max_nfev to go on")
+        except (ZeroDivisionError, OverflowError, ValueError, np.linalg.LinAlgError) as exc:
+            return Status.DIVERGED, f"the plant's dynamics could not be evaluated ({type(exc).__name__})"
+        if sol.status != 0 or not np.all(np.isfinite(sol.y[:, -1])):
+            return Status.DIVERGED, f"the plant's state exceeded {self.blowup:.3g} or was not finite"
+        self.z = sol.y[:, -1]
+        return None
+
+
+class _Spent(Exception):
+    """The plant's evaluation budget is spent."""
+
+
+def run_sampled(arm, plant_kind, plan, q0, dq0, xi, eta, *, rate, gains, joint_gains, limit, noise, rho_min,
+                blowup, sign0):
+    """Run the sampled loop on ``plant_kind`` (inputs checked by the caller).
+
+    Parameters
+    ----------
+    arm : PassiveLastJointArm
+        The controller's model.
+    plant_kind : plant
+        The stepped plant (``reset``, ``state``, ``advance``), e.g. :class:`HeldODEPlant`.
+
+    Returns
+    -------
+    (t, rows, status, message, stop_time)
+        ``rows`` (N, 2 n + 2 + n - 1): ``q, dq`` of the plant, the controller's ``xi, eta``, the
+        commanded torques held from each instant.
+    """
+    n, g0 = arm.n_joints, plan.g0
+    ctrl = controller(arm, desired_flat_function(plan), gains, plan.K, g0, joint_gains)
+    arm3r = isinstance(arm, Arm3R)
+    if arm3r:
+        def measure(q):
+            return math.sin(q[1])
+        what = "sin q2"
+    else:
+        def measure(q):
+            return float(arm.singularity_measure(np.asarray(q)))
+        what = "det Jt"
+    limit_ = None if limit is None else [float(v) for v in limit]
+    period = 1.0 / rate
+    times = sample_times(plan.T, rate)
+    steps = np.diff(times).tolist()
+    n_full = sum(1 for h in steps if abs(h - period) <= 1e-9 * period)    # then at most one shorter period
+    steps[:n_full] = [period] * n_full
+    times = times.tolist()
+    plant_kind.reset(q0, dq0)
+    rows = []
+    status, message = Status.COMPLETED.value, "reached the final time"
+    stop_time = float(plan.T)
+    for k, t in enumerate(times):
+        state = plant_kind.state()
+        measured = state if noise is None else (np.asarray(state) + noise(t)).tolist()
+        try:
+            tau, sigma1 = ctrl(t, measured[:n], measured[n:], xi, eta)
+            tau = [float(v) for v in tau]
+        except (ZeroDivisionError, OverflowError, ValueError, np.linalg.LinAlgError):
+            tau, sigma1 = [math.nan] * (n - 1), math.nan
+        theta = state[0] + state[1] + state[2] if arm3r else float(arm.forward_kinematics(np.asarray(state[:n]))[2])
+        rho = xi + g0 * math.sin(theta) if math.isfinite(theta) else math.nan
+        finite_now = all(map(math.isfinite, (*tau, sigma1)))
+        if not finite_now or not max(map(abs, state)) <= blowup or not abs(xi) <= blowup or not abs(eta) <= blowup:
+            status, stop_time = Status.DIVERGED.value, float(t)
+            message = (f"the state or the controller's output exceeded {blowup:.3g} at t = {t:.6g} s: "
+                       "the motion diverged")
+            if not finite_now:
+                message = f"the controller's output was not finite at t = {t:.6g} s: the motion diverged"
+            if not rows:           # a run keeps its start: the state at t = 0, no torque applied
+                rows.append((*state, xi, eta, *[0.0] * (n - 1)))
+            break
+        rows.append((*state, xi, eta, *tau))
+        if not sign0 * rho >= rho_min:
+            status, stop_time = Status.SINGULAR.value, float(t)
+            message = (f"rho = {rho:.3g} at t = {t:.6g} s: |rho| fell below rho_min or rho changed sign since "
+                       "the last sample; the linearizing controller is singular there")
+            break
+        m = measure(state[:n])
+        if abs(m) < (ELBOW if arm3r else KINEMATIC):
+            status, stop_time = (Status.ELBOW_SINGULAR.value if arm3r
+                                 else Status.KINEMATIC_SINGULAR.value), float(t)
+            message = (f"the arm reached its elbow singularity (sin q2 = 0) at t = {t:.6g} s" if what == "sin q2" else
+                       f"the arm reached a kinematic singularity ({what} = {m:.3g}) at t = {t:.6g} s")
+            break
+        if k == len(times) - 1:
+            break
+        h = steps[k]
+        if limit_ is not None:
+            tau = [min(max(v, -lv), lv) for v, lv in zip(tau, limit_)]
+        failed = plant_kind.advance(tau, h)
+        if failed is not None:
+            status, stop_time = failed[0].value, float(times[k + 1])
+            message = f"{failed[1]} before t = {stop_time:.6g} s" + (": the motion diverged" if
+                                                                       failed[0] == Status.DIVERGED else "")
+            break
+        xi, eta = xi + h * eta + 0.5 * h * h * sigma1, eta + h * sigma1
+    z = np.array(rows, dtype=float).reshape(-1, 3 * n + 1)
+    t = np.array(times[: len(z)])
+    return t, z, status, message, stop_time
+
