@@ -37,7 +37,8 @@ from .perturbation import (CASES, DQ_RATIO, NOISE_LEVELS, NOISE_RTOL, PARAMETERS
 __all__ = [
     "CASES", "NOISE_LEVELS", "NOISE_SEEDS", "LIMIT_LEVELS", "RTOL",
     "SENSOR_RATE", "PARAMETERS", "SensorNoise", "Setup", "RunSummary", "Study", "setup", "perturbed_arm",
-    "mismatch_factors", "run", "summarize", "study", "tolerance_check", "zoh_cost", "Progress",
+    "mismatch_factors", "run", "summarize", "study", "tolerance_check", "zoh_cost", "Progress", "TRUTH_CASES",
+    "cp_truth_gap",
 ]
 
 #: Seeds per case and noise level.
@@ -416,3 +417,38 @@ def zoh_cost(window=0.5, sigma=NOISE_LEVELS[-1], seed=0, rtol_ref=1e-8):
         out["error"][hold] = float(abs(ea - eb) / eb)
         out["deviation"][hold] = float(eb)
     return out
+
+
+#: The runs of :func:`cp_truth_gap`: (case, factor on l3), the other parameters exact.
+TRUTH_CASES = (("inverted-slow", 1.01), ("inverted-slow", 1.05), ("zero-gravity", 1.01), ("zero-gravity", 1.05))
+
+
+@lru_cache(maxsize=None)
+@disk_cached
+def cp_truth_gap(cases=TRUTH_CASES):
+    """What the report understated before issue 19: the late CP error of the model's CP against the plant's.
+
+    Until issue 19 every loop computed the "actual" CP with the controller's model (its kinematics
+    and its ``K``) on the simulated joints; under a mismatch of ``l3`` (hence of ``K``) that is not
+    the robot's CP.  Per case and ``l3`` factor: one run of :func:`run`, its late error
+    (max over ``t >= Setup.late``) from ``cp_model`` and from ``cp`` (the plant's), and of the last
+    link's base position (``pose_error``, no ``K`` in it).
+
+    Returns
+    -------
+    tuple of dict
+        ``case``, ``l3``, ``status``, ``late_model``, ``late_plant``, ``late_base`` (m).
+    """
+    out = []
+    for name, l3 in cases:
+        s = setup(name)
+        r = run(name, factors=(1.0, 1.0, 1.0, l3))
+        late = r.t >= s.late
+        planned = r.cp + r.cp_error
+
+        def worst(e):
+            return float(np.linalg.norm(e[late], axis=1).max()) if late.any() else float("nan")
+
+        out.append({"case": name, "l3": float(l3), "status": r.status, "late_model": worst(planned - r.cp_model),
+                    "late_plant": worst(r.cp_error), "late_base": worst(r.pose_error[:, :2])})
+    return tuple(out)
