@@ -100,9 +100,11 @@ def integrate_phases(rhs_raw, z0, plan, t_out, events, rtol, atol, method, max_n
             zs.append(z[None, :])
             return (np.concatenate(ts), np.concatenate(zs), stop.status.value, stop.message, float(stop.t),
                     count[0])
-        keep = np.isin(sol.t, inside)
-        ts.append(sol.t[keep])
-        zs.append(sol.y.T[keep])
+        sol_t = np.asarray(sol.t, dtype=float).ravel()              # a failed first step leaves no output
+        sol_y = np.asarray(sol.y, dtype=float).reshape(z.size, sol_t.size)
+        keep = np.isin(sol_t, inside)
+        ts.append(sol_t[keep])
+        zs.append(sol_y.T[keep])
         if sol.status == 1:
             k = next(j for j, e in enumerate(sol.t_events) if len(e))
             te, ze = sol.t_events[k][0], sol.y_events[k][0]
@@ -115,12 +117,12 @@ def integrate_phases(rhs_raw, z0, plan, t_out, events, rtol, atol, method, max_n
                     f"near a singularity); raise max_nfev to go on")
             return np.concatenate(ts), np.concatenate(zs), names[k].value, msgs[k], float(te), count[0]
         if sol.status < 0:
-            te = float(sol.t[-1]) if sol.t.size else float(a)
+            te = float(sol_t[-1]) if sol_t.size else float(a)
             if not sum(x.size for x in ts):        # nothing kept: the start state, so that a row remains
                 ts.append(np.array([a]))
                 zs.append(z[None, :])
             return (np.concatenate(ts), np.concatenate(zs).reshape(-1, z.size), Status.DIVERGED.value,
                     f"the integrator failed at t = {te:.6g} s: {sol.message}", te, count[0])
-        z = sol.y[:, -1]   # the state is continuous across the knot
+        z = sol_y[:, -1]   # the state is continuous across the knot
     return (np.concatenate(ts), np.concatenate(zs), Status.COMPLETED.value, "reached the final time", float(plan.T),
             count[0])
