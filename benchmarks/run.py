@@ -21,7 +21,10 @@ The default set:
 - ``import passive_last_joint`` in a fresh process, with its peak memory;
 - ``engines.simulate_tracking_mujoco`` (the controller sampled at 1 kHz on MuJoCo) on the same 10 s
   case and start, run alternately with ``simulate_tracking`` (rtol = atol = 1e-9): their ratio,
-  target at most :data:`ENGINE_RATIO_TARGET`.
+  target at most :data:`ENGINE_RATIO_TARGET`;
+- ``simulate_tracking(engine="numba")`` (one run on the compiled kernel, after its compile) against
+  the default DOP853 run at the same tolerance (rtol = atol = 1e-9), alternated in one run: their
+  ratio, target at least :data:`NUMBA_SPEEDUP_TARGET`.
 
 ``--baseline REF`` also runs the fast set on the git commit ``REF`` (exported to
 a scratch folder and imported through ``PYTHONPATH``) in the same run, and
@@ -80,6 +83,8 @@ TARGETS = {
 # MuJoCo closed loop at 1 kHz over simulate_tracking at rtol 1e-9, same case, same run.
 ENGINE_RATIO_TARGET = 5.0
 ENGINE_RATE = 1000.0
+# A single run on the compiled kernel (engine="numba") against the default DOP853 run, same tolerance (issue 19).
+NUMBA_SPEEDUP_TARGET = 20.0
 
 # The zero-gravity case of section 5.1.1.
 CASE = dict(start=(0.5, 1.0, 0.0), goal=(1.5, 2.0, 45.0), T=10.0, K=2.0 / 3.0, g0=0.0, xi=(-0.1, -0.1),
@@ -571,6 +576,39 @@ def bench_engine(repeat):
     return out
 
 
+def bench_numba_single(repeat):
+    """``simulate_tracking(engine="numba")`` against the default DOP853 run at rtol = atol = 1e-9, alternated."""
+    plj, arm, q0 = _tracking_setup()
+    from passive_last_joint import simulation
+
+    if "numba" not in getattr(simulation, "ENGINES", ()):     # --baseline on a commit before issue 19
+        return None
+    plan = _plan(plj, *_case()[2:4])
+    kw = dict(xi0=CASE["xi"][0], rtol=1e-9, atol=1e-9)
+    info = {}
+
+    def dop853():
+        r = plj.simulate_tracking(arm, plan, q0, **kw)
+        info.update(dop853_status=r.status, dop853_nfev=r.nfev, cp_dop853=r.cp)
+
+    def numba():
+        r = plj.simulate_tracking(arm, plan, q0, engine="numba", **kw)
+        info.update(numba_status=r.status, numba_nfev=r.nfev, cp_numba=r.cp)
+
+    dop853(), numba()                       # warm-up: generated code, the kernel's compile or load
+    times = {"dop853": [], "numba": []}
+    for _ in range(repeat):
+        for key, fn in (("dop853", dop853), ("numba", numba)):
+            t0 = time.perf_counter()
+            fn()
+            times[key].append(time.perf_counter() - t0)
+    out = {key: _stats(v) for key, v in times.items()}
+    out["speedup"] = out["dop853"]["median_s"] / out["numba"]["median_s"]
+    out["cp_gap_m"] = float(np.linalg.norm(info.pop("cp_dop853") - info.pop("cp_numba"), axis=1).max())
+    out.update(info)
+    return out
+
+
 def bench_import(repeat):
     cmd = [sys.executable, "-c", "import passive_last_joint"]
     base = [sys.executable, "-c", "pass"]
@@ -786,6 +824,18 @@ def build_report(r):
                        "label": f"simulate_tracking_mujoco ({ENGINE_RATE:g} Hz) / simulate_tracking (rtol 1e-9), "
                                 f"target <= {ENGINE_RATIO_TARGET:g}",
                        "value": ratio})
+    nb = r.get("numba_single")
+    if nb:
+        speedup = nb["speedup"]
+        rows.append(_row("simulate_tracking_numba", "simulate_tracking(engine='numba'), 10 s, rtol=atol=1e-9",
+                         nb["numba"], failed=speedup < NUMBA_SPEEDUP_TARGET,
+                         notes=f"{nb['numba_nfev']} RHS evaluations (RK45 pair, compiled) against {nb['dop853_nfev']} "
+                               f"of DOP853; {speedup:.1f}x faster than the default run in the same run (target >= "
+                               f"{NUMBA_SPEEDUP_TARGET:g}x: {'within' if speedup >= NUMBA_SPEEDUP_TARGET else 'under'});"
+                               f" CP paths within {nb['cp_gap_m']:.1e} m; status {nb['numba_status']}"))
+        ratios.append({"id": "dop853_over_numba_single",
+                       "label": f"simulate_tracking DOP853 / engine='numba' (rtol 1e-9), target >= "
+                                f"{NUMBA_SPEEDUP_TARGET:g}", "value": speedup})
     b = r.get("batch")
     if b:
         one = {"median_s": b["per_run_s"], "number": b["runs"], "peak_rss_mb": b["peak_rss_mb"]}
@@ -883,6 +933,7 @@ def _fast_steps(repeat, first_call_repeat, flatsys=True):
               ("import", lambda: bench_import(repeat))]
     if flatsys:                      # not on a --baseline commit
         steps.append(("engine", lambda: bench_engine(repeat)))
+        steps.append(("numba_single", lambda: bench_numba_single(repeat)))
     steps.append(("batch", bench_batch))
     return steps
 

@@ -46,10 +46,12 @@ CHANGED: dict[str, str] = {
     "fig7-linear": "now also states the tube of width 2K, which follows from it (claim tube merged, issue 12)",
     "robust-mismatch-zero-g": "issue 14: the curve is measured on 2000 batched runs per level instead of 20 single "
                               "runs, with Wilson 95 % intervals; the judge asks for rare failures (upper bound < 1 in "
-                              "20) instead of no failure among 20",
+                              "20) instead of no failure among 20; issue 19: the CP was the controller's model's; now "
+                              "the plant's (the median late CP errors)",
     "robust-mismatch-inverted": "issue 14: the curve is measured on 2000 batched runs per level instead of 20 single "
                                 "runs, with Wilson 95 % intervals; the judge asks for rare failures (upper bound < 1 "
-                                "in 20) instead of no failure among 20",
+                                "in 20) instead of no failure among 20; issue 19: the CP was the controller's model's; "
+                                "now the plant's (the median late CP errors)",
 }
 
 #: claim id -> why it left the registry.
