@@ -213,10 +213,9 @@ def simulate_tracking_batch(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=D.P
 
         run_batch(*args, zs, taus, rhos, code, stop, nfev)
     undefined = ~np.isfinite(taus)
-    if undefined.any():          # the stop of a diverged run, where the controller has no finite value
-        diverged = code == STATUSES.index("diverged")
-        if not np.all(diverged[np.flatnonzero(undefined.any(axis=(1, 2)))]):
-            raise RuntimeError("simulate_tracking_batch produced a non-finite tau in a run that did not diverge")
+    if undefined.any():          # the stop of a run in a huge state, where the controller has no finite value
+        if np.any(code[np.flatnonzero(undefined.any(axis=(1, 2)))] == 0):
+            raise RuntimeError("simulate_tracking_batch produced a non-finite tau in a run that completed")
         taus[undefined] = 0.0
     q = zs[:, :, :3]
     # the planned outputs at the output times, and for the frozen rows of a stopped run at its stop

@@ -289,6 +289,8 @@ def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, nc, nh, rtol
                         acc += K[k, i] * RK_E[k]
                     y[i] = acc * h / (atol + max(abs(z[i]), abs(y_new[i])) * rtol)
                 error_norm = rms(y)
+                if not finite_vector(y_new):     # an infinite state can pass the error test (inf / inf): reject
+                    error_norm = math.inf
                 if error_norm < 1:
                     if error_norm == 0:
                         factor = MAX_FACTOR

@@ -92,9 +92,11 @@ def run_batch(z0, t_out, knots, D, starts, durations, T, ctrl, plants, limits, n
         taus[idx, rows] = tau
         rhos[idx, rows] = rho
 
-    def freeze(idx, te, Y, code):
+    def freeze(idx, te, Y, code, first=None):
+        """Runs ``idx`` stop at ``te`` in states ``Y``: their rows after ``te`` (from ``first`` on, when given:
+        the rows not yet written) hold the stop."""
         for r, tr, y in zip(idx, te, Y):
-            rows = np.arange(np.searchsorted(t_out, tr, side="right"), nt)
+            rows = np.arange(np.searchsorted(t_out, tr, side="right") if first is None else first, nt)
             if rows.size:
                 f, tau, rho = loop(tr, y[None], np.array([r]))
                 zs[r, rows], taus[r, rows], rhos[r, rows] = y, tau[0], rho[0]
@@ -112,7 +114,7 @@ def run_batch(z0, t_out, knots, D, starts, durations, T, ctrl, plants, limits, n
         count += 1
         bad = ~np.all(np.isfinite(f), axis=1)
         if bad.any():                   # nothing to integrate from a state whose slope is not finite
-            freeze(active[bad], np.full(bad.sum(), a), Z[bad], 3)
+            freeze(active[bad], np.full(bad.sum(), a), Z[bad], 3, first=j)
             active, Z, f = active[~bad], Z[~bad], f[~bad]
             if active.size == 0:
                 break
@@ -158,7 +160,7 @@ def run_batch(z0, t_out, knots, D, starts, durations, T, ctrl, plants, limits, n
                 count += 6
                 with np.errstate(invalid="ignore", over="ignore"):
                     err = _rms(np.tensordot(RK_E, K, axes=1) * h / (atol + np.maximum(np.abs(Z), np.abs(Y_new)) * rtol))
-                error_norm = float(err.max()) if np.all(np.isfinite(err)) else np.inf
+                error_norm = float(err.max()) if np.all(np.isfinite(err)) and np.all(np.isfinite(Y_new)) else np.inf
                 if error_norm < 1:
                     factor = MAX_FACTOR if error_norm == 0 else min(MAX_FACTOR, SAFETY * error_norm ** -0.2)
                     h_abs *= min(1.0, factor) if rejected else factor

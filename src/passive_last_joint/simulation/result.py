@@ -65,7 +65,7 @@ class SimulationResult:
     rho : (...)
         ``xi + g0 sin(theta)`` with the plant's theta.
     tau : (..., n - 1)
-        Applied torques (zero at the stop of a diverged run, where the controller has no finite value).
+        Applied torques (zero at the stop of a run in a huge state, where the controller has no finite value).
     cp : (..., 2)
         The plant's centre of percussion: the plant's kinematics and the plant's ``K`` on the
         simulated joint state.
