@@ -51,10 +51,12 @@ CHANGED: dict[str, str] = {
     "fig7-linear": "now also states the tube of width 2K, which follows from it (claim tube merged, issue 12)",
     "robust-mismatch-zero-g": "issue 14: the curve is measured on 2000 batched runs per level instead of 20 single "
                               "runs, with Wilson 95 % intervals; the judge asks for rare failures (upper bound < 1 in "
-                              "20) instead of no failure among 20",
+                              "20) instead of no failure among 20; issue 19: the CP was the controller's model's; now "
+                              "the plant's (the median late CP errors)",
     "robust-mismatch-inverted": "issue 14: the curve is measured on 2000 batched runs per level instead of 20 single "
                                 "runs, with Wilson 95 % intervals; the judge asks for rare failures (upper bound < 1 "
-                                "in 20) instead of no failure among 20",
+                                "in 20) instead of no failure among 20; issue 19: the CP was the controller's model's; "
+                                "now the plant's (the median late CP errors)",
     "eq22": "substituted the derived control into the derived fourth derivative, an identity; now the printed (21), "
             "built from the printed A and b, is substituted (issue 20)",
     "fig15-knot": "continuity compared the two phases of plan_via, which share the knot conditions by construction, "

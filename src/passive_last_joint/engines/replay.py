@@ -17,9 +17,9 @@ import mujoco
 import numpy as np
 
 from ..robots import Arm3R
-from ..simulation.integrate import initial_state_on_plan, joint_vector
+from ..simulation.checks import joint_vector
 from ..simulation.open_loop import open_loop_result
-from ..simulation.reference import nominal_torque_function
+from ..simulation.reference import initial_state_on_plan, nominal_torque_function
 from ..util.checks import steps_for
 from .model import TIMESTEP, check_mujoco_arm, engine_warnings, mujoco_model, substeps, unstable
 
