@@ -115,10 +115,8 @@ def test_a_chain_runs_on_the_sampled_scipy_clock():
     np.testing.assert_allclose(a.cp, b.cp, atol=1e-8)
 
 
-@pytest.mark.xfail(strict=True, raises=ValueError,
-                   reason="needs i19m: engines.mujoco_model of a PlanarChain (today it refuses any arm but Arm3R)")
 def test_a_chain_runs_on_mujoco():
-    """Lead: when i19m's model lands this passes, and strict xfail fails; then remove the marker."""
+    """An RRR PlanarChain with the 3R arm's parameters on MuJoCo: the model built from the chain's own description."""
     plan, arm, q0, dq0, xi0, eta0 = _case(paper.INVERTED_FAST)
     chain = robots.PlanarChain("RRR", arm.lengths, arm.masses, arm.g0)
     a = simulate_tracking(arm, plan, q0, dq0, xi0=xi0, eta0=eta0, control_rate=500.0, engine="mujoco")
@@ -175,3 +173,17 @@ def test_tracking_gains_refuses_gains_that_overflow():
     with pytest.raises(ValueError, match="not finite"):
         plj.tracking_gains((-1e78,) * 4)
     assert np.all(np.isfinite(plj.tracking_gains((-1e50,) * 4)))
+
+
+def test_the_gantry_runs_on_mujoco_as_on_scipy():
+    """The PPR gantry (two prismatic carriages, under gravity) on MuJoCo and on the scipy plant, both on the sampled clock at
+    500 Hz: two engines, one of them independent of the library's dynamics, track the same plan alike."""
+    plan = paper.case_plan(paper.INVERTED_FAST)
+    gantry = robots.gantry(masses=(10.0, 5.0, 1.0), g0=plan.g0)
+    q0, dq0, xi0, eta0 = plj.simulation.initial_state_on_plan(gantry, plan)
+    a = simulate_tracking(gantry, plan, q0, dq0, xi0=xi0, eta0=eta0, control_rate=500.0)
+    b = simulate_tracking(gantry, plan, q0, dq0, xi0=xi0, eta0=eta0, control_rate=500.0, engine="mujoco")
+    assert a.status == b.status == "completed"
+    # the sampled clock costs ~1.5 cm on this fast transfer at 500 Hz (chapter 12); the engines agree far closer
+    np.testing.assert_allclose(a.cp, b.cp, atol=1e-4)
+    assert np.abs(a.cp - b.cp).max() < 0.01 * np.abs(a.cp_error).max()
