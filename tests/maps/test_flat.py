@@ -101,3 +101,16 @@ def test_bad_flat_shape():
 def test_every_map_validates_its_input(call, match):
     with pytest.raises(ValueError, match=match):
         call()
+
+
+def test_decoupling_matrix_on_a_grid_is_the_printed_A():
+    """On a (3, 4) grid of (theta, xi), entrywise the A printed before (20), typed from the paper:
+    [[1, -g0 cos(theta) / K], [0, -(xi + g0 sin(theta)) / K]]."""
+    th, xi = np.meshgrid(np.linspace(-2.0, 2.5, 4), np.linspace(-1.0, 3.0, 3))
+    K, g0 = 0.7, 9.81
+    A = F.decoupling_matrix(th, xi, K=K, g0=g0)
+    assert A.shape == (3, 4, 2, 2)
+    np.testing.assert_allclose(A[..., 0, 0], 1.0, atol=1e-15)
+    np.testing.assert_allclose(A[..., 0, 1], -g0 * np.cos(th) / K, rtol=1e-13)
+    np.testing.assert_allclose(A[..., 1, 0], 0.0, atol=1e-15)
+    np.testing.assert_allclose(A[..., 1, 1], -(xi + g0 * np.sin(th)) / K, rtol=1e-13)

@@ -76,3 +76,9 @@ def test_bad_duration(T):
 def test_bad_shapes():
     with pytest.raises(ValueError, match="shape"):
         septic_coefficients(np.zeros((3, 2)), np.zeros((3, 2)), 1.0)
+
+
+def test_start_and_goal_of_different_shapes_are_refused():
+    # start of the right shape, goal not: the check needs both (4, ...) and equal shapes
+    with pytest.raises(ValueError, match=r"start and goal must both have shape \(4, ...\), got \(4, 2\) and \(4, 3\)"):
+        septic_coefficients(np.zeros((4, 2)), np.zeros((4, 3)), 1.0)

@@ -323,6 +323,9 @@ def test_exact_common_roots_on_rational_polynomials():
 @settings(max_examples=25, deadline=None)
 @given(angles, st.floats(0.2, 2), st.sampled_from([-1.0, 1.0]), st.booleans(), st.floats(1, 10), mag, mag,
        st.sampled_from([-1.0, 1.0]))
+# Found by hypothesis (a mutation run's clean pass): D = -0.2 along a reversed link, xi = (-1, -1), T = 1
+# make (28) = (29) = 0 exactly, where the paper's conditions say nothing (regular is None).
+@example(th=0.0, d=0.2, dsign=-1.0, flip=True, T=1.0, a=1.0, b=1.0, sign=-1.0)
 def test_straight_line_transfers_are_always_singular(th, d, dsign, flip, T, a, b, sign):
     n = np.array([math.cos(th), math.sin(th)])
     thg = th + (math.pi if flip else 0.0)
@@ -334,7 +337,8 @@ def test_straight_line_transfers_are_always_singular(th, d, dsign, flip, T, a, b
     plan = _plan(s, g, T, xi)
     assert plan.min_abs_rho()[0] <= 1e-9 * (a + b)
     assert RES.plan_regularity(plan).singular
-    assert SR.paper_conditions(s, g, T, xi, K=K).regular is False
+    # the paper's conditions never call a straight line regular: (27) = 0, or (28) = (29) = 0 (no claim)
+    assert SR.paper_conditions(s, g, T, xi, K=K).regular is not True
 
 
 def test_opposite_signs_of_xi_are_singular_in_zero_gravity():
@@ -439,6 +443,26 @@ def test_singular_curve_points_are_singular_plans():
     for l, a, b in zip(lam, xs, xg):
         v, tm = _plan(ZG_START, ZG_GOAL, ZG_T, (a, b)).min_abs_rho()
         assert v < 1e-10 and tm == pytest.approx(l * ZG_T, abs=1e-6)
+
+
+@pytest.mark.parametrize("start, goal, T", [
+    (plj.LinkState(0.3, 0.8, 0.4), plj.LinkState(1.6, 1.9, 1.9), 4.0),      # no axis-aligned direction
+    (plj.LinkState(-0.7, 1.2, -2.6), plj.LinkState(0.9, 0.1, 0.7), 7.0),
+])
+def test_singular_curve_points_are_singular_plans_on_generic_tasks(start, goal, T):
+    """Both link directions off the axes (every term of n_s x n_g, n_g x D, D x n_s counts): the planner's
+    exact minimum of |rho|, another route, finds the zero at t = lam T."""
+    lam = np.array([0.2, 0.55])
+    xs, xg = ZG.singular_xi_curve(start, goal, T, lam, K=K)
+    for l, a, b in zip(lam, xs, xg):
+        assert np.isfinite(a) and np.isfinite(b)
+        v, tm = _plan(start, goal, T, (a, b)).min_abs_rho()
+        assert v < 1e-9 * (abs(a) + abs(b)) and tm == pytest.approx(l * T, abs=1e-6)
+
+
+def test_singular_curve_of_parallel_links_is_refused():
+    with pytest.raises(ValueError, match=r"^theta_g = theta_s \(mod pi\): the singular set is not a curve in xi$"):
+        ZG.singular_xi_curve(ZG_START, plj.LinkState(1.0, 2.0, math.pi), ZG_T, [0.5], K=K)
 
 
 def test_paper_line_value():

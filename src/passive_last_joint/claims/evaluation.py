@@ -6,13 +6,13 @@ from functools import lru_cache
 
 from ..util.cache import disk_cached
 from . import engine, figures, flatness, free_parameters, gravity, linearization, regularity, robots, robustness, zero_gravity
-from . import conclusions, figure_statements, gravity_planning, structure
+from . import conclusions, figure_statements, gravity_planning, printed_parts, structure
 from .registry import ClaimResult
 
 __all__ = ["SECTIONS", "all_claims", "evaluate", "result"]
 
 #: The section modules, in the order of the report: each defines a tuple ``CLAIMS``.
-SECTIONS = (linearization, figures, regularity, zero_gravity, gravity, flatness, free_parameters, robustness, robots,
+SECTIONS = (linearization, figures, regularity, printed_parts, zero_gravity, gravity, flatness, free_parameters, robustness, robots,
             engine, structure, figure_statements, gravity_planning, conclusions)
 
 

@@ -272,7 +272,8 @@ def inverse_round_trip(inverse):
     Each row of ``inverse`` (a dict like :attr:`Derivation.inverse`, e.g. the printed (23)) is
     evaluated on the derived flat coordinates (13), (14), (16), (19) of a state, with the rows
     before it (``theta``, then ``xi``, ...) taken at their round-trip value, the state itself;
-    the round trip holds when every residual ``row - state variable`` is exactly 0.  The row of
+    the round trip holds when every residual ``row - state variable`` is exactly 0 (a variable with
+    no row has the residual ``variable``).  The row of
     ``theta`` (an angle: ``atan2``) is compared through its cosine and sine, with ``sgn`` the
     sign of rho: ``xi = sgn r - g0 sin(theta)``, ``r > 0``, for ``sgn = +1`` and ``-1``.
 
@@ -292,4 +293,7 @@ def inverse_round_trip(inverse):
     for var, row in inverse.items():
         if var != theta:
             out[var] = trig_difference(d.on_state(row), var)
+    for var in d.inverse:
+        if var not in inverse:       # no row gives this variable back (e.g. one keyed by the wrong symbol)
+            out[var] = var
     return out

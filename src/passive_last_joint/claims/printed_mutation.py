@@ -1,0 +1,701 @@
+"""Mutants of what the claims check: the paper's printed forms and case data, and the claims that kill them.
+
+``tests/claims/test_mutation.py`` breaks a claim's *measured value*; that shows that no judge is
+constant, not that the evidence could come out otherwise.  Here the *input* of the evidence is
+broken instead: every printed form of :mod:`paper` (the SymPy transcriptions of (14)-(24), the
+septic coefficients of (25), the regularity conditions (27)-(29), the boundary vectors of 5.1-5.2)
+and every number of the cases of section 5 is mutated mechanically, one site at a time, in the
+source of ``paper.py`` (:func:`mutants`):
+
+- ``sign``: ``a + b`` <-> ``a - b``, ``-a`` -> ``a``;
+- ``integer``: one integer ``n`` -> ``n + 1`` (coefficients, exponents, indices);
+- ``sin/cos``: ``sin`` <-> ``cos`` (also the locals ``c``, ``s`` that hold them);
+- ``x/y``: one ``x`` <-> ``y`` (``dx``/``dy``, ``ax``/``ay``, ``y1``/``y2``, ...);
+- ``drop``: ``a + b`` -> ``a`` or ``b``, ``a - b`` -> ``a`` or ``-b``;
+- ``number`` (case data): one number ``v`` -> ``1.1 v`` (``0`` -> ``0.1``).
+
+A mutant is put into the running :mod:`paper` module (:func:`applied`: a printed function
+replaced, a case's fields changed in place, so that every reference to the case sees it), and
+the claims that read the mutated name run against it (:func:`run`).  It is *killed* when some
+claim's verdict differs from its verdict on the paper as transcribed, or a claim raises.
+Which claims read which name is found mechanically (:func:`readers`): the bytecode of each
+claim's measurement is followed through the functions, classes and modules of the package
+that import :mod:`paper` (the only ones that can read it), and every attribute of ``paper`` it
+names is recorded; for :func:`paper.printed` the keys a claim takes are recorded at run time.
+A mutant whose printed value equals the original's (same SymPy expressions) is *equivalent*
+and listed as such (:func:`run`), never counted as a survivor.
+
+While a mutant is in place the disk cache is off, and the in-process caches that can read the
+mutated name (by the same bytecode reading) are cleared, before and after: a cached value is
+reused only where it cannot depend on the mutant (the layers below :mod:`paper`, which never
+import it, and the caches whose code reads no mutated name).
+"""
+
+from __future__ import annotations
+
+import ast
+import contextlib
+import dataclasses
+import dis
+import inspect
+import os
+import sys
+import time
+import types
+from dataclasses import dataclass
+from functools import lru_cache
+
+from .. import paper
+from ..util.cache import ENV, disk_cached
+
+__all__ = ["FORMS", "CASE_DATA", "Mutant", "MutantResult", "mutants", "applied", "readers", "printed_keys",
+           "run", "all_results", "summary"]
+
+#: The printed forms: functions of :mod:`paper` whose every expression is a transcription.
+FORMS = ("printed", "printed_septic", "printed_regularity", "printed_boundary_conditions")
+#: The case data of section 5: every number in these assignments is the paper's.
+CASE_DATA = ("LENGTHS", "ZERO_GRAVITY", "TRACKING_START", "TRACKING_POLES", "TRACKING_GAINS", "INVERTED_FAST",
+             "INVERTED_SLOW", "SWING_UP")
+
+#: Names read by a claim that stand for case data: what a read of each one reaches.
+_ALIASES = {"CASES": ("ZERO_GRAVITY", "INVERTED_FAST", "INVERTED_SLOW", "SWING_UP"), "K_PAPER": ("LENGTHS",)}
+_CASES = ("ZERO_GRAVITY", "INVERTED_FAST", "INVERTED_SLOW", "SWING_UP")
+
+_XY = {"x": "y", "y": "x", "dx": "dy", "dy": "dx", "ax": "ay", "ay": "ax", "y1s": "y2s", "y2s": "y1s",
+       "y1g": "y2g", "y2g": "y1g", "y1": "y2", "y2": "y1", "dy1": "dy2", "dy2": "dy1", "ddy1": "ddy2",
+       "ddy2": "ddy1", "y31": "y32", "y32": "y31"}
+_SINCOS = {"sin": "cos", "cos": "sin"}
+_CS = {"c": "s", "s": "c"}
+
+
+@dataclass(frozen=True)
+class Mutant:
+    """One mutation of one top-level definition of ``paper.py``.
+
+    ``target`` is the name it defines (a :data:`FORMS` function or a :data:`CASE_DATA` value),
+    ``operator`` one of the kinds of the module docstring, ``line`` the line in ``paper.py``,
+    ``change`` the mutated expression ``before -> after``, ``statement`` the whole mutated
+    definition (source).
+    """
+
+    target: str
+    operator: str
+    line: int
+    change: str
+    statement: str
+    occurrence: int = 1
+
+    @property
+    def label(self):
+        return f"{self.target}:{self.line} {self.operator}: {self.change}"
+
+    @property
+    def key(self):
+        """A name that does not move with edits elsewhere in ``paper.py``: target, operator, change and,
+        when the same change occurs several times in the target, which occurrence."""
+        return f"{self.target} {self.operator}: {self.change}" + (f" #{self.occurrence}" if self.occurrence > 1 else "")
+
+
+# ----------------------------------------------------------------------------- generating the mutants
+
+def _replacements(node, data):
+    """The mutated copies of ``node`` (an AST node) and the operator of each."""
+    out = []
+    if data:
+        if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)) and not isinstance(node.value, bool):
+            new = round(node.value * 1.1, 12) if node.value else 0.1
+            out.append(("number", ast.Constant(new)))
+        elif isinstance(node, ast.Name) and node.id == "G":
+            out.append(("number", ast.BinOp(ast.Constant(1.1), ast.Mult(), ast.Name("G", ast.Load()))))
+        return out
+    if isinstance(node, ast.BinOp) and isinstance(node.op, (ast.Add, ast.Sub)):
+        flipped = ast.Sub() if isinstance(node.op, ast.Add) else ast.Add()
+        out.append(("sign", ast.BinOp(node.left, flipped, node.right)))
+        out.append(("drop", node.left))
+        out.append(("drop", node.right if isinstance(node.op, ast.Add) else ast.UnaryOp(ast.USub(), node.right)))
+    elif isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub):
+        out.append(("sign", node.operand))
+    elif isinstance(node, ast.Constant) and isinstance(node.value, int) and not isinstance(node.value, bool):
+        out.append(("integer", ast.Constant(node.value + 1)))
+    elif isinstance(node, ast.Attribute) and node.attr in _SINCOS:
+        out.append(("sin/cos", ast.Attribute(node.value, _SINCOS[node.attr], node.ctx)))
+    elif isinstance(node, ast.Attribute) and node.attr in _XY:
+        out.append(("x/y", ast.Attribute(node.value, _XY[node.attr], node.ctx)))
+    elif isinstance(node, ast.Name) and isinstance(node.ctx, ast.Load):
+        if node.id in _CS:
+            out.append(("sin/cos", ast.Name(_CS[node.id], ast.Load())))
+        elif node.id in _XY:
+            out.append(("x/y", ast.Name(_XY[node.id], ast.Load())))
+    return out
+
+
+def _mutable_nodes(top, data):
+    """The nodes of a top-level definition that are part of the printed form, in ``ast.walk`` order.
+
+    Docstrings, imports, the choice of ``numpy``/``sympy`` and the argument check are not; in case
+    data only the values of the fields are.
+    """
+    skip = set()
+    for node in ast.walk(top):
+        if isinstance(node, (ast.Import, ast.ImportFrom)) or (
+                isinstance(node, ast.Expr) and isinstance(node.value, ast.Constant)):
+            skip.update(ast.walk(node))
+        if isinstance(node, ast.Assign) and any(isinstance(t, ast.Name) and t.id == "mod" for t in node.targets):
+            skip.update(ast.walk(node))
+        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id in ("one_of", "Case"):
+            skip.update(ast.walk(node.args[0]) if node.args else ())   # the kind's name, the case's name
+            if node.func.id == "one_of":
+                skip.update(n for a in node.args for n in ast.walk(a))
+        if isinstance(node, ast.keyword) and node.arg in ("figures",):
+            skip.update(ast.walk(node))
+        if isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) and node.func.attr == "symbols":
+            skip.update(ast.walk(node))
+    return [n for n in ast.walk(top) if n not in skip]
+
+
+def _parents(top):
+    return {child: parent for parent in ast.walk(top) for child in ast.iter_child_nodes(parent)}
+
+
+def _substitute(parent, old, new):
+    for field, value in ast.iter_fields(parent):
+        if value is old:
+            setattr(parent, field, new)
+            return
+        if isinstance(value, list):
+            for i, item in enumerate(value):
+                if item is old:
+                    value[i] = new
+                    return
+    raise LookupError("node not found in its parent")
+
+
+def _top_level():
+    """The top-level definitions of ``paper.py`` that are printed forms or case data: name -> AST node."""
+    tree = ast.parse(inspect.getsource(paper))
+    out = {}
+    for node in tree.body:
+        if isinstance(node, ast.FunctionDef) and node.name in FORMS:
+            out[node.name] = node
+        elif isinstance(node, ast.Assign) and len(node.targets) == 1 and isinstance(node.targets[0], ast.Name) \
+                and node.targets[0].id in CASE_DATA:
+            out[node.targets[0].id] = node
+    missing = set(FORMS + CASE_DATA) - set(out)
+    if missing:
+        raise RuntimeError(f"paper.py no longer defines {sorted(missing)}")
+    return out
+
+
+@lru_cache(maxsize=None)
+def mutants():
+    """Every mutant of every printed form and case number, one site and one operator each (deduplicated).
+
+    Returns
+    -------
+    tuple of Mutant
+        In the order of ``paper.py``; a mutation whose source is the original's, or another
+        mutant's, is left out.
+    """
+    import copy
+
+    out, seen, count = [], set(), {}
+    for name, top in _top_level().items():
+        data = name in CASE_DATA
+        original = ast.unparse(top)
+        nodes = _mutable_nodes(top, data)
+        for i, node in enumerate(ast.walk(top)):
+            if node not in nodes:
+                continue
+            for j, (operator, _) in enumerate(_replacements(node, data)):
+                twin = copy.deepcopy(top)
+                target = list(ast.walk(twin))[i]
+                new = _replacements(target, data)[j][1]
+                _substitute(_parents(twin)[target], target, new)
+                ast.fix_missing_locations(twin)
+                text = ast.unparse(twin)
+                if text == original or text in seen:
+                    continue
+                seen.add(text)
+                change = f"{ast.unparse(node)} -> {ast.unparse(new)}"
+                count[name, operator, change] = count.get((name, operator, change), 0) + 1
+                out.append(Mutant(name, operator, node.lineno, change, text, count[name, operator, change]))
+    return tuple(out)
+
+
+# ----------------------------------------------------------------------------- putting a mutant in place
+
+def _dependent_modules():
+    """The loaded modules of the package that import :mod:`paper`, directly or not (their caches may hold it)."""
+    return [sys.modules[n] for n in sorted(_importers_of("passive_last_joint.paper")) if n in sys.modules]
+
+
+@lru_cache(maxsize=None)
+def _importers_of(target):
+    """The package's modules whose source imports ``target``, directly or through others (any import statement,
+    also inside functions), and ``target`` itself."""
+    from pathlib import Path
+
+    root = Path(paper.__file__).parent
+    imports = {}
+    for path in root.rglob("*.py"):
+        parts = path.relative_to(root.parent).with_suffix("").parts
+        name = ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+        package = name if parts[-1] == "__init__" else name.rpartition(".")[0]
+        found = set()
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Import):
+                found.update(a.name for a in node.names)
+            elif isinstance(node, ast.ImportFrom):
+                base = package.split(".")
+                base = base[:len(base) - node.level + 1] if node.level else []
+                module = ".".join(base + ([node.module] if node.module else []))
+                found.add(module)
+                found.update(f"{module}.{a.name}" for a in node.names)
+        imports[name] = found
+    out = {target}
+    grew = True
+    while grew:
+        grew = False
+        for name, found in imports.items():
+            if name not in out and found & out:
+                out.add(name)
+                grew = True
+    return frozenset(out)
+
+
+def _caches():
+    """The in-process caches of the modules that import :mod:`paper`, each with the targets it can read."""
+    modules = set(_dependent_modules())
+    out = []
+    for module in modules:
+        for value in list(vars(module).values()):
+            if callable(getattr(value, "cache_clear", None)) and getattr(value, "__module__", None) == module.__name__:
+                out.append((value, _targets(_paper_reads(value, modules))))
+    return out
+
+
+def _clear_caches(target):
+    """Clear every cache that can hold a value read from ``target`` (static reads, :func:`_paper_reads`)."""
+    if _CACHE_READS.get("all") is None:
+        _CACHE_READS["all"] = _caches()
+    for cached, reads in _CACHE_READS["all"]:
+        if target in reads:
+            cached.cache_clear()
+
+
+_CACHE_READS = {}
+
+
+def _materialise(mutant):
+    """The value the mutated definition gives, executed among the names of :mod:`paper`."""
+    namespace = dict(vars(paper))
+    statements = [ast.parse(mutant.statement).body[0]]
+    if mutant.target == "LENGTHS":   # K_PAPER follows the lengths, as in paper.py
+        statements.append(ast.parse("K_PAPER = 2.0 * LENGTHS[2] / 3.0").body[0])
+    exec(compile(ast.Module(statements, []), f"<paper.py mutant: {mutant.label}>", "exec"), namespace)
+    return namespace
+
+
+@contextlib.contextmanager
+def applied(mutant):
+    """``mutant`` in place in the running :mod:`paper` for the duration of the block (restored after).
+
+    A printed function is replaced by its mutated twin; a case's fields are changed in place (the
+    studies hold references to the case objects); ``LENGTHS`` changes the lengths and ``K`` of
+    every case that uses them, and ``K_PAPER``.  The disk cache is off and the in-process caches
+    of the modules that import :mod:`paper` that can read ``mutant.target`` are cleared on entry and on exit.
+    """
+    namespace = _materialise(mutant)
+    saved_attrs = {}
+    saved_fields = []
+    env = os.environ.pop(ENV, None)
+
+    def set_attr(name, value):
+        saved_attrs.setdefault(name, getattr(paper, name))
+        setattr(paper, name, value)
+
+    def set_field(case, field, value):
+        saved_fields.append((case, field, getattr(case, field)))
+        object.__setattr__(case, field, value)
+
+    try:
+        if mutant.target in _CASES:
+            case, new = getattr(paper, mutant.target), namespace[mutant.target]
+            for f in dataclasses.fields(case):
+                if getattr(case, f.name) != getattr(new, f.name):
+                    set_field(case, f.name, getattr(new, f.name))
+        elif mutant.target == "LENGTHS":
+            old_lengths, old_k = paper.LENGTHS, paper.K_PAPER
+            set_attr("LENGTHS", namespace["LENGTHS"])
+            set_attr("K_PAPER", namespace["K_PAPER"])
+            for name in _CASES:
+                case = getattr(paper, name)
+                if case.lengths == old_lengths:
+                    set_field(case, "lengths", namespace["LENGTHS"])
+                if case.K == old_k:
+                    set_field(case, "K", namespace["K_PAPER"])
+        else:
+            set_attr(mutant.target, namespace[mutant.target])
+        _clear_caches(mutant.target)
+        yield
+    finally:
+        for case, field, value in reversed(saved_fields):
+            object.__setattr__(case, field, value)
+        for name, value in saved_attrs.items():
+            setattr(paper, name, value)
+        if env is not None:
+            os.environ[ENV] = env
+        _clear_caches(mutant.target)
+
+
+# ----------------------------------------------------------------------------- which claims read which name
+
+def _functions_of(obj):
+    """The plain functions behind ``obj`` (unwrapping caches, partials, methods, classes)."""
+    seen = set()
+    stack = [obj]
+    while stack:
+        o = stack.pop()
+        if id(o) in seen:
+            continue
+        seen.add(id(o))
+        if isinstance(o, types.MethodType):
+            stack.append(o.__func__)
+        elif isinstance(o, (staticmethod, classmethod)):
+            stack.append(o.__func__)
+        elif isinstance(o, property):
+            stack.extend(f for f in (o.fget, o.fset) if f)
+        elif hasattr(o, "__wrapped__"):
+            stack.append(o.__wrapped__)
+        elif hasattr(o, "func") and hasattr(o, "args") and hasattr(o, "keywords"):   # functools.partial
+            stack.extend([o.func, *o.args, *o.keywords.values()])
+        elif isinstance(o, types.FunctionType):
+            yield o
+        elif isinstance(o, type) and o.__module__.startswith("passive_last_joint."):
+            stack.extend(vars(o).values())
+
+
+def _codes(code):
+    yield code
+    for const in code.co_consts:
+        if isinstance(const, types.CodeType):
+            yield from _codes(const)
+
+
+def _paper_reads(measure, modules):
+    """The attributes of :mod:`paper` that ``measure`` can read, followed through the functions, classes and
+    module attributes of ``modules`` (the package's modules that import :mod:`paper`)."""
+    paper_values = {id(v): k for k, v in vars(paper).items() if not k.startswith("__")}
+    reads, done = set(), set()
+    todo = list(_functions_of(measure))
+
+    def visit(value, attr=None):
+        """A value that the code loads: the paper module (then ``attr`` is read), a package module, a function."""
+        if value is paper:
+            if attr is not None:
+                reads.add(attr)
+                todo.extend(_functions_of(getattr(paper, attr, None)))
+            return
+        if isinstance(value, types.ModuleType):
+            if value in modules and attr is not None and hasattr(value, attr):
+                visit(getattr(value, attr))
+            return
+        if id(value) in paper_values:
+            reads.add(paper_values[id(value)])
+        if isinstance(value, dict):
+            for v in value.values():
+                visit(v)
+        elif isinstance(value, (tuple, list, frozenset, set)):
+            for v in value:
+                visit(v)
+        else:
+            for f in _functions_of(value):
+                if sys.modules.get(f.__module__) in modules:
+                    todo.append(f)
+
+    while todo:
+        f = todo.pop()
+        if f in done:
+            continue
+        done.add(f)
+        cells = dict(zip(f.__code__.co_freevars, (c.cell_contents for c in f.__closure__ or ()
+                                                  if _has_contents(c))))
+        for default in (*(f.__defaults__ or ()), *(f.__kwdefaults__ or {}).values()):
+            visit(default)
+        for code in _codes(f.__code__):
+            instructions = list(dis.get_instructions(code))
+            for k, ins in enumerate(instructions):
+                if ins.opname in ("LOAD_GLOBAL", "LOAD_NAME", "LOAD_DEREF", "LOAD_CLOSURE"):
+                    if ins.opname in ("LOAD_DEREF", "LOAD_CLOSURE"):
+                        if ins.argval not in cells:
+                            continue
+                        value = cells[ins.argval]
+                    elif ins.argval in f.__globals__:
+                        value = f.__globals__[ins.argval]
+                    else:
+                        continue
+                    nxt = instructions[k + 1] if k + 1 < len(instructions) else None
+                    attr = nxt.argval if nxt is not None and nxt.opname in ("LOAD_ATTR", "LOAD_METHOD") else None
+                    visit(value, attr)
+    return reads
+
+
+def _has_contents(cell):
+    try:
+        cell.cell_contents
+    except ValueError:
+        return False
+    return True
+
+
+def _targets(names):
+    """The mutation targets a set of names read from :mod:`paper` reaches."""
+    out = set()
+    for n in names:
+        for t in _ALIASES.get(n, (n,)):
+            out.add(t)
+            if t in _CASES:
+                out.add("LENGTHS")     # a case's lengths and K are LENGTHS'
+    return out & set(FORMS + CASE_DATA)
+
+
+@lru_cache(maxsize=None)
+def readers():
+    """Claim id -> the :data:`FORMS` and :data:`CASE_DATA` names its measurement or its judge can read (static).
+
+    Found from the bytecode of the measurement and the judge (:func:`_paper_reads`); a read of ``paper.CASES``
+    counts as a read of every case, one of ``K_PAPER`` or of a case as a read of ``LENGTHS``.
+    """
+    from .evaluation import all_claims
+
+    modules = set(_dependent_modules())
+    return {c.id: frozenset(_targets(_paper_reads(c.measure, modules) | _paper_reads(c.judge, modules)))
+            for c in all_claims()}
+
+
+class _Recorder(dict):
+    """A dict that records the keys taken from it (a whole-dict use records every key)."""
+
+    def __init__(self, data, seen):
+        super().__init__(data)
+        self._seen = seen
+
+    def __getitem__(self, key):
+        self._seen.add(key)
+        return super().__getitem__(key)
+
+    def get(self, key, default=None):
+        self._seen.add(key)
+        return super().get(key, default)
+
+    def _all(self):
+        self._seen.update(dict.keys(self))
+
+    def __iter__(self):
+        self._all()
+        return super().__iter__()
+
+    def items(self):
+        self._all()
+        return super().items()
+
+    def values(self):
+        self._all()
+        return super().values()
+
+
+@lru_cache(maxsize=None)
+def printed_keys():
+    """Claim id -> the keys of :func:`paper.printed` its measurement and judge take (recorded at run time).
+
+    For the claims that :func:`readers` finds reading ``printed`` (symbolic, cheap): each is run once
+    with ``paper.printed`` returning a recording dict.
+    """
+    from .evaluation import all_claims
+
+    original = paper.printed
+    out = {}
+    for claim in all_claims():
+        if "printed" not in readers()[claim.id]:
+            continue
+        seen = set()
+        paper.printed = lambda: _Recorder(original(), seen)
+        try:
+            _clear_caches("printed")
+            claim.judge(claim.measure())
+        finally:
+            paper.printed = original
+            _clear_caches("printed")
+        out[claim.id] = frozenset(seen)
+    return out
+
+
+# ----------------------------------------------------------------------------- running the mutants
+
+@dataclass(frozen=True)
+class MutantResult:
+    """What the claims made of one mutant.
+
+    ``status``: ``"killed"`` (``by`` a claim whose verdict changed or that raised, ``how``),
+    ``"survived"`` (every claim in ``ran`` kept its verdict; ``left``: the readers not run within
+    the budget of a case-data mutant), or ``"equivalent"`` (the mutated
+    printed value is the original's, ``how`` says so; no claim is run).
+    """
+
+    mutant: Mutant
+    status: str
+    by: str = ""
+    how: str = ""
+    ran: tuple = ()
+    seconds: float = 0.0
+    left: tuple = ()
+
+
+def _symbols_of_regularity():
+    import sympy as sp
+    return sp.symbols("y1s y2s y1g y2g theta_s theta_g xi_s xi_g T", real=True)
+
+
+def _printed_value(name, function):
+    """What a printed function gives, as a dict of comparable SymPy values."""
+    if name == "printed":
+        return function()
+    if name == "printed_septic":
+        a, v, _ = function()
+        return {"a": a, "v": v}
+    if name == "printed_regularity":
+        return dict(zip(("27", "28", "29"), function(*_symbols_of_regularity())))
+    return {kind: function(kind) for kind in ("rest_zero_gravity", "inverted", "hanging", "intermediate_theta0")}
+
+
+def _differs(a, b):
+    from ..derivation.linearization import trig_difference
+
+    if isinstance(a, dict) or isinstance(b, dict):
+        if not (isinstance(a, dict) and isinstance(b, dict)) or set(a) != set(b):
+            return True
+        return any(_differs(a[k], b[k]) for k in a)
+    if isinstance(a, (list, tuple)):
+        return len(a) != len(b) or any(_differs(x, y) for x, y in zip(a, b))
+    if a == b:
+        return False
+    try:
+        d = trig_difference(a, b)
+    except Exception:       # shapes differ, or not expressions at all
+        return True
+    return any(e != 0 for e in d) if hasattr(d, "is_Matrix") and d.is_Matrix else d != 0
+
+
+def _changed_keys(mutant):
+    """The keys of the printed value that the mutant changes (empty: an equivalent mutant); ``None`` if it raises."""
+    original = _printed_value(mutant.target, getattr(paper, mutant.target))
+    try:
+        new = _printed_value(mutant.target, _materialise(mutant)[mutant.target])
+    except Exception:
+        return None
+    return {k for k in original if k not in new or _differs(new[k], original[k])} | (set(new) - set(original))
+
+
+def _claims_for(mutant, changed):
+    from .evaluation import all_claims
+
+    out = [c for c in all_claims() if mutant.target in readers()[c.id]]
+    if mutant.target == "printed" and changed is not None:
+        out = [c for c in out if printed_keys()[c.id] & changed]
+    return out
+
+
+#: Seconds of claim evaluation after which a case-data mutant stops (the claims not run are listed as such):
+#: its readers include the Monte Carlo studies and the MuJoCo runs, minutes each without the disk cache.
+CASE_BUDGET = 20.0
+
+
+def run(selection=None, *, budget=CASE_BUDGET):
+    """Run the claims that read each mutant against it.
+
+    Parameters
+    ----------
+    selection : iterable of Mutant, optional
+        Default: every mutant (:func:`mutants`).
+    budget : float or None
+        Seconds of claim evaluation per case-data mutant after which no further claim starts
+        (:data:`CASE_BUDGET`; ``None``: no limit).  The result lists the claims that ran and the
+        readers left (``MutantResult.left``).  The printed forms are always run to the end.
+
+    Returns
+    -------
+    tuple of MutantResult
+        The claims of one mutant run cheapest first (by the time each took on earlier mutants),
+        and stop at the first that kills it.
+    """
+    from .evaluation import result as transcribed
+
+    baseline = {}
+    cost = {}
+    out = []
+    for mutant in (mutants() if selection is None else selection):
+        t0 = time.perf_counter()
+        changed = _changed_keys(mutant) if mutant.target in FORMS else {"value"}
+        if changed is not None and not changed:
+            out.append(MutantResult(mutant, "equivalent", how="the mutated printed value equals the original "
+                                                               "(SymPy, modulo the Pythagorean identity)"))
+            continue
+        todo = sorted(_claims_for(mutant, changed), key=lambda c: cost.get(c.id, 0.0))
+        for claim in todo:      # the verdicts on the paper as transcribed (disk-cached like the report's)
+            if claim.id not in baseline:
+                baseline[claim.id] = transcribed(claim.id).verdict
+        ran, result = [], None
+        with applied(mutant):
+            for claim in todo:
+                if budget is not None and mutant.target in CASE_DATA and time.perf_counter() - t0 > budget:
+                    break
+                t = time.perf_counter()
+                ran.append(claim.id)
+                try:
+                    verdict = claim.judge(claim.measure())[0]
+                except Exception as exc:         # the mutant broke the evidence outright
+                    result = ("killed", claim.id, f"raises {type(exc).__name__}: {str(exc).splitlines()[0][:80]}"
+                              if str(exc) else f"raises {type(exc).__name__}")
+                else:
+                    if verdict != baseline[claim.id]:
+                        result = ("killed", claim.id, f"{baseline[claim.id]} -> {verdict}")
+                finally:
+                    cost[claim.id] = time.perf_counter() - t
+                if result:
+                    break
+        status, by, how = result or ("survived", "", "")
+        left = tuple(c.id for c in todo if c.id not in ran) if status == "survived" else ()
+        out.append(MutantResult(mutant, status, by, how, tuple(ran), time.perf_counter() - t0, left))
+    return tuple(out)
+
+
+@disk_cached
+def all_results():
+    """:func:`run` over every mutant (cached on disk: the tests and the report share one run)."""
+    return run()
+
+
+def summary(results=None):
+    """The kill rate and its counts, overall and for the printed forms and the case data apart.
+
+    Returns
+    -------
+    dict
+        ``"all"``, ``"forms"``, ``"cases"``: dicts of ``mutants``, ``killed``, ``equivalent``,
+        ``survived`` and ``kill_rate`` (killed / non-equivalent); ``"by_claim"``: claim id -> mutants
+        it killed; ``"survivors"``: the surviving :class:`MutantResult` s.
+    """
+    results = all_results() if results is None else results
+
+    def counts(rs):
+        n = {k: sum(r.status == k for r in rs) for k in ("killed", "equivalent", "survived")}
+        live = n["killed"] + n["survived"]
+        return {"mutants": len(rs), **n, "kill_rate": n["killed"] / live if live else 1.0}
+
+    by_claim = {}
+    for r in results:
+        if r.status == "killed":
+            by_claim[r.by] = by_claim.get(r.by, 0) + 1
+    return {"all": counts(results), "forms": counts([r for r in results if r.mutant.target in FORMS]),
+            "cases": counts([r for r in results if r.mutant.target in CASE_DATA]), "by_claim": by_claim,
+            "survivors": tuple(r for r in results if r.status == "survived")}

@@ -1,0 +1,120 @@
+"""The printed forms and case data of paper.py under mutation: every mutant is killed by a claim or reviewed.
+
+``claims.printed_mutation`` mutates the *input* of the evidence (a printed equation, a number of a
+case) and runs the claims that read it.  Here: the generator covers every form with every
+operator, a mutant is put in place and taken out again, the static readers include what a claim
+reads at run time, a planted equivalent mutant is recognised, and every survivor of the full run
+is one of :data:`REVIEWED` with the reason it survives (no more, no fewer).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from passive_last_joint import claims, paper
+from passive_last_joint.claims import printed_mutation as pm
+
+#: Surviving mutants (by ``Mutant.key``), each with the reason no claim can tell it from the paper.
+#: Reviewed by hand: a new survivor fails the test until it is killed by a check or listed here.
+REVIEWED: dict[str, str] = {}
+
+
+def test_every_form_and_case_is_mutated_by_every_operator_that_applies():
+    ms = pm.mutants()
+    assert {m.target for m in ms} == set(pm.FORMS + pm.CASE_DATA)
+    ops = {m.operator for m in ms}
+    assert ops == {"sign", "integer", "sin/cos", "x/y", "drop", "number"}
+    for form in pm.FORMS:       # the septic (25) has no trigonometry, (25) and (27)-(29) no x or y of a state
+        assert {m.operator for m in ms if m.target == form} >= {"sign", "integer", "drop"}
+        assert ("sin/cos" in {m.operator for m in ms if m.target == form}) == (form != "printed_septic")
+    assert len({m.statement for m in ms}) == len(ms)
+    assert len({m.key for m in ms}) == len(ms)
+
+
+def _case_numbers():
+    return [dataclasses.astuple(getattr(paper, n)) for n in ("ZERO_GRAVITY", "INVERTED_FAST", "INVERTED_SLOW", "SWING_UP")]
+
+
+def test_a_mutant_is_in_place_inside_the_block_and_gone_after():
+    before_septic = paper.printed_septic()[0]
+    before_cases = _case_numbers()
+    septic = next(m for m in pm.mutants() if m.target == "printed_septic" and m.change == "35 -> 36")
+    with pm.applied(septic):
+        assert paper.printed_septic()[0] != before_septic
+    assert paper.printed_septic()[0] == before_septic
+    tens = [m for m in pm.mutants() if m.target == "ZERO_GRAVITY" and m.change == "10.0 -> 11.0"]
+    assert len(tens) == 2                         # T = 10 s and m1 = 10 kg
+    for m in tens:
+        with pm.applied(m):
+            c = paper.ZERO_GRAVITY
+            assert (c.T, c.masses[0]) in ((11.0, 10.0), (10.0, 11.0))
+            assert paper.case_arm(c).masses[0] == c.masses[0]
+    assert _case_numbers() == before_cases
+    lengths = next(m for m in pm.mutants() if m.target == "LENGTHS" and m.change == "1.0 -> 1.1")
+    with pm.applied(lengths):
+        assert paper.K_PAPER == pytest.approx(2.2 / 3) and paper.SWING_UP.K == pytest.approx(2.2 / 3)
+    assert paper.K_PAPER == 2.0 / 3.0 and paper.SWING_UP.lengths == (1.5, 1.5, 1.0)
+
+
+def test_static_readers_include_what_a_claim_reads_at_run_time():
+    """Each printed function wrapped to record its calls: what the claim calls is in its static readers."""
+    by_id = {c.id: c for c in claims.all_claims()}
+    for cid in ("eq25", "eq25v", "bc-5.1-5.2", "eq27-line", "eq28-leading", "eq15", "eq15-16"):
+        called = set()
+        saved = {name: getattr(paper, name) for name in pm.FORMS}
+        try:
+            for name, f in saved.items():
+                setattr(paper, name, (lambda name, f: lambda *a, **k: called.add(name) or f(*a, **k))(name, f))
+            by_id[cid].judge(by_id[cid].measure())
+        finally:
+            for name, f in saved.items():
+                setattr(paper, name, f)
+        assert called and called <= pm.readers()[cid], (cid, called, pm.readers()[cid])
+    assert {"TRACKING_POLES", "TRACKING_GAINS"} <= pm.readers()["gains"]      # the judge reads the printed gains
+    assert "printed_regularity" in pm.readers()["eq27-29"]                   # through studies.regularity
+
+
+def test_printed_keys_are_recorded_per_claim():
+    keys = pm.printed_keys()
+    assert keys["eq14"] == {"14"} and keys["eq23"] == {"23"} and "15" in keys["eq15-16"]
+
+
+def test_a_planted_equivalent_mutant_is_recognised_and_a_planted_wrong_one_killed():
+    import ast
+    import inspect
+
+    original = ast.unparse(next(n for n in ast.parse(inspect.getsource(paper)).body
+                                if isinstance(n, ast.FunctionDef) and n.name == "printed_septic"))
+    old = "R(1, 2) * ddys * T ** 2"
+    assert old in original
+    # R(2, 4) is R(1, 2): the same printed value; R(1, 3) is not
+    same = pm.Mutant("printed_septic", "integer", 0, "R(1, 2) -> R(2, 4)", original.replace(old, "R(2, 4) * ddys * T ** 2"))
+    wrong = pm.Mutant("printed_septic", "integer", 0, "R(1, 2) -> R(1, 3)", original.replace(old, "R(1, 3) * ddys * T ** 2"))
+    eq, killed = pm.run([same, wrong])
+    assert eq.status == "equivalent" and not eq.ran
+    assert killed.status == "killed" and killed.by in ("eq25", "eq25v") and "[Re] -> [¬Re]" in killed.how
+
+
+@pytest.fixture(scope="module")
+def results():
+    return pm.all_results()
+
+
+def test_every_survivor_is_reviewed(results):
+    survivors = {r.mutant.key: r for r in results if r.status == "survived"}
+    unreviewed = sorted(set(survivors) - set(REVIEWED))
+    assert not unreviewed, f"{len(unreviewed)} mutant(s) survive every claim that reads them:\n" + "\n".join(
+        f"{k} (ran {survivors[k].ran})" for k in unreviewed[:20])
+    stale = sorted(set(REVIEWED) - set(survivors))
+    assert not stale, f"reviewed survivors that are now killed or gone: {stale}"
+
+
+def test_the_kill_rate_counts_every_mutant(results):
+    s = pm.summary(results)
+    a = s["all"]
+    assert a["mutants"] == len(pm.mutants()) == a["killed"] + a["equivalent"] + a["survived"]
+    assert a["kill_rate"] == a["killed"] / (a["killed"] + a["survived"])
+    assert sum(s["by_claim"].values()) == a["killed"]
+    assert s["forms"]["mutants"] + s["cases"]["mutants"] == a["mutants"]
