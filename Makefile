@@ -6,6 +6,7 @@
 #                then the built book in headless Chromium (tests/book/test_browser.py)
 #   make check-reproducible   build the book twice, compare every page
 #   make lab     JupyterLab on book/, the MyST .md chapters open as notebooks
+#   make mutation  mutmut over planning/ and maps/ (hours on a shared machine), then its dated report
 #   make clean   remove _build and .nbmake
 #
 # Needs Python 3.11, 3.12 or 3.13, make and npm (and the package registries for the first
@@ -57,6 +58,7 @@ help:
 	@echo "make check-reproducible   two clean builds of the book, every page compared"
 	@echo "make lab    JupyterLab on book/ (chapters open as notebooks)"
 	@echo "make bench  timing benchmarks -> benchmarks/results.json (BENCH_ARGS=\"--book --test\" adds the slow ones)"
+	@echo "make mutation  mutmut over planning/ and maps/ -> benchmarks/mutation-<date>.md"
 	@echo "make clean  remove $(BUILD) and $(NBDIR)"
 
 # ---------------------------------------------------------------- environment
@@ -160,7 +162,21 @@ BENCH_ARGS ?=
 bench: $(STAMP)
 	$(PY) benchmarks/run.py $(BENCH_ARGS)
 
+# ---------------------------------------------------------------- mutation
+
+# mutmut 3 over planning/ and maps/ ([tool.mutmut] in pyproject.toml: the fast unit tests of
+# tests/planning and tests/maps as the killing suite), one worker, in its own cache folder (a
+# mutant never writes to the shared one); `mutmut run` resumes where a stopped run left off.
+# Then benchmarks/mutation-<date>.md: the score and every surviving mutant (tools/mutation_report.py).
+# The printed forms of paper.py under mutation are part of `make test` (tests/claims/test_printed_mutation.py).
+MUTATION_ARGS ?= --max-children 1
+.PHONY: mutation
+mutation: $(STAMP)
+	@start=$$(date +%s); rc=0; \
+	PASSIVE_LAST_JOINT_CACHE=$(CURDIR)/$(BUILD)/mutation-cache $(VENV)/bin/mutmut run $(MUTATION_ARGS) || rc=$$?; \
+	$(PY) tools/mutation_report.py --minutes $$(( ($$(date +%s) - start) / 60 )); exit $$rc
+
 # ---------------------------------------------------------------- clean
 
 clean:
-	rm -rf $(BUILD) $(NBDIR)
+	rm -rf $(BUILD) $(NBDIR) mutants

@@ -18,5 +18,6 @@ chapters:
   - file: book/errata
   - file: book/report
   - file: book/performance
+  - file: book/verification
   - file: book/environment
   - file: book/bibliography

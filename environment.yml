@@ -37,6 +37,7 @@ dependencies:
       - matplotlib==3.11.2
       - mujoco==3.17.0
       - numba==0.68.1
+      - mutmut==3.8.1
       - dask==2026.8.0
       - distributed==2026.8.0
       - -e .
