@@ -265,3 +265,29 @@ def test_nominal_torques_reuses_a_sample_at_the_same_times():
     np.testing.assert_array_equal(arm.nominal_torques(plan, t, sample=s), arm.nominal_torques(plan, t))
     with pytest.raises(ValueError, match="same times"):
         arm.nominal_torques(plan, t[:-1], sample=s)
+
+
+def test_to_csv_with_an_arm_writes_its_joints_and_torques(tmp_path):
+    """The columns of the arm: forward kinematics of q1..q3 gives back the plan's (x, y, theta), the speeds
+    are the time derivative of the angles (central differences at 200 Hz), the torques are the arm's."""
+    plan, arm = paper.case_plan(paper.ZERO_GRAVITY), paper.case_arm(paper.ZERO_GRAVITY)
+    rows = plan.to_csv(tmp_path / "a.csv", 200, arm=arm)
+    header = (tmp_path / "a.csv").read_text().splitlines()[0].split(",")
+    assert header == ["t", "x", "y", "theta", "dx", "dy", "dtheta", "xi", "eta", "rho",
+                      "q1", "q2", "q3", "dq1", "dq2", "dq3", "tau1", "tau2"]
+    d = np.loadtxt(tmp_path / "a.csv", delimiter=",", skiprows=1)
+    assert rows == d.shape[0] == 2001
+    x, y, th = arm.forward_kinematics(d[:, 10:13])
+    np.testing.assert_allclose(np.stack([x, y]), d[:, 1:3].T, atol=1e-9)
+    np.testing.assert_allclose(np.cos(th - d[:, 3]), 1.0, atol=1e-12)
+    dq = (d[2:, 10:13] - d[:-2, 10:13]) / (2 / 200)
+    np.testing.assert_allclose(dq, d[1:-1, 13:16], atol=1e-3 * np.abs(d[:, 13:16]).max())
+    np.testing.assert_allclose(d[:, 16:18], arm.nominal_torques(plan, d[:, 0]), rtol=1e-9, atol=1e-9)
+
+
+def test_to_csv_ends_at_T_when_the_rate_does_not_divide_it(tmp_path):
+    plan = paper.case_plan(paper.SWING_UP)             # T = 1.6 s at 3 Hz: t = 0, 1/3, 2/3, 1, 4/3, then T
+    rows = plan.to_csv(tmp_path / "p.csv", 3)
+    t = np.loadtxt(tmp_path / "p.csv", delimiter=",", skiprows=1)[:, 0]
+    assert rows == 6
+    np.testing.assert_allclose(t, [0, 1 / 3, 2 / 3, 1, 4 / 3, 1.6], atol=1e-12)
