@@ -3,8 +3,10 @@
 ``claims.printed_mutation`` mutates the *input* of the evidence (a printed equation, a number of a
 case) and runs the claims that read it.  Here: the generator covers every form with every
 operator, a mutant is put in place and taken out again, the static readers include what a claim
-reads at run time, a planted equivalent mutant is recognised, and every survivor of the full run
-is one of :data:`REVIEWED` with the reason it survives (no more, no fewer).
+reads at run time, a planted equivalent mutant is recognised, and every survivor of the run over
+the printed forms is one of :data:`REVIEWED` with the reason it survives (no more, no fewer).  The
+case data (``all_results("cases")``) are too slow for this suite: their readers are the whole
+report's simulations, recomputed without the disk cache.
 """
 
 from __future__ import annotations
@@ -99,7 +101,7 @@ def test_a_planted_equivalent_mutant_is_recognised_and_a_planted_wrong_one_kille
 
 @pytest.fixture(scope="module")
 def results():
-    return pm.all_results()
+    return pm.all_results("forms")
 
 
 def test_every_survivor_is_reviewed(results):
@@ -114,7 +116,8 @@ def test_every_survivor_is_reviewed(results):
 def test_the_kill_rate_counts_every_mutant(results):
     s = pm.summary(results)
     a = s["all"]
-    assert a["mutants"] == len(pm.mutants()) == a["killed"] + a["equivalent"] + a["survived"]
+    forms = [m for m in pm.mutants() if m.target in pm.FORMS]
+    assert a["mutants"] == len(forms) == a["killed"] + a["equivalent"] + a["survived"] == s["forms"]["mutants"]
     assert a["kill_rate"] == a["killed"] / (a["killed"] + a["survived"])
     assert sum(s["by_claim"].values()) == a["killed"]
-    assert s["forms"]["mutants"] + s["cases"]["mutants"] == a["mutants"]
+    assert s["cases"]["mutants"] == 0        # the case data are not part of this run (all_results("cases"))

@@ -14,10 +14,10 @@ source of ``paper.py`` (:func:`mutants`):
 - ``drop``: ``a + b`` -> ``a`` or ``b``, ``a - b`` -> ``a`` or ``-b``;
 - ``number`` (case data): one number ``v`` -> ``1.1 v`` (``0`` -> ``0.1``).
 
-A mutant is put into the running :mod:`paper` module (:func:`applied`: a printed function
-replaced, a case's fields changed in place, so that every reference to the case sees it), and
-the claims that read the mutated name run against it (:func:`run`).  It is *killed* when some
-claim's verdict differs from its verdict on the paper as transcribed, or a claim raises.
+A mutant is put into the running :mod:`paper` (:func:`applied`: a printed function replaced, a
+case's fields changed in place) and the claims that read the mutated name run against it
+(:func:`run`): it is *killed* when a verdict differs from the one on the paper as transcribed,
+or a claim raises.
 Which claims read which name is found mechanically (:func:`readers`): the bytecode of each
 claim's measurement is followed through the functions, classes and modules of the package
 that import :mod:`paper` (the only ones that can read it), and every attribute of ``paper`` it
@@ -474,7 +474,7 @@ def readers():
 
 
 class _Recorder(dict):
-    """A dict that records the keys taken from it (a whole-dict use records every key)."""
+    """A dict that records the keys taken from it (``[]``; iterating records every key)."""
 
     def __init__(self, data, seen):
         super().__init__(data)
@@ -483,10 +483,6 @@ class _Recorder(dict):
     def __getitem__(self, key):
         self._seen.add(key)
         return super().__getitem__(key)
-
-    def get(self, key, default=None):
-        self._seen.add(key)
-        return super().get(key, default)
 
     def _all(self):
         self._seen.update(dict.keys(self))
@@ -551,11 +547,6 @@ class MutantResult:
     left: tuple = ()
 
 
-def _symbols_of_regularity():
-    import sympy as sp
-    return sp.symbols("y1s y2s y1g y2g theta_s theta_g xi_s xi_g T", real=True)
-
-
 def _printed_value(name, function):
     """What a printed function gives, as a dict of comparable SymPy values."""
     if name == "printed":
@@ -564,7 +555,8 @@ def _printed_value(name, function):
         a, v, _ = function()
         return {"a": a, "v": v}
     if name == "printed_regularity":
-        return dict(zip(("27", "28", "29"), function(*_symbols_of_regularity())))
+        import sympy as sp
+        return dict(zip(("27", "28", "29"), function(*sp.symbols("y1s y2s y1g y2g ths thg xis xig T", real=True))))
     return {kind: function(kind) for kind in ("rest_zero_gravity", "inverted", "hanging", "intermediate_theta0")}
 
 
@@ -630,7 +622,7 @@ def run(selection=None, *, budget=CASE_BUDGET):
     """
     from .evaluation import result as transcribed
 
-    baseline = {}
+    baseline = {}       # the verdicts on the paper as transcribed, of the claims run (disk-cached)
     cost = {}
     out = []
     for mutant in (mutants() if selection is None else selection):
@@ -641,9 +633,9 @@ def run(selection=None, *, budget=CASE_BUDGET):
                                                                "(SymPy, modulo the Pythagorean identity)"))
             continue
         todo = sorted(_claims_for(mutant, changed), key=lambda c: cost.get(c.id, 0.0))
-        for claim in todo:      # the verdicts on the paper as transcribed (disk-cached like the report's)
-            if claim.id not in baseline:
-                baseline[claim.id] = transcribed(claim.id).verdict
+        for claim in todo:
+            baseline.setdefault(claim.id, transcribed(claim.id).verdict)
+        t0 = time.perf_counter()
         ran, result = [], None
         with applied(mutant):
             for claim in todo:
@@ -670,9 +662,15 @@ def run(selection=None, *, budget=CASE_BUDGET):
 
 
 @disk_cached
-def all_results():
-    """:func:`run` over every mutant (cached on disk: the tests and the report share one run)."""
-    return run()
+def all_results(part="forms"):
+    """:func:`run` over the mutants of ``part`` (cached on disk: the tests and the report share one run).
+
+    ``"forms"``: the printed forms (:data:`FORMS`), a few minutes, in ``make test``; ``"cases"``: the
+    case data (:data:`CASE_DATA`), whose readers are the simulations, Monte Carlo studies and MuJoCo
+    runs of the whole report, each recomputed without the disk cache: not in ``make test``.
+    """
+    names = {"forms": FORMS, "cases": CASE_DATA}[part]
+    return run([m for m in mutants() if m.target in names])
 
 
 def summary(results=None):
@@ -685,7 +683,7 @@ def summary(results=None):
         ``survived`` and ``kill_rate`` (killed / non-equivalent); ``"by_claim"``: claim id -> mutants
         it killed; ``"survivors"``: the surviving :class:`MutantResult` s.
     """
-    results = all_results() if results is None else results
+    results = all_results("forms") if results is None else results
 
     def counts(rs):
         n = {k: sum(r.status == k for r in rs) for k in ("killed", "equivalent", "survived")}
