@@ -38,6 +38,7 @@ dependencies:
       - mujoco==3.17.0
       - casadi==3.7.2
       - numba==0.68.1
+      - mutmut==3.8.1
       - dask==2026.8.0
       - distributed==2026.8.0
       - -e .
