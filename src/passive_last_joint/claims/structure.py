@@ -11,6 +11,7 @@ from ..derivation import linearization as S
 from ..derivation import structure as st
 from .. import paper
 from .registry import NOT_REPRODUCED, REPRODUCED, Claim
+from ..util.cache import lambdify
 
 __all__ = ["CLAIMS"]
 
@@ -81,7 +82,7 @@ def _uniform_K():
 
     K, l = st.uniform_link_K()
     printed = sp.Rational(2, 3) * l                     # "K = 2 l_n / 3" (sec. 3.1)
-    f = sp.lambdify(l, K)
+    f = lambdify(l, K)
     lib = max(abs(Arm3R(lengths=(1.5, 1.5, v)).K - float(f(v))) for v in (0.3, 1.0, 2.5))
     return sp.simplify(K - printed), float(lib)
 

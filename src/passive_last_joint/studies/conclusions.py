@@ -25,7 +25,7 @@ from .. import paper
 from ..planning import RHO_RTOL, LinkState, SingularPlanError, plan_transfer
 from ..planning.resultant import LAM, acceleration_polynomials, basis_quintics, exact_common_roots, plan_regularity
 from ..robots.gravity import G
-from ..util.cache import disk_cached
+from ..util.cache import disk_cached, lambdify
 from .regularity import singularity_map
 
 __all__ = ["XI_MAGNITUDES", "LAST_LINKS", "ZERO_GRAVITY_FAMILIES", "GRAVITY_KINDS", "SearchRow", "best_single_phase",
@@ -353,7 +353,7 @@ def swing_up_cost(n=401):
     rho_s, rho_g = paper_xi[0] - g0, paper_xi[1] + g0
     w2 = sp.Poly(sp.expand(p_ * 2 * K / c.T**2 + qs * (-rho_s - g0) + qg * (rho_g - g0) + g0), LAM)
     roots = [r.real for r in np.roots([float(v) for v in w2.all_coeffs()]) if abs(r.imag) < 1e-12 and 0 < r.real < 1]
-    pl = sp.lambdify(LAM, p_)
+    pl = lambdify(LAM, p_)
     k0 = min(range(len(roots)), key=lambda i: abs(pl(roots[i])))
     return SwingUpCost(SWING_OFFSETS, two_peak, two_t, tuple(paper_peak), tuple(float(v) for v in paper_rho), pos,
                        tuple(best), tuple(best_xi), tuple(float(v) for v in best_rho), tuple(n_reg), len(grid),

@@ -37,8 +37,8 @@ def _printed_controller():
     ``(a_x, a_y)(theta, dtheta, xi, sigma2, g0, K)``."""
     p = paper.printed()
     args = (S.theta, S.dtheta, S.xi, S.eta, S.v1, S.v2, S.g0, S.K)
-    sigma = sp.lambdify(args, list(p["21"]), "math")
-    acc = sp.lambdify((S.theta, S.dtheta, S.xi, S.sigma2, S.g0, S.K), list(p["15"]), "math")
+    sigma = lambdify(args, list(p["21"]), "math")
+    acc = lambdify((S.theta, S.dtheta, S.xi, S.sigma2, S.g0, S.K), list(p["15"]), "math")
     return sigma, acc
 
 
