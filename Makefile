@@ -29,7 +29,9 @@ BUILD     := _build
 # nbmake ignores every notebook with `_build` in its path: so not under $(BUILD).
 NBDIR     := .nbmake
 REPORTS   := $(BUILD)/test-reports
-JB_BUILD  := $(VENV)/bin/jupyter-book build --all -W -n --keep-going
+JB_BUILD  := $(VENV)/bin/jupyter-book build -W -n --keep-going
+# Which chapters to execute, and the build's config that reads their executions from the cache.
+BOOK_CACHE := $(PY) tools/book_cache.py --root $(CURDIR) --build $(CURDIR)/$(BUILD)
 # Programs from outside the venv: found, or installed, or one line naming the command to run.
 SETUP     := tools/setup-system.sh
 PY_SUPPORTED := import sys; sys.exit(not ((3, 11) <= sys.version_info[:2] <= (3, 13)))
@@ -82,18 +84,21 @@ $(NPM_STAMP): package.json package-lock.json
 
 # ---------------------------------------------------------------- book
 
-# Every chapter is executed, two at a time, by nbmake (the notebook test, test-notebooks);
-# the -W build then takes each chapter's outputs from that run instead of executing it a
-# second time, serially: tools/book_cache.py hands over a chapter only if its code is the
-# one nbmake ran and no source changed since, anything else the build executes itself.
-# A chapter that fails under nbmake is executed again by the build, which fails on it.
+# A chapter is executed only when the cache holds no execution of its code for these inputs
+# (the library, the pins, the configuration: tools/book_cache.py), two at a time, by nbmake
+# (the notebook test, test-notebooks); the -W build then takes every chapter's outputs from
+# the cache (jupyter-cache, as `execute_notebooks: cache`) instead of executing it a second
+# time, serially. When nothing changed since the last build that passed, nothing runs; when
+# pages only changed, Sphinx reads those again. A chapter that fails under nbmake is executed
+# again by the build, which fails on it.
 # (`jupyter-book build --all -W -n --keep-going .` alone builds the same book, serially.)
 book: $(STAMP) $(NPM_STAMP)
-	@rc=0; $(MAKE) --no-print-directory test-notebooks || rc=$$?; \
-	$(PY) tools/book_cache.py prime --executed $(NBDIR) --cache $(BUILD)/.jupyter_cache \
-	  --config $(BUILD)/_config.cached.yml; \
-	$(JB_BUILD) --config $(BUILD)/_config.cached.yml . || rc=$$?; \
-	if [ $$rc -eq 0 ]; then echo; echo "The book is at: $(CURDIR)/$(BUILD)/html/index.html"; fi; \
+	@if $(BOOK_CACHE) fresh; then exit 0; fi; \
+	rc=0; $(MAKE) --no-print-directory test-notebooks || rc=$$?; \
+	args="$$($(BOOK_CACHE) prime --executed $(NBDIR))"; \
+	$(JB_BUILD) $$args --config $(BUILD)/_config.cached.yml . || rc=$$?; \
+	if [ $$rc -eq 0 ]; then $(BOOK_CACHE) built --executed $(NBDIR); \
+	  echo; echo "The book is at: $(CURDIR)/$(BUILD)/html/index.html"; fi; \
 	exit $$rc
 
 # ---------------------------------------------------------------- tests
@@ -118,12 +123,15 @@ test-unit: $(STAMP) $(NPM_STAMP)
 	$(VENV)/bin/lint-imports --no-cache
 	@$(call run_pytest,$(VENV)/bin/pytest tests -m "not browser" $(XDIST) --junitxml=$(REPORTS)/unit.xml $(PYTEST_ARGS),tests/)
 
-# nbmake collects only .ipynb: convert each chapter that is a jupytext notebook
-# into $(NBDIR), keeping its place relative to the root (and record the sources it runs on).
+# nbmake collects only .ipynb: convert each chapter that is a jupytext notebook and has no
+# execution for these inputs in the cache into $(NBDIR), keeping its place relative to the root
+# (and record the inputs it runs on); none to run means every chapter is fresh (no pytest run).
 test-notebooks: $(STAMP) $(NPM_STAMP)
-	@rm -rf $(NBDIR); mkdir -p $(NBDIR) $(REPORTS)
-	@$(PY) tools/book_cache.py convert --out $(NBDIR)
-	@$(call run_pytest,$(VENV)/bin/pytest --nbmake --overwrite --nbmake-timeout=$(NB_TIMEOUT) $(XDIST) --junitxml=$(REPORTS)/notebooks.xml $(PYTEST_ARGS) $(NBDIR),$(NBDIR))
+	@mkdir -p $(REPORTS)
+	@$(BOOK_CACHE) convert --out $(NBDIR)
+	@set -- $(NBDIR)/book/*.ipynb; if [ ! -e "$$1" ]; then \
+	  echo "notebooks: every chapter was executed before for these very inputs (not run again)"; exit 0; fi; \
+	$(call run_pytest,$(VENV)/bin/pytest --nbmake --overwrite --nbmake-timeout=$(NB_TIMEOUT) $(XDIST) --junitxml=$(REPORTS)/notebooks.xml $(PYTEST_ARGS) $(NBDIR),$(NBDIR))
 
 # Every page of the fresh build in headless Chromium, offline, from disk;
 # screenshots in $(BUILD)/screenshots. Fails (never skips) without Chromium.

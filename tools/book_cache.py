@@ -1,50 +1,89 @@
 #!/usr/bin/env python
-"""Hand the chapters that nbmake has just executed to the book build, so that each runs once.
+"""Execute a chapter only when what it depends on changed, and build the book from those executions.
 
-    python tools/book_cache.py convert --out .nbmake                  # chapters -> .ipynb + SOURCES
-    python tools/book_cache.py prime --executed .nbmake --cache _build/.jupyter_cache \
-        --config _build/_config.cached.yml                             # before the build
+    python tools/book_cache.py fresh                      # exit 0: the last good build is of these sources
+    python tools/book_cache.py convert --out .nbmake      # the chapters to execute, as .ipynb for nbmake
+    python tools/book_cache.py prime --executed .nbmake   # cache nbmake's executions, write the build's
+                                                          # config, print the build's extra arguments
+    python tools/book_cache.py built --executed .nbmake   # record a good build (after jupyter-book)
 
-`make book` (and so `make test`) runs every chapter under nbmake, two at a time
-(`pytest --nbmake --overwrite`, which writes the executed notebooks back into ``.nbmake/``),
-then builds the book with ``-W``.  Executing every chapter a second time, serially, in the
-build would double the slowest part of both.  This script instead
+(``--root`` is the book's folder, default the current one; ``--build`` its ``_build``.)
 
-1. reads each chapter ``book/*.md`` exactly as myst-nb reads it during the build,
-2. takes the outputs of its code cells from the notebook nbmake executed (the code must be
-   identical, cell by cell, or the chapter is skipped and the build executes it),
-3. stores the result in a jupyter-cache, keyed by myst-nb's own hash of the notebook, and
-4. writes a copy of ``_config.yml`` that builds from that cache (``execute_notebooks: cache``).
+The executions are kept in a jupyter-cache, the one that myst-nb reads with
+``execute_notebooks: cache``: jupyter-cache keys each chapter by the hash of its code cells
+(and kernel), so an edit of a chapter's prose leaves its execution valid and an edit of its
+code does not.  What the code cells cannot show, the inputs that every chapter runs on
+(:data:`EXECUTION_INPUTS`: the library, the pins, the book's configuration, the files the
+chapters read), keys the cache's folder: ``_build/.jupyter_cache/<hash of those inputs>``.
+Change any of them and every chapter is executed again, into a new folder.
 
-A chapter with no executed twin, or whose code differs, is not cached: the build executes
-it as usual, so a missing entry costs time, never correctness.  Nothing is cached when the
-sources the chapters run on (``src/``, ``book/``, the benchmark results the Performance page
-reads, the pins) changed after nbmake ran: ``convert`` records them before the run.
-``jupyter-book build`` with the repository's own ``_config.yml`` uses none of this: it
-executes every chapter itself (``execute_notebooks: force``).
+``make book`` then
+
+1. ``fresh``: stops at once when the last build that passed was of exactly these sources
+   (:data:`BOOK_INPUTS`, every page included);
+2. ``convert``: writes as ``.ipynb`` only the chapters that have no execution in the cache
+   (with ``SOURCES``, the hashes of the inputs now);
+3. runs them under nbmake, two at a time (the notebook test);
+4. ``prime``: stores each passing execution in the cache (the code must be identical, cell by
+   cell, to what myst-nb reads from the chapter; an execution with an error is not stored),
+   writes a copy of ``_config.yml`` that builds from the cache, and prints ``--all`` unless
+   the last build passed on the same configuration and inputs (then Sphinx re-reads the
+   changed pages only: a page whose source changed, its outputs from the cache);
+5. ``jupyter-book build -W -n``, which executes itself any chapter still missing (and fails
+   on it if it fails);
+6. ``built``: records the hashes of the inputs, if they are still those of step 2.
+
+Nothing is skipped on a guess: a chapter missing from the cache costs its execution, never a
+stale page.  ``jupyter-book build`` with the repository's own ``_config.yml`` uses none of
+this: it executes every chapter itself (``execute_notebooks: force``).
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
+import json
+import shutil
 import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+#: What every chapter's outputs may depend on besides its own code: the library, the pins, the
+#: book's configuration, and the files the chapters read (environment.md: the pins and MathJax's
+#: version; performance.md: the benchmark results).  A change re-executes every chapter.
+EXECUTION_INPUTS = ("src/**/*.py", "requirements.txt", "pyproject.toml", "_config.yml", "package.json",
+                    "package-lock.json", "benchmarks/results.json")
+#: What the build reads besides them and the pages: a change re-reads every page (``--all``).
+BUILD_INPUTS = ("_toc.yml", "book/_ext/*.py", "book/*.bib", "tools/book_cache.py")
+#: And the pages themselves: a change re-reads the pages that changed.
+PAGES = ("book/*.md",)
+
+CACHE = ".jupyter_cache"          # under --build; one folder per hash of EXECUTION_INPUTS
+CONFIG = "_config.cached.yml"     # under --build
+STAMP = ".book-built.json"        # under --build: the hashes of the last build that passed
+PREVIOUS = ".book-built.previous.json"   # the same, moved aside while a build is under way
 
 
-#: What the chapters' outputs depend on, besides the pinned packages.
-SOURCES = ("src/**/*.py", "book/**/*.md", "book/**/*.py", "benchmarks/results.json", "requirements.txt")
+def _hash(root, patterns):
+    """SHA-256 over the relative paths and contents of the files that match ``patterns``."""
+    h = hashlib.sha256()
+    for p in sorted({p for pattern in patterns for p in root.glob(pattern) if p.is_file()}):
+        h.update(str(p.relative_to(root)).encode() + b"\0" + p.read_bytes() + b"\0")
+    return h.hexdigest()
 
 
-def fingerprint(root=ROOT):
-    """SHA-256 over the paths and contents of :data:`SOURCES`."""
-    from passive_last_joint.util.cache import fingerprint_files
+def fingerprints(root):
+    """The hashes of the inputs: ``execution`` keys the cache folder, ``build`` and ``book`` the build."""
+    return {"execution": _hash(root, EXECUTION_INPUTS),
+            "build": _hash(root, EXECUTION_INPUTS + BUILD_INPUTS),
+            "book": _hash(root, EXECUTION_INPUTS + BUILD_INPUTS + PAGES)}
 
-    return fingerprint_files({p for pattern in SOURCES for p in root.glob(pattern) if p.is_file()}, root)
+
+def cache_dir(root, build):
+    return build / CACHE / fingerprints(root)["execution"][:16]
 
 
 def _myst_notebook(md_path):
+    """The notebook that myst-nb reads from a chapter during the build."""
     from myst_nb.core.read import read_myst_markdown_notebook
     from myst_parser.config.main import MdParserConfig
 
@@ -55,17 +94,64 @@ def _code_cells(nb):
     return [c for c in nb.cells if c.cell_type == "code"]
 
 
-def prime(executed_dir, cache_dir, book_dir=ROOT / "book"):
-    """Cache every chapter whose executed twin has the same code; return (cached, skipped) names."""
+def chapters(root):
+    """The pages of ``book/`` that are notebooks (jupytext MyST), in name order."""
+    out = []
+    for md in sorted((root / "book").glob("*.md")):
+        head = md.read_text(encoding="utf-8").splitlines()[:20]
+        if any(line.startswith("jupytext:") for line in head):
+            out.append(md)
+    return out
+
+
+def is_cached(cache, md):
+    """Whether the cache holds an execution of this chapter's code (jupyter-cache's own match)."""
+    try:
+        return cache.match_cache_notebook(_myst_notebook(md)) is not None
+    except KeyError:
+        return False
+
+
+def convert(root, out_dir, cache_path):
+    """Write each chapter without an execution in ``cache_path`` as ``out_dir/book/<name>.ipynb``.
+
+    Returns (converted, fresh): the names of the chapters written and of those left alone.
+    One process for all chapters (a ``jupytext`` command per chapter costs ~1 s each).
+    """
+    import jupytext
+    from jupyter_cache import get_cache
+
+    cache = get_cache(str(cache_path)) if cache_path.exists() else None
+    converted, fresh = [], []
+    for md in chapters(root):
+        if cache is not None and is_cached(cache, md):
+            fresh.append(md.name)
+            continue
+        target = out_dir / md.relative_to(root).with_suffix(".ipynb")
+        target.parent.mkdir(parents=True, exist_ok=True)
+        jupytext.write(jupytext.read(md), target, fmt="ipynb")
+        converted.append(md.name)
+    return converted, fresh
+
+
+def _passed(nb):
+    """An execution that ran every code cell and raised nothing."""
+    cells = _code_cells(nb)
+    return (all(c.get("execution_count") is not None for c in cells if c.source.strip())
+            and not any(o.get("output_type") == "error" for c in cells for o in c.get("outputs", [])))
+
+
+def prime(executed_dir, cache_path, book_dir):
+    """Cache every execution in ``executed_dir`` whose code is the chapter's; return (cached, skipped)."""
     import nbformat
     from jupyter_cache import get_cache
     from jupyter_cache.base import CacheBundleIn
 
-    cache = get_cache(str(cache_dir))
+    cache = get_cache(str(cache_path))
     cached, skipped = [], []
-    for md in sorted(book_dir.glob("*.md")):
-        twin = executed_dir / "book" / (md.stem + ".ipynb")
-        if not twin.exists():
+    for twin in sorted((executed_dir / "book").glob("*.ipynb")):
+        md = book_dir / (twin.stem + ".md")
+        if not md.exists():
             continue
         nb = _myst_notebook(md)
         done = nbformat.read(str(twin), as_version=4)
@@ -73,13 +159,13 @@ def prime(executed_dir, cache_dir, book_dir=ROOT / "book"):
         if len(mine) != len(theirs) or any(a.source != b.source for a, b in zip(mine, theirs)):
             skipped.append(f"{md.name} (code differs from {twin})")
             continue
-        if any(o.get("output_type") == "error" for c in theirs for o in c.get("outputs", [])):
-            skipped.append(f"{md.name} (its executed twin holds an error)")
+        if not _passed(done):
+            skipped.append(f"{md.name} (its execution holds an error or did not finish)")
             continue
         for a, b in zip(mine, theirs):
             a.outputs = b.get("outputs", [])
             a.execution_count = b.get("execution_count")
-        # the uri is the path myst-nb gives the chapter; the hash is of the code and metadata
+        # the uri is the path myst-nb gives the chapter; the hash is of the code and the kernel
         cache.cache_notebook_bundle(CacheBundleIn(nb, str(md.resolve()), data={"source": str(twin)}),
                                     check_validity=False, overwrite=True)
         if cache.match_cache_notebook(nb) is None:     # pragma: no cover - a jupyter-cache change
@@ -88,7 +174,7 @@ def prime(executed_dir, cache_dir, book_dir=ROOT / "book"):
     return cached, skipped
 
 
-def write_config(source, target, cache_dir):
+def write_config(source, target, cache_path):
     """A copy of ``_config.yml`` whose execution reads the cache (everything else unchanged).
 
     Local extension folders are made absolute: jupyter-book resolves them from the config file.
@@ -99,61 +185,93 @@ def write_config(source, target, cache_dir):
     execute = config.setdefault("execute", {})
     if execute.get("execute_notebooks") != "force":
         raise SystemExit(f"error: {source} should say execute_notebooks: force (a plain jupyter-book build relies on it)")
-    execute.update(execute_notebooks="cache", cache=str(cache_dir))
+    execute.update(execute_notebooks="cache", cache=str(cache_path))
     local = config.get("sphinx", {}).get("local_extensions") or {}
     for name, folder in local.items():
         local[name] = str((source.parent / folder).resolve())
     target.parent.mkdir(parents=True, exist_ok=True)
-    target.write_text("# Generated by tools/book_cache.py from _config.yml: do not edit.\n"
-                      + yaml.safe_dump(config, sort_keys=False), encoding="utf-8")
+    text = "# Generated by tools/book_cache.py from _config.yml: do not edit.\n" + yaml.safe_dump(config, sort_keys=False)
+    if not target.exists() or target.read_text(encoding="utf-8") != text:     # same file, same mtime
+        target.write_text(text, encoding="utf-8")
 
 
-def convert(out_dir, book_dir=ROOT / "book"):
-    """Write each chapter that is a jupytext notebook as ``out_dir/book/<name>.ipynb``; return the count.
+def _read_json(path):
+    try:
+        return json.loads(path.read_text())
+    except (OSError, ValueError):
+        return {}
 
-    One process for all chapters (a ``jupytext`` command per chapter costs ~1 s each).
-    """
-    import jupytext
 
-    n = 0
-    for md in sorted(book_dir.glob("*.md")):
-        head = md.read_text(encoding="utf-8").splitlines()[:20]
-        if not any(line.startswith("jupytext:") for line in head):
-            continue
-        target = out_dir / md.relative_to(ROOT).with_suffix(".ipynb")
-        target.parent.mkdir(parents=True, exist_ok=True)
-        jupytext.write(jupytext.read(md), target, fmt="ipynb")
-        n += 1
-    return n
+def say(message):
+    print(f"book cache: {message}", file=sys.stderr)
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--root", type=Path, default=Path.cwd(), help="the book's folder (default: the current one)")
+    ap.add_argument("--build", type=Path, help="its build folder (default: ROOT/_build)")
     sub = ap.add_subparsers(dest="command", required=True)
-    cv = sub.add_parser("convert", help="the chapters as .ipynb for nbmake, and the fingerprint of the sources")
-    cv.add_argument("--out", type=Path, required=True, help="folder for book/*.ipynb and SOURCES")
-    pr = sub.add_parser("prime", help="cache the executed chapters and write the build's config")
+    sub.add_parser("fresh", help="exit 0 if the last build that passed is of these very sources")
+    cv = sub.add_parser("convert", help="the chapters without an execution for these inputs, as .ipynb")
+    cv.add_argument("--out", type=Path, required=True, help="folder for book/*.ipynb and SOURCES (emptied)")
+    pr = sub.add_parser("prime", help="cache nbmake's executions, write the build's config, print its arguments")
     pr.add_argument("--executed", type=Path, required=True, help="folder nbmake ran in (holds book/*.ipynb)")
-    pr.add_argument("--cache", type=Path, required=True, help="jupyter-cache folder for the build")
-    pr.add_argument("--config", type=Path, required=True, help="where to write the build's _config.yml")
+    bt = sub.add_parser("built", help="record that the build of the inputs seen by convert passed")
+    bt.add_argument("--executed", type=Path, required=True, help="the folder given to convert (its SOURCES)")
     args = ap.parse_args(argv)
+    root = args.root.resolve()
+    build = (args.build or root / "_build").resolve()
+    stamp = build / STAMP
+
+    if args.command == "fresh":
+        now, last = fingerprints(root), _read_json(stamp)
+        if last.get("book") == now["book"] and (build / "html" / "index.html").is_file():
+            say(f"nothing changed since the last build that passed: {build / 'html' / 'index.html'}")
+            return 0
+        return 1
+
     if args.command == "convert":
-        n = convert(args.out)
-        (args.out / "SOURCES").write_text(fingerprint() + "\n")
-        print(f"converted {n} chapter(s) to {args.out}")
-        return 0 if n else 1
-    cache_dir = args.cache.resolve()
-    if cache_dir.exists():
-        import shutil
-        shutil.rmtree(cache_dir)       # only this run's executions
-    stamp = args.executed / "SOURCES"
-    if not stamp.exists() or stamp.read_text().strip() != fingerprint():
-        cached, skipped = [], ["every chapter (the sources changed since nbmake ran, or it did not run)"]
-    else:
-        cached, skipped = prime(args.executed, cache_dir)
-    write_config(ROOT / "_config.yml", args.config, cache_dir)
-    print(f"book cache: {len(cached)} chapter(s) from nbmake"
-          + (f"; executed by the build: {', '.join(skipped)}" if skipped else ""))
+        # a build is under way: no longer known good.  The stamp of the build before is kept
+        # aside for prime only if that build passed (after a failed one every page is read again).
+        if stamp.exists():
+            stamp.replace(build / PREVIOUS)
+        else:
+            (build / PREVIOUS).unlink(missing_ok=True)
+        keep = cache_dir(root, build)
+        for old in (build / CACHE).glob("*") if (build / CACHE).is_dir() else ():
+            if old != keep and old.is_dir():     # executions for other inputs: never valid again here
+                shutil.rmtree(old)
+        shutil.rmtree(args.out, ignore_errors=True)
+        args.out.mkdir(parents=True)
+        converted, fresh = convert(root, args.out, keep)
+        (args.out / "SOURCES").write_text(json.dumps(fingerprints(root)) + "\n")
+        say(f"{len(converted)} chapter(s) to execute"
+            + (f", {len(fresh)} executed before for these very inputs (kept)" if fresh else ""))
+        return 0
+
+    if args.command == "prime":
+        keep = cache_dir(root, build)
+        seen = _read_json(args.executed / "SOURCES")
+        now = fingerprints(root)
+        if seen.get("execution") != now["execution"]:
+            cached, skipped = [], ["every chapter nbmake ran (the inputs changed since, or it did not run)"]
+        else:
+            cached, skipped = prime(args.executed, keep, root / "book")
+        write_config(root / "_config.yml", build / CONFIG, keep)
+        say(f"{len(cached)} execution(s) from nbmake stored"
+            + (f"; executed by the build: {', '.join(skipped)}" if skipped else ""))
+        last = _read_json(build / PREVIOUS)
+        if last.get("build") != now["build"] or not (build / "html" / "index.html").is_file():
+            print("--all")                        # every page read again (Sphinx alone would not see src/)
+        return 0
+
+    # built
+    seen, now = _read_json(args.executed / "SOURCES"), fingerprints(root)
+    (build / PREVIOUS).unlink(missing_ok=True)
+    if seen != now:
+        say("the sources changed during the build: the next build reads every page again")
+        return 0
+    stamp.write_text(json.dumps(now) + "\n")
     return 0
 
 

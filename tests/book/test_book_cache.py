@@ -1,7 +1,16 @@
-"""tools/book_cache.py: the build reuses an nbmake execution only when it is of the same code and sources."""
+"""tools/book_cache.py: a chapter is executed again only when what it depends on changed, and a page is never stale.
+
+The first tests check the tool's pieces on the real chapters with made-up executions (nothing
+executed).  The last one runs the project's own ``make book`` (the Makefile and the tool of this
+repository, linked, not copied) on a scratch book of two chapters over a tiny package, and
+edits the package, one chapter's code, one chapter's prose, and a chapter into a failing one.
+"""
 
 import importlib.util
 import json
+import os
+import re
+import subprocess
 from pathlib import Path
 
 import pytest
@@ -18,72 +27,176 @@ def book_cache():
     return module
 
 
-def _fake_execution(book_cache, out):
-    """Convert the chapters, then give every code cell of one chapter a made-up output."""
-    book_cache.main(["convert", "--out", str(out)])
+def _fake_execution(book_cache, out, cache):
+    """Convert the chapters (none is cached), then give every code cell of one chapter a made-up output."""
+    converted, fresh = book_cache.convert(ROOT, out, cache)
+    assert f"{CHAPTER}.md" in converted and not fresh
+    for p in (out / "book").glob("*.ipynb"):
+        if p.stem != CHAPTER:
+            p.unlink()
     twin = out / "book" / f"{CHAPTER}.ipynb"
     nb = json.loads(twin.read_text())
-    for cell in nb["cells"]:
+    for k, cell in enumerate(nb["cells"]):
         if cell["cell_type"] == "code":
             cell["outputs"] = [{"output_type": "stream", "name": "stdout", "text": ["from nbmake\n"]}]
+            cell["execution_count"] = k
     twin.write_text(json.dumps(nb))
     return twin
 
 
-def _prime(book_cache, out, tmp_path):
-    book_cache.main(["prime", "--executed", str(out), "--cache", str(tmp_path / "cache"),
-                     "--config", str(tmp_path / "_config.test.yml")])
+def _matched(book_cache, cache):
     from jupyter_cache import get_cache
 
-    nb = book_cache._myst_notebook(ROOT / "book" / f"{CHAPTER}.md")
-    return get_cache(str(tmp_path / "cache")).match_cache_notebook(nb) if (tmp_path / "cache").exists() else None
+    return book_cache.is_cached(get_cache(str(cache)), ROOT / "book" / f"{CHAPTER}.md")
 
 
-def _only_this_chapter(out):
-    for p in (out / "book").glob("*.ipynb"):
-        if p.stem != CHAPTER:
-            p.unlink()
+def test_an_execution_of_the_same_code_is_stored_and_then_not_converted_again(book_cache, tmp_path):
+    cache = tmp_path / "cache"
+    _fake_execution(book_cache, tmp_path / "nbmake", cache)
+    cached, skipped = book_cache.prime(tmp_path / "nbmake", cache, ROOT / "book")
+    assert cached == [f"{CHAPTER}.md"] and not skipped
+    assert _matched(book_cache, cache)
+    converted, fresh = book_cache.convert(ROOT, tmp_path / "again", cache)
+    assert f"{CHAPTER}.md" in fresh and f"{CHAPTER}.md" not in converted
 
 
-def test_same_code_and_sources_are_reused(book_cache, tmp_path):
-    out = tmp_path / "nbmake"
-    _fake_execution(book_cache, out)
-    _only_this_chapter(out)
-    record = _prime(book_cache, out, tmp_path)
-    assert record is not None
+def test_the_config_reads_the_cache(book_cache, tmp_path):
+    book_cache.write_config(ROOT / "_config.yml", tmp_path / "_config.test.yml", tmp_path / "cache")
     config = (tmp_path / "_config.test.yml").read_text()
     assert "execute_notebooks: cache" in config and str(tmp_path / "cache") in config
     assert str(ROOT / "book" / "_ext") in config             # local extension made absolute
 
 
-def test_changed_code_is_executed_by_the_build(book_cache, tmp_path, capsys):
-    out = tmp_path / "nbmake"
-    twin = _fake_execution(book_cache, out)
-    _only_this_chapter(out)
+def test_the_cache_folder_is_keyed_by_the_library(book_cache, tmp_path):
+    (tmp_path / "src" / "lib").mkdir(parents=True)
+    (tmp_path / "book").mkdir()
+    (tmp_path / "src" / "lib" / "__init__.py").write_text("X = 1\n")
+    before = book_cache.fingerprints(tmp_path)
+    (tmp_path / "book" / "a.md").write_text("# A page\n")
+    pages = book_cache.fingerprints(tmp_path)
+    assert pages["execution"] == before["execution"] and pages["book"] != before["book"]
+    (tmp_path / "src" / "lib" / "__init__.py").write_text("X = 2\n")
+    assert book_cache.fingerprints(tmp_path)["execution"] != before["execution"]
+
+
+def test_changed_code_is_not_stored(book_cache, tmp_path, capsys):
+    cache = tmp_path / "cache"
+    twin = _fake_execution(book_cache, tmp_path / "nbmake", cache)
     nb = json.loads(twin.read_text())
     code = next(c for c in nb["cells"] if c["cell_type"] == "code")
     code["source"] = ["print('another chapter')\n"]
     twin.write_text(json.dumps(nb))
-    assert _prime(book_cache, out, tmp_path) is None
-    assert "code differs" in capsys.readouterr().out
+    cached, skipped = book_cache.prime(tmp_path / "nbmake", cache, ROOT / "book")
+    assert not cached and "code differs" in skipped[0]
+    assert not _matched(book_cache, cache)
 
 
-def test_changed_sources_are_executed_by_the_build(book_cache, tmp_path, capsys):
-    out = tmp_path / "nbmake"
-    _fake_execution(book_cache, out)
-    _only_this_chapter(out)
-    (out / "SOURCES").write_text("0" * 64 + "\n")              # as if src/ changed after nbmake ran
-    assert _prime(book_cache, out, tmp_path) is None
-    assert "sources changed" in capsys.readouterr().out
-
-
-def test_an_execution_with_an_error_is_not_reused(book_cache, tmp_path, capsys):
-    out = tmp_path / "nbmake"
-    twin = _fake_execution(book_cache, out)
-    _only_this_chapter(out)
+@pytest.mark.parametrize("how", ["error", "unfinished"])
+def test_a_failed_execution_is_not_stored(book_cache, tmp_path, how):
+    cache = tmp_path / "cache"
+    twin = _fake_execution(book_cache, tmp_path / "nbmake", cache)
     nb = json.loads(twin.read_text())
-    code = next(c for c in nb["cells"] if c["cell_type"] == "code")
-    code["outputs"] = [{"output_type": "error", "ename": "ValueError", "evalue": "boom", "traceback": []}]
+    code = [c for c in nb["cells"] if c["cell_type"] == "code"][-1]
+    if how == "error":
+        code["outputs"] = [{"output_type": "error", "ename": "ValueError", "evalue": "boom", "traceback": []}]
+    else:                                            # a timeout: the last cell never ran
+        code["outputs"], code["execution_count"] = [], None
     twin.write_text(json.dumps(nb))
-    assert _prime(book_cache, out, tmp_path) is None
-    assert "error" in capsys.readouterr().out
+    cached, skipped = book_cache.prime(tmp_path / "nbmake", cache, ROOT / "book")
+    assert not cached and "error or did not finish" in skipped[0]
+    assert not _matched(book_cache, cache)
+
+
+# ---------------------------------------------------------------- the real make book on a scratch book
+
+CONFIG = """\
+title: "A scratch book"
+author: "tests/book/test_book_cache.py"
+only_build_toc_files: true
+exclude_patterns: [".*", "**/.*", "_build", ".venv", "node_modules", "src", "tools", "README.md"]
+execute:
+  execute_notebooks: force
+  allow_errors: false
+  raise_on_error: true
+  timeout: 120
+"""
+TOC = "format: jb-book\nroot: book/intro\nchapters:\n  - file: book/one\n  - file: book/two\n"
+HEAD = ("---\njupytext:\n  text_representation:\n    extension: .md\n    format_name: myst\n"
+        "kernelspec:\n  display_name: Python 3\n  language: python\n  name: python3\n---\n\n")
+
+
+def _chapter(name, prose, code):
+    """A chapter that appends its name to $TINY_LOG each time it is executed, then runs ``code``."""
+    return (HEAD + f"# Chapter {name}\n\n{prose}\n\n```{{code-cell}} ipython3\nimport os\n\nimport tinylib\n\n"
+            f"with open(os.environ['TINY_LOG'], 'a') as f:\n    f.write('{name}\\n')\n{code}\n```\n")
+
+
+@pytest.fixture
+def scratch(tmp_path):
+    """A two-chapter book over a package ``tinylib`` in src/, with this repository's Makefile, tools and set-up."""
+    book = tmp_path / "book-root"
+    (book / "book").mkdir(parents=True)
+    (book / "src" / "tinylib").mkdir(parents=True)
+    for name in ("Makefile", "tools", ".venv", "node_modules", "requirements.txt", "pyproject.toml",
+                 "package.json", "package-lock.json"):
+        if (ROOT / name).exists():
+            (book / name).symlink_to(ROOT / name)    # the same files: stamps stay valid, nothing reinstalled
+    (book / "_config.yml").write_text(CONFIG)
+    (book / "_toc.yml").write_text(TOC)
+    (book / "src" / "tinylib" / "__init__.py").write_text('"""A tiny library."""\n\n\ndef value():\n    return 42\n')
+    (book / "book" / "intro.md").write_text("# A scratch book\n\nTwo chapters.\n")
+    (book / "book" / "one.md").write_text(_chapter("one", "The first chapter.", "print(f'one says {tinylib.value()}')"))
+    (book / "book" / "two.md").write_text(_chapter("two", "The second chapter.", "print(f'two says {tinylib.value()}')"))
+    return book
+
+
+def _make_book(book, log):
+    env = {k: v for k, v in os.environ.items() if not k.startswith("MAKE") and k != "MFLAGS"}
+    env.update(PYTHONPATH=str(book / "src"), TINY_LOG=str(log),
+               PASSIVE_LAST_JOINT_CACHE=str(book / "_build" / "results-cache"))
+    before = log.read_text().split() if log.exists() else []
+    r = subprocess.run(["make", "book"], cwd=book, env=env, capture_output=True, text=True, timeout=900)
+    executed = (log.read_text().split() if log.exists() else [])[len(before):]
+    return r, sorted(executed)
+
+
+def _page(book, name):
+    return re.sub(r"<[^>]+>", " ", (book / "_build" / "html" / "book" / f"{name}.html").read_text())
+
+
+def test_make_book_executes_what_changed_and_no_page_is_stale(scratch, tmp_path):
+    log = tmp_path / "executions.log"
+
+    r, executed = _make_book(scratch, log)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    # each chapter once: under nbmake, and the build took its outputs from the cache
+    assert executed == ["one", "two"], r.stdout[-3000:]
+    assert "one says 42" in _page(scratch, "one") and "two says 42" in _page(scratch, "two")
+
+    r, executed = _make_book(scratch, log)                     # nothing changed
+    assert r.returncode == 0 and executed == [], r.stdout[-3000:] + r.stderr[-3000:]
+    assert "nothing changed" in r.stderr
+
+    lib = scratch / "src" / "tinylib" / "__init__.py"          # the library: every chapter again
+    lib.write_text(lib.read_text().replace("return 42", "return 43"))
+    r, executed = _make_book(scratch, log)
+    assert r.returncode == 0 and executed == ["one", "two"], r.stdout[-3000:] + r.stderr[-3000:]
+    assert "one says 43" in _page(scratch, "one") and "two says 43" in _page(scratch, "two")
+
+    two = scratch / "book" / "two.md"                          # one chapter's code: that chapter only
+    two.write_text(two.read_text().replace("two says", "two now says"))
+    r, executed = _make_book(scratch, log)
+    assert r.returncode == 0 and executed == ["two"], r.stdout[-3000:] + r.stderr[-3000:]
+    assert "two now says 43" in _page(scratch, "two") and "one says 43" in _page(scratch, "one")
+
+    one = scratch / "book" / "one.md"                          # one chapter's prose: no execution
+    one.write_text(one.read_text().replace("The first chapter.", "The first chapter, edited."))
+    r, executed = _make_book(scratch, log)
+    assert r.returncode == 0 and executed == [], r.stdout[-3000:] + r.stderr[-3000:]
+    assert "The first chapter, edited." in _page(scratch, "one") and "one says 43" in _page(scratch, "one")
+
+    two.write_text(two.read_text().replace("print(f'two now says", "raise ValueError('boom')\nprint(f'two"))
+    r, _ = _make_book(scratch, log)                            # a failing chapter fails the build ...
+    assert r.returncode != 0
+    r, _ = _make_book(scratch, log)                            # ... and again: a failure is never fresh
+    assert r.returncode != 0 and "nothing changed" not in r.stderr
