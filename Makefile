@@ -4,6 +4,7 @@
 #                a time) and build the book from those executions (-W -n)
 #   make test    import contracts (lint-imports), unit/property tests, then `make book` (its nbmake run is the notebook test),
 #                then the built book in headless Chromium (tests/book/test_browser.py)
+#   make pdf     the whole book as one PDF ($(BUILD)/html/book.pdf), from the executions of `make book`
 #   make check-reproducible   build the book twice, compare every page
 #   make lab     JupyterLab on book/, the MyST .md chapters open as notebooks
 #   make clean   remove _build and .nbmake
@@ -28,6 +29,7 @@ LAB_STAMP := $(VENV)/.stamp-lab
 BUILD     := _build
 # nbmake ignores every notebook with `_build` in its path: so not under $(BUILD).
 NBDIR     := .nbmake
+PDF_BUILD := $(BUILD)/pdf
 REPORTS   := $(BUILD)/test-reports
 JB_BUILD  := $(VENV)/bin/jupyter-book build -W -n --keep-going
 # Which chapters to execute, and the build's config that reads their executions from the cache.
@@ -51,11 +53,12 @@ export PASSIVE_LAST_JOINT_CACHE ?= $(CURDIR)/$(BUILD)/results-cache
 # debugger's frozen-modules notice in kernels.
 export PYDEVD_DISABLE_FILE_VALIDATION := 1
 
-.PHONY: help venv book test test-unit test-notebooks test-browser check-reproducible lab clean
+.PHONY: help venv book pdf test test-unit test-notebooks test-browser test-pdf check-reproducible lab clean
 
 help:
 	@echo "make book   build the book into $(BUILD)/html (sets up $(VENV) first)"
 	@echo "make test   unit + property tests, every chapter under nbmake, -W book build, browser test"
+	@echo "make pdf    the book as one PDF, $(BUILD)/html/book.pdf (TeX from tools/setup-system.sh tex)"
 	@echo "make check-reproducible   two clean builds of the book, every page compared"
 	@echo "make lab    JupyterLab on book/ (chapters open as notebooks)"
 	@echo "make bench  timing benchmarks -> benchmarks/results.json (BENCH_ARGS=\"--book --test\" adds the slow ones)"
@@ -101,6 +104,17 @@ book: $(STAMP) $(NPM_STAMP)
 	  echo; echo "The book is at: $(CURDIR)/$(BUILD)/html/index.html"; fi; \
 	exit $$rc
 
+# The whole book as one PDF: jupyter-book's LaTeX builder (XeLaTeX, _config.yml's latex:),
+# offline, its outputs from the executions of `make book` (the same cache), every page read
+# again (--all: its own Sphinx environment in $(PDF_BUILD)); the HTML book links it from the
+# introduction, so it is copied beside the pages.
+pdf: book
+	@$(SETUP) tex
+	$(VENV)/bin/jupyter-book build --builder pdflatex --all -W -n --keep-going --path-output $(PDF_BUILD) \
+	  --config $(BUILD)/_config.cached.yml .
+	cp $(PDF_BUILD)/_build/latex/book.pdf $(BUILD)/html/book.pdf
+	@echo; echo "The PDF is at: $(CURDIR)/$(BUILD)/html/book.pdf"
+
 # ---------------------------------------------------------------- tests
 
 # pytest exit status 5 means "no test collected": report it plainly, fail anyway.
@@ -110,18 +124,19 @@ define run_pytest
 	exit $$rc
 endef
 
-# First the programs every stage needs (Python, npm, Chromium: found, installed, or one line
-# and stop), then in this order: unit tests, every chapter under nbmake and the -W build from
-# those executions (book), then the browser test on that build. (`make -k test` passes -k on.)
+# First the programs every stage needs (Python, npm, Chromium, TeX: found, installed, or one
+# line and stop), then in this order: unit tests, the chapters under nbmake (those without an
+# execution for these inputs) and the -W build from those executions (book), the PDF and its
+# test, then the browser test on that build. (`make -k test` passes -k on.)
 test:
-	@$(SETUP) python npm chromium >/dev/null
-	@$(MAKE) --no-print-directory test-unit book test-browser
+	@$(SETUP) python npm chromium tex >/dev/null
+	@$(MAKE) --no-print-directory test-unit book test-pdf test-browser
 
 # The layers of ARCHITECTURE.md (import-linter contracts in pyproject.toml), then the tests.
 test-unit: $(STAMP) $(NPM_STAMP)
 	@mkdir -p $(REPORTS)
 	$(VENV)/bin/lint-imports --no-cache
-	@$(call run_pytest,$(VENV)/bin/pytest tests -m "not browser" $(XDIST) --junitxml=$(REPORTS)/unit.xml $(PYTEST_ARGS),tests/)
+	@$(call run_pytest,$(VENV)/bin/pytest tests -m "not browser and not pdf" $(XDIST) --junitxml=$(REPORTS)/unit.xml $(PYTEST_ARGS),tests/)
 
 # nbmake collects only .ipynb: convert each chapter that is a jupytext notebook and has no
 # execution for these inputs in the cache into $(NBDIR), keeping its place relative to the root
@@ -133,9 +148,16 @@ test-notebooks: $(STAMP) $(NPM_STAMP)
 	  echo "notebooks: every chapter was executed before for these very inputs (not run again)"; exit 0; fi; \
 	$(call run_pytest,$(VENV)/bin/pytest --nbmake --overwrite --nbmake-timeout=$(NB_TIMEOUT) $(XDIST) --junitxml=$(REPORTS)/notebooks.xml $(PYTEST_ARGS) $(NBDIR),$(NBDIR))
 
-# Every page of the fresh build in headless Chromium, offline, from disk;
+# The PDF: every chapter's title, every figure number of the HTML, no "??", the images, the fonts
+# embedded (tests/book/test_pdf.py, marker pdf). Fails (never skips) without the PDF.
+test-pdf: pdf
+	@mkdir -p $(REPORTS)
+	@$(call run_pytest,PDF_TESTS_REQUIRED=1 $(VENV)/bin/pytest tests/book/test_pdf.py -m pdf -p no:xdist --junitxml=$(REPORTS)/pdf.xml $(PYTEST_ARGS),tests/book/test_pdf.py)
+
+# Every page of the fresh build in headless Chromium, offline, from disk (the introduction links
+# the PDF: built first);
 # screenshots in $(BUILD)/screenshots. Fails (never skips) without Chromium.
-test-browser: book
+test-browser: pdf
 	@mkdir -p $(REPORTS)
 	@$(call run_pytest,BROWSER_TESTS_REQUIRED=1 $(VENV)/bin/pytest tests/book/test_browser.py -m browser -p no:xdist --junitxml=$(REPORTS)/browser.xml $(PYTEST_ARGS),tests/book/test_browser.py)
 

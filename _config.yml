@@ -45,6 +45,13 @@ html:
   use_edit_page_button: false
   use_multitoc_numbering: true
 
+# `make pdf`: the whole book as one PDF (jupyter-book build --builder pdflatex), typeset by
+# XeLaTeX (the pages hold Unicode: Greek letters, minus signs, micro signs), fonts GNU FreeFont.
+latex:
+  latex_engine: xelatex
+  latex_documents:
+    targetname: book.tex
+
 launch_buttons:
   notebook_interface: classic
   binderhub_url: ""
@@ -67,6 +74,8 @@ sphinx:
     # book/_ext/notebook_downloads.py: each chapter as a downloadable .ipynb (no outputs),
     # with the library's wheel and the pins beside it.
     notebook_downloads: book/_ext
+    # book/_ext/animation_stills.py: for the PDF, stills of each animation (LaTeX cannot play one).
+    animation_stills: book/_ext
   config:
     numfig: true
     math_numfig: true
@@ -80,3 +89,5 @@ sphinx:
     # browsers refuse for a book opened from disk (file://): a JavaScript
     # error per result. Results are listed by title.
     html_show_search_summary: false
+    # `make pdf`: the index by makeindex (xindy, Sphinx's default under XeLaTeX, is not needed).
+    latex_use_xindy: false

@@ -27,10 +27,11 @@ The default set:
 a scratch folder and imported through ``PYTHONPATH``) in the same run, and
 prints before/after ratios: the way to show what a change did.
 
-Opt-in (slow, run once each): ``--book`` times ``make book`` from clean and
-``--test`` times ``make test`` after set-up, with peak memory. Both run in a
-scratch copy of the working tree (``.venv`` and ``node_modules`` linked in), so
-that the repository's own ``_build/`` is left alone.
+Opt-in (slow, run once each, one after the other in one scratch copy of the working
+tree, so that the repository's own ``_build/`` is left alone; issue 21): ``--book`` times
+the set-up (a venv of the copy's own, from the pip cache) with ``make book`` as on a
+fresh clone, ``make book`` again with nothing changed, with one chapter's prose edited,
+and ``make pdf``; ``--test`` times ``make test`` right after, with peak memory.
 
 Each fast benchmark is run ``--repeat`` times after a warm-up call; a repeat
 times enough calls to last about 50 ms. The table gives the median per call,
@@ -73,9 +74,15 @@ TARGETS = {
     "sample_and_torques": 50e-3,
     "simulate_tracking": 0.12,
     "import": 1.0,
-    "book": 120.0,
-    "test": 180.0,
+    # issue 21 (the targets set before chapters 12-13, book 120 s and test 180 s, are retired)
+    "book_fresh": 180.0,      # fresh clone, set-up (venv, npm ci) included
+    "book_noop": 10.0,        # make book again, nothing changed
+    "book_prose": 15.0,       # one chapter's prose edited: that chapter's execution + 15 s
+    "pdf": 120.0,             # make pdf after make book (TeX installed)
+    "test": 150.0,            # make test right after make book, set-up done
 }
+#: The chapter whose prose the benchmark edits (a sentence appended after its last cell).
+PROSE_CHAPTER = "04_zero_gravity"
 
 # MuJoCo closed loop at 1 kHz over simulate_tracking at rtol 1e-9, same case, same run.
 ENGINE_RATIO_TARGET = 5.0
@@ -647,29 +654,82 @@ _SKIP_COPY = shutil.ignore_patterns(".git", ".venv", "node_modules", "_build", "
                                     ".pytest_cache", "__pycache__", ".ipynb_checkpoints", "*.egg-info")
 
 
-def scratch_copy():
-    """The working tree copied to a temporary folder, with the set-up (.venv, node_modules) linked in."""
+def scratch_copy(link_setup=True):
+    """The working tree copied to a temporary folder; with ``link_setup``, .venv and node_modules linked in."""
     where = Path(tempfile.mkdtemp(prefix="plj-bench-")) / "repo"
     shutil.copytree(ROOT, where, ignore=_SKIP_COPY, symlinks=True)   # copy2: mtimes kept, stamps stay valid
-    for name in (".venv", "node_modules"):
+    for name in (".venv", "node_modules") if link_setup else ():
         if (ROOT / name).exists():
             (where / name).symlink_to(ROOT / name)
     return where
 
 
-def bench_make(target, log_dir):
-    """``make <target>`` in a scratch copy from clean (no _build); wall time, status, peak memory."""
-    repo = scratch_copy()
-    log = Path(log_dir) / f"make-{target}.log"
-    load = os.getloadavg()
-    res = run_child(["make", target], cwd=repo, log=log, tree=True)
-    res.update(measured_at=_now(), loadavg_start=list(load), loadavg_end=list(os.getloadavg()),
-               command=f"make {target}", where="scratch copy of the working tree, no _build (clean)")
-    print(f" (log: {log})", end="", file=sys.stderr)
-    if res["returncode"] != 0:
-        res["log_tail"] = log.read_text(errors="replace").splitlines()[-25:]
-    shutil.rmtree(repo.parent, ignore_errors=True)
-    return res
+_PYTEST_SUMMARY = re.compile(r"^=+ (.*?) in ([0-9.]+)s", re.M)
+
+
+def _pytest_runs(log):
+    """``[(summary, seconds)]`` of every pytest run in a make log, in order."""
+    return [(m.group(1), float(m.group(2))) for m in _PYTEST_SUMMARY.finditer(Path(log).read_text(errors="replace"))]
+
+
+def _notebook_times(repo):
+    """Seconds of each chapter's nbmake execution, from the junit report of the last make book."""
+    import xml.etree.ElementTree as ET
+
+    path = repo / "_build" / "test-reports" / "notebooks.xml"
+    if not path.is_file():
+        return {}
+    return {Path(case.get("file") or case.get("name")).stem.split("::")[0].split(".")[0]: float(case.get("time", 0))
+            for case in ET.parse(path).getroot().iter("testcase")}
+
+
+def bench_book_and_test(log_dir, book=True, test=True):
+    """The book's cases of issue 21, one after the other in one fresh scratch copy (one run each).
+
+    ``book``: set-up (``make venv node_modules/.stamp``: a venv of its own from the pip cache, npm ci)
+    then ``make book``, as on a fresh clone; ``make book`` again (nothing changed); one chapter's
+    prose edited and ``make book``; ``make pdf``.  ``test``: ``make test`` right after (after a
+    ``make book`` of its own when ``book`` is not given).
+    """
+    repo = scratch_copy(link_setup=False)
+    log_dir = Path(log_dir)
+    out = {}
+
+    def run(key, *targets):
+        log = log_dir / f"make-{key}.log"
+        load = os.getloadavg()
+        res = run_child(["make", *targets], cwd=repo, log=log, tree=True)
+        res.update(measured_at=_now(), loadavg_start=list(load), loadavg_end=list(os.getloadavg()),
+                   command="make " + " ".join(targets), log=str(log), pytest=_pytest_runs(log))
+        if res["returncode"] != 0:
+            res["log_tail"] = log.read_text(errors="replace").splitlines()[-25:]
+        print(f" {key} {res['wall_s']:.0f} s", end="", flush=True, file=sys.stderr)
+        return res
+
+    try:
+        setup = run("setup", "venv", "node_modules/.stamp")
+        first = run("book_first", "book")
+        executions = _notebook_times(repo)
+        nbmake = sum(t for summary, t in first["pytest"])
+        out["book_fresh"] = dict(first, wall_s=setup["wall_s"] + first["wall_s"],
+                                 returncode=setup["returncode"] or first["returncode"],
+                                 peak_rss_mb=max(setup["peak_rss_mb"], first["peak_rss_mb"]),
+                                 phases={"setup_s": setup["wall_s"], "nbmake_s": nbmake,
+                                         "sphinx_and_rest_s": first["wall_s"] - nbmake},
+                                 executions_s=executions)
+        if book:
+            out["book_noop"] = run("book_noop", "book")
+            chapter = repo / "book" / f"{PROSE_CHAPTER}.md"
+            chapter.write_text(chapter.read_text(encoding="utf-8")
+                               + "\nA sentence that the benchmark adds to the prose.\n", encoding="utf-8")
+            out["book_prose"] = dict(run("book_prose", "book"), chapter=PROSE_CHAPTER,
+                                     chapter_execution_s=executions.get(PROSE_CHAPTER))
+            out["pdf"] = run("pdf", "pdf")
+        if test:
+            out["test"] = run("test", "test")
+    finally:
+        shutil.rmtree(repo.parent, ignore_errors=True)
+    return out
 
 
 # ---------------------------------------------------------------- report
@@ -707,8 +767,8 @@ def machine_info():
     }
 
 
-def _row(rid, label, stats, target_key=None, notes="", failed=False):
-    target = TARGETS.get(target_key) if target_key else None
+def _row(rid, label, stats, target_key=None, notes="", failed=False, target_s=None):
+    target = target_s if target_s is not None else TARGETS.get(target_key) if target_key else None
     med = stats.get("median_s", stats.get("wall_s"))
     if failed:
         verdict = "failed"
@@ -803,15 +863,36 @@ def build_report(r):
                            "per run", "value": b[f"single_{method}_s"] / b["per_run_s"]})
         ratios.append({"id": "batch_compile_over_load", "label": "batch: numba compile / load from disk cache",
                        "value": b["compile_s"] / b["load_s"]})
-    for key, label in (("book", "make book from clean"), ("test", "make test after set-up")):
-        b = r.get("slow", {}).get(key)
-        if b:
-            note = f"exit status {b['returncode']}; measured {b['measured_at']}"
-            if b.get("peak_tree_rss_mb") is not None:
-                note += f"; all its processes together peaked at {b['peak_tree_rss_mb']:.0f} MB (sampled)"
-            if b.get("carried_over"):
-                note += " (earlier run)"
-            rows.append(_row(key, label, b, key, note, failed=b["returncode"] != 0))
+    slow = r.get("slow", {})
+    labels = {"book_fresh": "make book, fresh clone, set-up included",
+              "book_noop": "make book again, nothing changed",
+              "book_prose": f"make book, one chapter's prose edited ({PROSE_CHAPTER})",
+              "pdf": "make pdf after make book",
+              "test": "make test right after make book, set-up done"}
+    for key, label in labels.items():
+        b = slow.get(key)
+        if not b:
+            continue
+        note = f"exit status {b['returncode']}; measured {b['measured_at']}"
+        if b.get("peak_tree_rss_mb") is not None:
+            note += f"; all its processes together peaked at {b['peak_tree_rss_mb']:.0f} MB (sampled)"
+        target = None
+        if key == "book_fresh" and b.get("phases"):
+            ph = b["phases"]
+            slowest = sorted(b.get("executions_s", {}).items(), key=lambda kv: -kv[1])[:3]
+            note += (f"; set-up {ph['setup_s']:.0f} s, chapters under nbmake {ph['nbmake_s']:.0f} s (2 at a time; "
+                     "slowest " + ", ".join(f"{k} {v:.0f} s" for k, v in slowest) + f"), Sphinx and the rest "
+                     f"{ph['sphinx_and_rest_s']:.0f} s")
+        if key == "book_prose" and b.get("chapter_execution_s") is not None:
+            target = b["chapter_execution_s"] + TARGETS["book_prose"]
+            note += (f"; target = the chapter's execution under nbmake ({b['chapter_execution_s']:.0f} s) + "
+                     f"{TARGETS['book_prose']:.0f} s; nothing executed, the page read again")
+        if b.get("pytest"):
+            note += "; pytest runs: " + ", ".join(f"{summary} in {t:.0f} s" for summary, t in b["pytest"])
+        if b.get("carried_over"):
+            note += " (earlier run)"
+        rows.append(_row(key, label, b, key, note, failed=b["returncode"] != 0,
+                         target_s=target if key == "book_prose" else None))
     return rows, ratios
 
 
@@ -931,8 +1012,10 @@ def baseline_rows(baseline_raw, raw):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--book", action="store_true", help="also time `make book` from clean (minutes)")
-    ap.add_argument("--test", action="store_true", help="also time `make test` after set-up (minutes)")
+    ap.add_argument("--book", action="store_true",
+                    help="also time, in one fresh scratch copy: set-up and make book, make book again with nothing "
+                         "changed, with one chapter's prose edited, make pdf (minutes)")
+    ap.add_argument("--test", action="store_true", help="also time make test right after make book (minutes)")
     ap.add_argument("--no-default", action="store_true",
                     help="skip the default set (keep its results from results.json); with --book/--test")
     ap.add_argument("--repeat", type=int, default=5, help="repeats of each fast benchmark (default 5)")
@@ -979,13 +1062,13 @@ def main(argv=None):
                     "duration_s": time.perf_counter() - t_start}
 
     slow = {}
-    for key in ("book", "test"):
-        if getattr(args, key):
-            print(f"  make {key} (scratch copy) ...", end="", flush=True, file=sys.stderr)
-            slow[key] = bench_make(key, tempfile.gettempdir())
-            print(f" {slow[key]['wall_s']:.0f} s, exit status {slow[key]['returncode']}", file=sys.stderr)
-        elif key in previous.get("raw", {}).get("slow", {}):
-            slow[key] = dict(previous["raw"]["slow"][key], carried_over=True)
+    if args.book or args.test:
+        print("  make (one scratch copy, one run each):", end="", flush=True, file=sys.stderr)
+        slow = bench_book_and_test(tempfile.gettempdir(), book=args.book, test=args.test)
+        print(file=sys.stderr)
+    for key, value in previous.get("raw", {}).get("slow", {}).items():
+        if key not in slow and key in TARGETS:
+            slow[key] = dict(value, carried_over=True)
     raw["slow"] = slow
 
     rows, ratios = build_report(raw)

@@ -11,6 +11,8 @@ def pytest_configure(config):
     config.addinivalue_line(
         "markers", "browser: opens the built book (_build/html) in headless Chromium"
     )
+    # tests/book/test_pdf.py: run after `make pdf` (`make test`), deselected with -m "not pdf".
+    config.addinivalue_line("markers", "pdf: reads the book's PDF (_build/html/book.pdf)")
 
 
 # ----------------------------------------------------------------- the paper's cases

@@ -29,7 +29,7 @@ BASE = {"echo", "rm", "mkdir", "cp", "touch", "exit", "command", "id", "test", "
         "cd", "printf", ":", "set", "trap", "cat", "mktemp"}
 SHELL_WORDS = {"if", "then", "else", "elif", "fi", "for", "do", "done", "while", "!", "case", "esac"}
 # Programs the tests run that the Makefile itself does not name.
-USED_BY_TESTS = {"chromium": "tests/book/test_browser.py"}
+USED_BY_TESTS = {"chromium": "tests/book/test_browser.py", "tex": "tests/book/test_pdf.py"}
 
 
 def _clean_env(**extra):

@@ -9,7 +9,9 @@ paper's Fig. 10 would read "Fig. 20".  This extension renumbers them:
   page's file name, ``book/06_inverted.md`` is chapter 6) and its place ``k`` among the
   chapter's own figures, so that "Fig. 6.2" cannot be taken for a figure of the paper.
 
-Cross-references (``{numref}``) read the same numbers.  The build warns (and with ``-W``
+Cross-references (``{numref}``) read the same numbers, in the HTML and in the PDF (LaTeX counts
+figures itself: before each numbered figure the LaTeX build sets ``\thefigure`` to the number the
+HTML shows, so that its caption and every ``\ref`` to it read the same).  The build warns (and with ``-W``
 fails) on a caption that says it is the paper's figure but has no ``paper-fig-N`` class,
 on a class whose number disagrees with the caption, and on a paper figure reproduced twice.
 """
@@ -19,6 +21,7 @@ from __future__ import annotations
 import re
 
 from docutils import nodes
+from sphinx import addnodes
 from sphinx.util import logging
 
 __version__ = "1.0"
@@ -140,7 +143,36 @@ def _renumber(app, env) -> list:
     return []
 
 
+def _source_docname(node, default):
+    """The page a node of the LaTeX builder's assembled doctree comes from."""
+    while node is not None:
+        if isinstance(node, addnodes.start_of_file):
+            return node["docname"]
+        node = node.parent
+    return default
+
+
+def latex_number(number) -> str:
+    """``(6, 2)`` -> ``"6.2"``: a figure number as the HTML prints it."""
+    return ".".join(str(n) for n in number)
+
+
+def _number_latex_figures(app, doctree, docname) -> None:
+    """doctree-resolved, LaTeX builders: each numbered figure carries its number of the HTML."""
+    if app.builder.format != "latex":
+        return
+    numbers = getattr(app.env, "toc_fignumbers", {})
+    for figure in list(doctree.findall(nodes.figure)):
+        if not figure.get("ids") or figure.parent is None:
+            continue
+        number = numbers.get(_source_docname(figure, docname), {}).get("figure", {}).get(figure["ids"][0])
+        if number:
+            command = r"\renewcommand{\thefigure}{%s}" % latex_number(number)
+            figure.parent.insert(figure.parent.index(figure), nodes.raw("", command, format="latex"))
+
+
 def setup(app):
+    app.connect("doctree-resolved", _number_latex_figures)
     app.connect("doctree-read", _collect)
     app.connect("env-purge-doc", _purge)
     app.connect("env-merge-info", _merge)

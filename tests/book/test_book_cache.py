@@ -140,7 +140,11 @@ def scratch(tmp_path):
     for name in ("Makefile", "tools", ".venv", "node_modules", "requirements.txt", "pyproject.toml",
                  "package.json", "package-lock.json"):
         if (ROOT / name).exists():
-            (book / name).symlink_to(ROOT / name)    # the same files: stamps stay valid, nothing reinstalled
+            (book / name).symlink_to(ROOT / name)
+    # The set-up is this repository's: stamps newer than the pins, so that the scratch book's make
+    # never runs `pip install -e .` (which would point the editable install at the scratch book).
+    for stamp in SETUP_STAMPS.values():
+        (book / stamp).touch()
     (book / "_config.yml").write_text(CONFIG)
     (book / "_toc.yml").write_text(TOC)
     (book / "src" / "tinylib" / "__init__.py").write_text('"""A tiny library."""\n\n\ndef value():\n    return 42\n')
@@ -150,12 +154,16 @@ def scratch(tmp_path):
     return book
 
 
+SETUP_STAMPS = {"STAMP": ".scratch-venv-stamp", "NPM_STAMP": ".scratch-npm-stamp"}
+
+
 def _make_book(book, log):
     env = {k: v for k, v in os.environ.items() if not k.startswith("MAKE") and k != "MFLAGS"}
     env.update(PYTHONPATH=str(book / "src"), TINY_LOG=str(log),
                PASSIVE_LAST_JOINT_CACHE=str(book / "_build" / "results-cache"))
     before = log.read_text().split() if log.exists() else []
-    r = subprocess.run(["make", "book"], cwd=book, env=env, capture_output=True, text=True, timeout=900)
+    overrides = [f"{var}={stamp}" for var, stamp in SETUP_STAMPS.items()]
+    r = subprocess.run(["make", "book", *overrides], cwd=book, env=env, capture_output=True, text=True, timeout=900)
     executed = (log.read_text().split() if log.exists() else [])[len(before):]
     return r, sorted(executed)
 
