@@ -143,13 +143,24 @@ def _renumber(app, env) -> list:
     return []
 
 
-def _source_docname(node, default):
-    """The page a node of the LaTeX builder's assembled doctree comes from."""
-    while node is not None:
+def figures_by_page(tree, docname):
+    """``[(page, figure)]`` of the LaTeX builder's assembled doctree, in order.
+
+    Each page sits in a ``start_of_file`` node (its children are set without parent links,
+    so the page is found from the top down, not by walking up from the figure).
+    """
+    out = []
+
+    def walk(node, page):
         if isinstance(node, addnodes.start_of_file):
-            return node["docname"]
-        node = node.parent
-    return default
+            page = node["docname"]
+        if isinstance(node, nodes.figure):
+            out.append((page, node))
+        for child in node.children if isinstance(node, nodes.Element) else ():
+            walk(child, page)
+
+    walk(tree, docname)
+    return out
 
 
 def latex_number(number) -> str:
@@ -162,10 +173,10 @@ def _number_latex_figures(app, doctree, docname) -> None:
     if app.builder.format != "latex":
         return
     numbers = getattr(app.env, "toc_fignumbers", {})
-    for figure in list(doctree.findall(nodes.figure)):
+    for page, figure in figures_by_page(doctree, docname):
         if not figure.get("ids") or figure.parent is None:
             continue
-        number = numbers.get(_source_docname(figure, docname), {}).get("figure", {}).get(figure["ids"][0])
+        number = numbers.get(page, {}).get("figure", {}).get(figure["ids"][0])
         if number:
             command = r"\renewcommand{\thefigure}{%s}" % latex_number(number)
             figure.parent.insert(figure.parent.index(figure), nodes.raw("", command, format="latex"))

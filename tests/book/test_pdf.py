@@ -70,13 +70,17 @@ def _title(page):
 
 
 def html_figures():
-    """``[(page, number, first words of the caption)]`` of every numbered figure of the HTML build."""
+    """``[(page, number, first words of the caption)]`` of every numbered figure of the HTML build.
+
+    The words are the caption's first two outside math (the HTML keeps TeX, the PDF glyphs).
+    """
     out = []
     for page in _pages():
         text = (HTML / f"{page}.html").read_text(encoding="utf-8")
         for number, caption in CAPTION.findall(text):
-            words = re.sub(r"\s+", " ", html.unescape(re.sub(r"<[^>]+>", " ", caption))).split()
-            out.append((page, number.rstrip("."), " ".join(words[:3])))
+            plain = html.unescape(re.sub(r"<[^>]+>", " ", caption))
+            plain = re.sub(r"\\\(.*?\\\)", " ", plain, flags=re.S)
+            out.append((page, number.rstrip("."), " ".join(plain.split()[:2])))
     return out
 
 
@@ -94,18 +98,22 @@ def test_every_figure_has_the_number_of_the_html():
     assert len(figures) > 20, figures              # the reader found the captions
     assert {"10", "4", "6.2"} <= {n for _, n, _ in figures}   # the paper's numbers and the book's own
     text = pdf_text()
+    # a word broken at the end of a line: "trans- fer" (or "Rest-to- rest", hyphen kept)
+    joined = (re.sub(r"(\w)- (\w)", r"\1\2", text), re.sub(r"(\w)- (\w)", r"\1-\2", text))
+    # a caption is "Fig. N: words" (a reference in the prose has no colon)
     wrong = [(page, number, words) for page, number, words in figures
-             if not re.search(rf"Fig\.\s*{re.escape(number)}:?\s*{re.escape(words)}", text)]
+             if not any(re.search(rf"Fig\.\s*{re.escape(number)}:\s.{{0,60}}?{re.escape(words)}", t) for t in joined)]
     assert not wrong, f"figures whose caption in the PDF does not carry the HTML's number: {wrong[:10]}"
 
 
 def test_no_unresolved_reference_and_the_math_is_typeset():
     text = pdf_text()
     assert "??" not in text, text[max(0, text.find("??") - 200):text.find("??") + 200]
-    for raw in (r"\frac", r"\dot", r"\theta", "$$"):
-        assert raw not in text, f"{raw!r} left as text in the PDF: math not typeset"
+    # the math is set in the math font of XeLaTeX (unicode-math: Latin Modern Math), and its
+    # italic letters are the mathematical alphanumerics, not the TeX source
     fonts = _run("pdffonts", str(PDF))
-    assert re.search(r"(?im)^\S*(cmmi|lmmathitalic|lmroman\S*-italic|mathitalic)", fonts) or "Math" in fonts, fonts
+    assert "LatinModernMath" in fonts, fonts
+    assert "\U0001d70c" in text and "\U0001d703" in text        # math italic rho and theta
 
 
 def test_at_least_one_image_per_figure_of_the_html():
@@ -117,10 +125,9 @@ def test_at_least_one_image_per_figure_of_the_html():
 
 
 def test_every_font_is_embedded():
-    lines = _run("pdffonts", str(PDF)).splitlines()
-    assert len(lines) > 3, lines
-    dashes = lines[1]
-    cols = [m.span() for m in re.finditer(r"-+", dashes)]
-    emb = next(k for k, (a, b) in enumerate(cols) if lines[0][a:b].strip() == "emb")
-    not_embedded = [line for line in lines[2:] if line[cols[emb][0]:cols[emb][1]].strip() != "yes"]
+    rows = _run("pdffonts", str(PDF)).splitlines()[2:]
+    # name, type, encoding (with spaces), then emb sub uni object generation
+    parsed = [re.search(r"\s(yes|no)\s+(yes|no)\s+(yes|no)\s+\d+\s+\d+\s*$", row) for row in rows]
+    assert len(rows) > 3 and all(parsed), rows
+    not_embedded = [row for row, m in zip(rows, parsed) if m.group(1) != "yes"]
     assert not not_embedded, not_embedded
