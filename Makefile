@@ -108,12 +108,16 @@ book: $(STAMP) $(NPM_STAMP)
 # offline, its outputs from the executions of `make book` (the same cache), every page read
 # again (--all: its own Sphinx environment in $(PDF_BUILD)); the HTML book links it from the
 # introduction, so it is copied beside the pages.
+# Nothing runs when the PDF is of the sources of the book (tools/book_cache.py fresh --pdf).
 pdf: book
-	@$(SETUP) tex
+	@if $(BOOK_CACHE) fresh --pdf $(PDF_BUILD); then exit 0; fi; \
+	$(SETUP) tex; \
+	$(BOOK_CACHE) pdf-begin --pdf $(PDF_BUILD); \
 	$(VENV)/bin/jupyter-book build --builder pdflatex --all -W -n --keep-going --path-output $(PDF_BUILD) \
-	  --config $(BUILD)/_config.cached.yml .
-	cp $(PDF_BUILD)/_build/latex/book.pdf $(BUILD)/html/book.pdf
-	@echo; echo "The PDF is at: $(CURDIR)/$(BUILD)/html/book.pdf"
+	  --config $(BUILD)/_config.cached.yml .; \
+	cp $(PDF_BUILD)/_build/latex/book.pdf $(BUILD)/html/book.pdf; \
+	$(BOOK_CACHE) pdf-built --pdf $(PDF_BUILD); \
+	echo; echo "The PDF is at: $(CURDIR)/$(BUILD)/html/book.pdf"
 
 # ---------------------------------------------------------------- tests
 

@@ -6,6 +6,8 @@
     python tools/book_cache.py prime --executed .nbmake   # cache nbmake's executions, write the build's
                                                           # config, print the build's extra arguments
     python tools/book_cache.py built --executed .nbmake   # record a good build (after jupyter-book)
+    python tools/book_cache.py fresh --pdf _build/pdf     # the same for make pdf, with pdf-begin and
+                                                          # pdf-built around its build
 
 (``--root`` is the book's folder, default the current one; ``--build`` its ``_build``.)
 
@@ -211,7 +213,12 @@ def main(argv=None):
     ap.add_argument("--root", type=Path, default=Path.cwd(), help="the book's folder (default: the current one)")
     ap.add_argument("--build", type=Path, help="its build folder (default: ROOT/_build)")
     sub = ap.add_subparsers(dest="command", required=True)
-    sub.add_parser("fresh", help="exit 0 if the last build that passed is of these very sources")
+    fr = sub.add_parser("fresh", help="exit 0 if the last build that passed is of these very sources")
+    fr.add_argument("--pdf", type=Path, help="the PDF's build folder: is the PDF of these sources (and there)?")
+    pb = sub.add_parser("pdf-begin", help="record the sources a PDF build starts from")
+    pb.add_argument("--pdf", type=Path, required=True, help="the PDF's build folder")
+    pe = sub.add_parser("pdf-built", help="record that the PDF build passed, if its sources did not change")
+    pe.add_argument("--pdf", type=Path, required=True, help="the PDF's build folder")
     cv = sub.add_parser("convert", help="the chapters without an execution for these inputs, as .ipynb")
     cv.add_argument("--out", type=Path, required=True, help="folder for book/*.ipynb and SOURCES (emptied)")
     pr = sub.add_parser("prime", help="cache nbmake's executions, write the build's config, print its arguments")
@@ -222,6 +229,27 @@ def main(argv=None):
     root = args.root.resolve()
     build = (args.build or root / "_build").resolve()
     stamp = build / STAMP
+
+    if args.command == "fresh" and args.pdf:
+        built = args.pdf.resolve() / STAMP
+        if _read_json(built).get("book") == fingerprints(root)["book"] and (build / "html" / "book.pdf").is_file():
+            say(f"the PDF is of these very sources: {build / 'html' / 'book.pdf'}")
+            return 0
+        return 1
+
+    if args.command == "pdf-begin":
+        args.pdf.mkdir(parents=True, exist_ok=True)
+        (args.pdf / STAMP).unlink(missing_ok=True)
+        (args.pdf / PREVIOUS).write_text(json.dumps(fingerprints(root)) + "\n")
+        return 0
+
+    if args.command == "pdf-built":
+        seen, now = _read_json(args.pdf / PREVIOUS), fingerprints(root)
+        if seen == now:
+            (args.pdf / STAMP).write_text(json.dumps(now) + "\n")
+        else:
+            say("the sources changed during the PDF build: the next make pdf builds it again")
+        return 0
 
     if args.command == "fresh":
         now, last = fingerprints(root), _read_json(stamp)
