@@ -191,17 +191,14 @@ def test_make_book_executes_what_changed_and_no_page_is_stale(scratch, tmp_path)
     assert r.returncode == 0 and executed == ["one", "two"], r.stdout[-3000:] + r.stderr[-3000:]
     assert "one says 43" in _page(scratch, "one") and "two says 43" in _page(scratch, "two")
 
-    two = scratch / "book" / "two.md"                          # one chapter's code: that chapter only
+    # one chapter's code: that chapter only; the other chapter's prose: no execution, the page new
+    two, one = scratch / "book" / "two.md", scratch / "book" / "one.md"
     two.write_text(two.read_text().replace("two says", "two now says"))
+    one.write_text(one.read_text().replace("The first chapter.", "The first chapter, edited."))
     r, executed = _make_book(scratch, log)
     assert r.returncode == 0 and executed == ["two"], r.stdout[-3000:] + r.stderr[-3000:]
     assert "two now says 43" in _page(scratch, "two") and "one says 43" in _page(scratch, "one")
-
-    one = scratch / "book" / "one.md"                          # one chapter's prose: no execution
-    one.write_text(one.read_text().replace("The first chapter.", "The first chapter, edited."))
-    r, executed = _make_book(scratch, log)
-    assert r.returncode == 0 and executed == [], r.stdout[-3000:] + r.stderr[-3000:]
-    assert "The first chapter, edited." in _page(scratch, "one") and "one says 43" in _page(scratch, "one")
+    assert "The first chapter, edited." in _page(scratch, "one")
 
     two.write_text(two.read_text().replace("print(f'two now says", "raise ValueError('boom')\nprint(f'two"))
     r, _ = _make_book(scratch, log)                            # a failing chapter fails the build ...
