@@ -76,3 +76,20 @@ def test_every_figure_that_cites_the_paper_in_the_sources_has_its_class():
                 found[int(cls.group(1))] = md.name
     # The paper's Figs. 1-2 are sketches of the robot; Figs. 3-15 are all reproduced, once each.
     assert sorted(found) == list(range(3, 16))
+
+
+def test_latex_figures_are_found_on_their_page_and_numbered_as_in_the_html():
+    """The LaTeX builder's assembled doctree: pages in start_of_file nodes without parent links."""
+    from sphinx import addnodes
+
+    tree = nodes.document(None, None)
+    tree += _figure("top")
+    for docname, fid in (("book/04_zero_gravity", "fig4"), ("book/06_inverted", "own")):
+        sof = addnodes.start_of_file(docname=docname)
+        section = nodes.section()
+        section += _figure(fid)
+        sof.children = [section]          # as sphinx.util.nodes.inline_all_toctrees sets them
+        tree += sof
+    found = [(page, f["ids"][0]) for page, f in fn.figures_by_page(tree, "book/intro")]
+    assert found == [("book/intro", "top"), ("book/04_zero_gravity", "fig4"), ("book/06_inverted", "own")]
+    assert fn.latex_number((10,)) == "10" and fn.latex_number((6, 2)) == "6.2"
