@@ -139,7 +139,19 @@ def _renumber(app, env) -> list:
                 logger.warning("the paper's Fig. %d is reproduced twice: %s and %s", n, seen[n], fid,
                                location=docname, type="figure_numbers")
             seen[n] = fid
+    env.sphinx_fignumbers = env.toc_fignumbers          # Sphinx's own, for the next build's comparison
     env.toc_fignumbers = renumber(env.toc_fignumbers, paper, chapter_number)
+    return []
+
+
+def _sphinx_numbers_back(app, env) -> list:
+    """env-get-updated, before Sphinx numbers the figures: hand it its own numbers of the last build.
+
+    Sphinx rewrites every page whose numbers differ from the last build's; compared with the
+    renumbered ones, that is every page with a figure, at each incremental build.
+    """
+    if hasattr(env, "sphinx_fignumbers"):
+        env.toc_fignumbers = env.sphinx_fignumbers
     return []
 
 
@@ -189,5 +201,6 @@ def setup(app):
     app.connect("env-merge-info", _merge)
     # After sphinx.environment.collectors.toctree (priority 500) has assigned the numbers.
     app.connect("env-get-updated", _renumber, priority=900)
+    app.connect("env-get-updated", _sphinx_numbers_back, priority=100)
     return {"version": __version__, "parallel_read_safe": True, "parallel_write_safe": True,
             "env_version": 1}
