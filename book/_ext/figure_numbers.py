@@ -9,7 +9,9 @@ paper's Fig. 10 would read "Fig. 20".  This extension renumbers them:
   page's file name, ``book/06_inverted.md`` is chapter 6) and its place ``k`` among the
   chapter's own figures, so that "Fig. 6.2" cannot be taken for a figure of the paper.
 
-Cross-references (``{numref}``) read the same numbers.  The build warns (and with ``-W``
+Cross-references (``{numref}``) read the same numbers, in the HTML and in the PDF (LaTeX counts
+figures itself: before each numbered figure the LaTeX build sets ``\thefigure`` to the number the
+HTML shows, so that its caption and every ``\ref`` to it read the same).  The build warns (and with ``-W``
 fails) on a caption that says it is the paper's figure but has no ``paper-fig-N`` class,
 on a class whose number disagrees with the caption, and on a paper figure reproduced twice.
 """
@@ -19,6 +21,7 @@ from __future__ import annotations
 import re
 
 from docutils import nodes
+from sphinx import addnodes
 from sphinx.util import logging
 
 __version__ = "1.0"
@@ -139,15 +142,68 @@ def _renumber(app, env) -> list:
                 logger.warning("the paper's Fig. %d is reproduced twice: %s and %s", n, seen[n], fid,
                                location=docname, type="figure_numbers")
             seen[n] = fid
+    env.sphinx_fignumbers = env.toc_fignumbers          # Sphinx's own, for the next build's comparison
     env.toc_fignumbers = renumber(env.toc_fignumbers, paper, chapter_number)
     return []
 
 
+def _sphinx_numbers_back(app, env) -> list:
+    """env-get-updated, before Sphinx numbers the figures: hand it its own numbers of the last build.
+
+    Sphinx rewrites every page whose numbers differ from the last build's; compared with the
+    renumbered ones, that is every page with a figure, at each incremental build.
+    """
+    if hasattr(env, "sphinx_fignumbers"):
+        env.toc_fignumbers = env.sphinx_fignumbers
+    return []
+
+
+def figures_by_page(tree, docname):
+    """``[(page, figure)]`` of the LaTeX builder's assembled doctree, in order.
+
+    Each page sits in a ``start_of_file`` node (its children are set without parent links,
+    so the page is found from the top down, not by walking up from the figure).
+    """
+    out = []
+
+    def walk(node, page):
+        if isinstance(node, addnodes.start_of_file):
+            page = node["docname"]
+        if isinstance(node, nodes.figure):
+            out.append((page, node))
+        for child in node.children if isinstance(node, nodes.Element) else ():
+            walk(child, page)
+
+    walk(tree, docname)
+    return out
+
+
+def latex_number(number) -> str:
+    """``(6, 2)`` -> ``"6.2"``: a figure number as the HTML prints it."""
+    return ".".join(str(n) for n in number)
+
+
+def _number_latex_figures(app, doctree, docname) -> None:
+    """doctree-resolved, LaTeX builders: each numbered figure carries its number of the HTML."""
+    if app.builder.format != "latex":
+        return
+    numbers = getattr(app.env, "toc_fignumbers", {})
+    for page, figure in figures_by_page(doctree, docname):
+        if not figure.get("ids") or figure.parent is None:
+            continue
+        number = numbers.get(page, {}).get("figure", {}).get(figure["ids"][0])
+        if number:
+            command = r"\renewcommand{\thefigure}{%s}" % latex_number(number)
+            figure.parent.insert(figure.parent.index(figure), nodes.raw("", command, format="latex"))
+
+
 def setup(app):
+    app.connect("doctree-resolved", _number_latex_figures)
     app.connect("doctree-read", _collect)
     app.connect("env-purge-doc", _purge)
     app.connect("env-merge-info", _merge)
     # After sphinx.environment.collectors.toctree (priority 500) has assigned the numbers.
     app.connect("env-get-updated", _renumber, priority=900)
+    app.connect("env-get-updated", _sphinx_numbers_back, priority=100)
     return {"version": __version__, "parallel_read_safe": True, "parallel_write_safe": True,
             "env_version": 1}
