@@ -206,9 +206,9 @@ bench: $(STAMP)
 MUTATION_ARGS ?= --max-children 1
 .PHONY: mutation
 mutation: $(STAMP)
-	@start=$$(date +%s); rc=0; \
+	@start=$$($(PY) -c 'import time; print(int(time.time()))'); rc=0; \
 	PASSIVE_LAST_JOINT_CACHE=$(CURDIR)/$(BUILD)/mutation-cache $(VENV)/bin/mutmut run $(MUTATION_ARGS) || rc=$$?; \
-	$(PY) tools/mutation_report.py --minutes $$(( ($$(date +%s) - start) / 60 )); exit $$rc
+	$(PY) tools/mutation_report.py --minutes $$(( ($$($(PY) -c 'import time; print(int(time.time()))') - start) / 60 )); exit $$rc
 
 # ---------------------------------------------------------------- clean
 

@@ -236,10 +236,11 @@ def test_other_arms_are_refused_in_one_line():
 def test_bad_timesteps_get_one_line_naming_it(bad, words):
     plan, arm = paper.case_plan(paper.INVERTED_FAST), paper.case_arm(paper.INVERTED_FAST)
     q0, dq0, xi0, eta0 = initial_state_on_plan(arm, plan)
-    for call in (lambda: mujoco_model(ARMS["gantry"], bad),
-                 lambda: simulate_open_loop_mujoco(arm, plan, timestep=bad),
-                 lambda: simulate_tracking_mujoco(arm, plan, q0, dq0, xi0=xi0, eta0=eta0, control_rate=100,
-                                                  timestep=bad)):
+    calls = [lambda: mujoco_model(ARMS["gantry"], bad), lambda: simulate_open_loop_mujoco(arm, plan, timestep=bad)]
+    if bad is not None:      # simulate_tracking's timestep=None is the engine's own step (engines.TIMESTEP)
+        calls.append(lambda: simulate_tracking_mujoco(arm, plan, q0, dq0, xi0=xi0, eta0=eta0, control_rate=100,
+                                                      timestep=bad))
+    for call in calls:
         with pytest.raises(ValueError, match=words) as err:
             call()
         assert "\n" not in str(err.value) and str(err.value).startswith("timestep") and len(str(err.value)) < 200

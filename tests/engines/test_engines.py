@@ -207,8 +207,8 @@ def test_bad_input_gives_one_line_errors(cases):
         args.update(kw)
         simulate_tracking_mujoco(args.pop("arm"), args.pop("plan"), args.pop("q0"), args.pop("dq0"), **args)
 
-    # arm=chain: MuJoCo's model of a PlanarChain is i19m's (engines.model); until it lands, mujoco_model refuses it
-    bad = [(dict(arm=chain), "PlanarChain"), (dict(plant=chain), "model's kind"),
+    # arm=chain runs (MuJoCo builds any PlanarChain: tests/simulation/test_one_loop.py); a plant of another kind does not
+    bad = [(dict(plant=chain), "model's kind"),
            (dict(control_rate="100"), "number"), (dict(control_rate=True), "number"),
            (dict(control_rate=1e9), "at most"), (dict(blowup=0.0), "blowup"), (dict(blowup=float("nan")), "blowup"),
            (dict(control_rate=float("nan")), "finite"), (dict(control_rate=float("inf")), "finite"),

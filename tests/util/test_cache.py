@@ -158,6 +158,26 @@ def test_results_that_cannot_be_stored_are_refused_when_written(monkeypatch, tmp
     assert not list(tmp_path.glob("*.npz"))
 
 
+def test_sets_of_symbols_come_back_as_sets(monkeypatch, tmp_path):
+    """A claim's value may hold a set of SymPy symbols (issue 20's printed parts): stored, read back equal."""
+    import sympy as sp
+
+    monkeypatch.setenv(_cache.ENV, str(tmp_path))
+    calls = []
+
+    def make():
+        @_cache.disk_cached
+        def value():
+            calls.append(1)
+            return {"task": set(sp.symbols("theta_g xi_s y1g")), "kinds": frozenset({"R", "P"})}
+        return value
+
+    first = make()()
+    again = make()()                  # a second decoration: nothing in memory, the entry read from disk
+    assert calls == [1] and list(tmp_path.glob("*.npz"))
+    assert again == first and type(again["task"]) is set and type(again["kinds"]) is frozenset
+
+
 # ----------------------------------------------------------------- a private, usable location
 
 def test_the_folders_are_made_private(monkeypatch, tmp_path, counted):

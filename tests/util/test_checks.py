@@ -44,8 +44,8 @@ def test_parameters_and_durations():
     with pytest.raises(ValueError) as e:
         checks.check_K_g0(0.0, 9.81)
     _one_line(e, "K")
-    assert checks.duration("10") == 10.0
-    for bad in (0.0, -1.0, math.inf, "ten"):
+    assert checks.duration(10) == 10.0
+    for bad in (0.0, -1.0, math.inf, "ten", "10", True):     # a string or a boolean is no number (issue 25)
         with pytest.raises(ValueError) as e:
             checks.duration(bad)
         _one_line(e, "T")
@@ -69,8 +69,8 @@ def test_one_of():
 
 
 def test_positive_names_the_quantity_and_its_unit():
-    assert checks.positive("rate", "100", "Hz") == 100.0
-    for bad, words in (("x", "rate must be a number (Hz), got 'x'"), (0, "rate must be finite and > 0 (Hz), got 0.0"),
+    assert checks.positive("rate", 100, "Hz") == 100.0
+    for bad, words in (("x", "rate must be a number (Hz), got 'x'"), ("100", "rate must be a number (Hz), got '100'"), (0, "rate must be finite and > 0 (Hz), got 0.0"),
                        (float("inf"), "finite and > 0"), (-1e-300, "finite and > 0")):
         with pytest.raises(ValueError) as err:
             checks.positive("rate", bad, "Hz")

@@ -5,7 +5,7 @@ the arrays are its members ``a0``, ``a1``, ...; everything else is a JSON tree i
 ``tree``; the member ``sha256`` is a digest of both (and of the entry's key), so that
 :func:`decode` (``numpy.load(..., allow_pickle=False)``) detects a changed or cut-off file and a
 file that belongs to another key.  Reading it never runs code: the only objects it creates are
-``None``, ``bool``, ``int``, ``float``, ``complex``, ``str``, ``list``, ``tuple``, ``dict``, numpy
+``None``, ``bool``, ``int``, ``float``, ``complex``, ``str``, ``list``, ``tuple``, ``set``, ``dict``, numpy
 arrays and scalars of a plain dtype (no ``object``), and instances of dataclasses and named
 tuples defined in this package, and of its classes marked :func:`storable` (their ``__dict__``),
 rebuilt attribute by attribute without calling their ``__init__`` (as pickle does), and the SymPy
@@ -81,7 +81,7 @@ def _is_namedtuple(cls):
 def _refuse(where, value, why=""):
     t = type(value)
     raise TypeError(f"the results cache cannot store {where}: a {t.__module__}.{t.__qualname__}{why} (it stores "
-                    f"None, bool, int, float, complex, str, list, tuple, dict, numpy arrays and scalars of plain "
+                    f"None, bool, int, float, complex, str, list, tuple, set, dict, numpy arrays and scalars of plain "
                     f"dtypes, dataclasses and named tuples of {PACKAGE}, and SymPy rationals, symbols, dense "
                     f"matrices and expressions of util.codec.SYMPY_FUNCTIONS; convert the result to those)")
 
@@ -148,6 +148,9 @@ def encode(value, key):
                 return [enc(x, f"{where}[{i}]", depth + 1) for i, x in enumerate(v)]
             if t is tuple:
                 return {"t": "tuple", "v": [enc(x, f"{where}[{i}]", depth + 1) for i, x in enumerate(v)]}
+            if t in (set, frozenset):         # in a fixed order: the same set gives the same bytes
+                items = sorted(v, key=lambda x: (type(x).__name__, str(x)))
+                return {"t": t.__name__, "v": [enc(x, f"{where} item", depth + 1) for x in items]}
             if t is dict:
                 return {"t": "dict", "v": [[enc(k, f"{where} key {k!r:.40}", depth + 1),
                                             enc(x, f"{where}[{k!r:.40}]", depth + 1)] for k, x in v.items()]}
@@ -259,6 +262,8 @@ def _decode_node(node, members):
         return a[()] if tag == "scalar" else a
     if tag == "tuple":
         return tuple(_decode_node(x, members) for x in node["v"])
+    if tag in ("set", "frozenset"):
+        return (set if tag == "set" else frozenset)(_decode_node(x, members) for x in node["v"])
     if tag == "dict":
         return {_decode_node(k, members): _decode_node(v, members) for k, v in node["v"]}
     if tag.startswith("sympy."):
