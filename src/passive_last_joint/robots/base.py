@@ -161,29 +161,39 @@ class PassiveLastJointArm:
         M, rhs = np.broadcast_to(M, lead + (n, n)), np.broadcast_to(rhs, lead + (n,))
         return np.linalg.solve(M, rhs[..., None])[..., 0]
 
-    def task_space_terms(self, q, dq):
+    def task_space_terms(self, q, dq, *, terms=None):
         """The dynamics in the task coordinates of (7): ``B ddq' + c' + g' = (F_a, 0)``.
 
         ``B = Jt^-T M Jt^-1``, ``c' = Jt^-T (c - M Jt^-1 Jtdot dq)``,
         ``g' = Jt^-T g`` with ``Jt`` the :meth:`task_jacobian`.
+
+        Parameters
+        ----------
+        q, dq : array_like, shape (..., n)
+        terms : tuple, optional
+            :meth:`dynamics_terms` at this one state, when the caller has it already (a closed
+            loop's right-hand side): its ``M, c, g, Jt, Jtdot dq`` are used instead of evaluating them.
 
         Returns
         -------
         B : ndarray, shape (..., n, n)
         c, g : ndarray, shape (..., n)
         """
-        n = self.n_joints
-        q, dq = trailing_vector(q, "q", n), trailing_vector(dq, "dq", n)
-        Jt = self.task_jacobian(q)
-        M = self.mass_matrix(q)
+        if terms is None:
+            n = self.n_joints
+            q, dq = trailing_vector(q, "q", n), trailing_vector(dq, "dq", n)
+            Jt, M, c, g, h = (self.task_jacobian(q), self.mass_matrix(q), self.coriolis(q, dq), self.gravity(q),
+                              self.jdot_dq(q, dq))
+        else:
+            M, c, g, _, Jt, h = terms
         JinvT = np.swapaxes(np.linalg.inv(Jt), -1, -2)
         MJinv = M @ np.swapaxes(JinvT, -1, -2)
         B = JinvT @ MJinv
-        c = _matvec(JinvT, self.coriolis(q, dq) - _matvec(MJinv, self.jdot_dq(q, dq)))
-        g = _matvec(JinvT, self.gravity(q))
+        c = _matvec(JinvT, c - _matvec(MJinv, h))
+        g = _matvec(JinvT, g)
         return B, c, g
 
-    def pfl_forces(self, q, dq, a):
+    def pfl_forces(self, q, dq, a, *, terms=None):
         """Generalized forces ``F_a`` on ``(q_1..q_{n-3}, x, y)`` of the PFL (10).
 
         ``F_a = B_hat a + c_hat + g_hat`` with ``B_hat`` the Schur complement of
@@ -195,24 +205,29 @@ class PassiveLastJointArm:
         q, dq : array_like, shape (..., n)
         a : array_like, shape (..., n - 1)
             ``(a_1, ..., a_{n-3}, a_x, a_y)``.
+        terms : tuple, optional
+            :meth:`dynamics_terms` at this one state (see :meth:`task_space_terms`).
 
         Returns
         -------
         ndarray, shape (..., n - 1)
         """
         a = trailing_vector(a, "a", self.n_joints - 1)
-        B, c, g = self.task_space_terms(q, dq)
+        B, c, g = self.task_space_terms(q, dq, terms=terms)
         Baa, Bat, btt = B[..., :-1, :-1], B[..., :-1, -1], B[..., -1, -1]
         Bhat = Baa - Bat[..., :, None] * Bat[..., None, :] / btt[..., None, None]
         chat = c[..., :-1] - Bat * (c[..., -1] / btt)[..., None]
         ghat = g[..., :-1] - Bat * (g[..., -1] / btt)[..., None]
         return _matvec(Bhat, a) + chat + ghat
 
-    def torques_from_forces(self, q, F):
-        """Active torques from the task-space forces, eq. (8): ``tau = Jt^T (F_a, 0)``, shape ``(..., n - 1)``."""
+    def torques_from_forces(self, q, F, *, terms=None):
+        """Active torques from the task-space forces, eq. (8): ``tau = Jt^T (F_a, 0)``, shape ``(..., n - 1)``.
+
+        ``terms``: :meth:`dynamics_terms` at this one state, whose ``Jt`` is used (see :meth:`task_space_terms`).
+        """
         n = self.n_joints
         F = trailing_vector(F, "F", n - 1)
-        Jt = self.task_jacobian(trailing_vector(q, "q", n))
+        Jt = self.task_jacobian(trailing_vector(q, "q", n)) if terms is None else terms[4]
         Fa = np.concatenate([F, np.zeros(F.shape[:-1] + (1,))], axis=-1)
         return np.einsum("...ji,...j->...i", Jt, Fa)[..., :-1]
 

@@ -5,9 +5,11 @@ For an :class:`robots.Arm3R` it is the one generated function
 (10), (8) composed symbolically); the compiled kernel runs the numba copy of the same
 expressions.  For any other :class:`robots.PassiveLastJointArm` the same chain runs modular: the
 arm's kinematics, the generated flat maps (13)-(19), (21), (15) of :mod:`maps.flat`, and the
-arm's task-space model (7), PFL (10) and torque map (8).  The redundant joints of an arm with
-``n > 3`` get the computed-torque acceleration ``a_r = ddq_rd + k_d (dq_rd - dq_r) + k_p (q_rd -
-q_r)`` towards their independent trajectory.
+arm's own task-space model (7), PFL (10) and torque map (8): its ``task_space_terms``,
+``pfl_forces`` and ``torques_from_forces`` (:class:`robots.PassiveLastJointArm`) on the state's
+``dynamics_terms``, evaluated once per call.  The redundant joints of an arm with ``n > 3`` get
+the computed-torque acceleration ``a_r = ddq_rd + k_d (dq_rd - dq_r) + k_p (q_rd - q_r)`` towards
+their independent trajectory.
 """
 
 from __future__ import annotations
@@ -69,9 +71,9 @@ def _modular(arm, desired, gains, K, g0, joint_gains):
     reference = arm.redundant_reference if r else None
 
     def modular(t, q, dq, xi, eta, terms=None):
-        M, c, g, fk, Jt, h = arm.dynamics_terms(q, dq) if terms is None else terms
-        rates = Jt @ dq
-        x, y, th = fk
+        terms = arm.dynamics_terms(q, dq) if terms is None else terms
+        rates = terms[4] @ dq                                           # Jt dq: the task rates
+        x, y, th = terms[3]
         dx, dy, dth = rates[-3:]
         y_act = flat_of(x, y, th, dx, dy, dth, xi, eta, K, g0)          # (13)-(19): (y1, y2, y1', y2', ...)
         yd = desired(t)
@@ -85,15 +87,8 @@ def _modular(arm, desired, gains, K, g0, joint_gains):
             a = np.concatenate([ar, [ax, ay]])
         else:
             a = np.array([ax, ay])
-        # task-space model (7), PFL (10), torque map (8)
-        JinvT = np.linalg.inv(Jt).T
-        MJinv = M @ JinvT.T
-        B = JinvT @ MJinv
-        ct = JinvT @ (c - MJinv @ h)
-        gt = JinvT @ g
-        Bat, btt = B[:-1, -1], B[-1, -1]
-        Fa = B[:-1, :-1] @ a - Bat * ((Bat @ a) / btt) + ct[:-1] - Bat * (ct[-1] / btt) + gt[:-1] - Bat * (gt[-1] / btt)
-        return Jt[:-1, :-1].T @ Fa, float(sigma[0])
+        F = arm.pfl_forces(q, dq, a, terms=terms)                       # task-space model (7), PFL (10)
+        return arm.torques_from_forces(q, F, terms=terms), float(sigma[0])                   # torque map (8)
 
     modular.n_joints = n
     return modular
