@@ -26,16 +26,17 @@ from pathlib import Path
 
 import numpy as np
 
-from ..robots import Arm3R
+from ..robots import Arm3R, PassiveLastJointArm
 from ..tracking.law import tracking_gains
 from ..util.checks import one_of
 from . import defaults as D
-from .checks import check_elbow_start, check_plant, check_settings, check_start, output_times
+from .checks import SPLINE_NOISE_ONLY, check_inputs, check_plant, check_settings, check_start_state, output_times
+from .continuous import run_continuous
 from .reference import plan_arrays
 from .result import STATUSES, SimulationResult, stop_message
-from .truth import outputs, planned_outputs
+from .truth import outputs_per_run, planned_outputs
 
-__all__ = ["BatchResult", "STATUSES", "simulate_tracking_batch", "batch_memory", "compiled_kernel"]
+__all__ = ["BatchResult", "STATUSES", "simulate_tracking_batch", "run_kernel", "batch_memory", "compiled_kernel"]
 
 #: Bytes per run and output time: the kernel's arrays (11 doubles; q, dq, xi, eta, rho, tau are views of
 #: them), the plant's CP, its error, the model's CP and the pose error (9), and the temporaries of the
@@ -83,16 +84,17 @@ def _per_run(name, value, n, width):
 
 
 def _check_plants(arm, plants):
-    """The plants' parameters (n, 7); each plant an :class:`robots.Arm3R` (the model's kind), or one line."""
-    if isinstance(plants, Arm3R) or not hasattr(plants, "__len__"):
-        raise ValueError("plants must be a sequence of Arm3R (one true plant per run)")
+    """Each plant of the model's kind (:func:`checks.check_plant`), or one line; the plants as a list."""
+    kind = type(arm).__name__
+    if isinstance(plants, PassiveLastJointArm) or not hasattr(plants, "__len__"):
+        raise ValueError(f"plants must be a sequence of {kind} (one true plant per run)")
     if len(plants) == 0:
-        raise ValueError("plants is empty: give at least one Arm3R")
+        raise ValueError(f"plants is empty: give at least one {kind}")
     for p in plants:
-        if not isinstance(p, Arm3R):
-            raise ValueError(f"plants must all be Arm3R (the model's kind), got {type(p).__name__}")
+        if type(p) is not type(arm):
+            raise ValueError(f"plants must all be {kind} (the model's kind), got {type(p).__name__}")
         check_plant(arm, p, "plants")
-    return np.array([(*p.lengths, *p.masses, p.g0) for p in plants], dtype=float)
+    return list(plants)
 
 
 def _noise_arrays(noise, n, T):
@@ -104,8 +106,7 @@ def _noise_arrays(noise, n, T):
     if not hasattr(noise, "__len__") or len(noise) != n:
         raise ValueError(f"measurement_noise must be a sequence of {n} SensorNoise (one per plant)")
     if not all(isinstance(x, SensorNoise) and x.hold == "spline" for x in noise):
-        raise ValueError("measurement_noise must hold SensorNoise(..., hold='spline') only (a zero-order hold "
-                         "needs a capped step: use simulate_tracking)")
+        raise ValueError(SPLINE_NOISE_ONLY)
     short = [x.T for x in noise if not x.T >= T * (1 - 1e-12)]
     if short:
         raise ValueError(f"measurement_noise covers [0, {short[0]:g}] s only, shorter than the plan's T = {T:g} s")
@@ -118,86 +119,146 @@ def _noise_arrays(noise, n, T):
 
 def simulate_tracking_batch(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=D.POLES, plants,
                             t_eval=None, rtol=D.BATCH_RTOL, atol=D.BATCH_ATOL, torque_limit=None, rho_min=D.RHO_MIN,
-                            blowup=D.BLOWUP, max_nfev=D.MAX_NFEV, measurement_noise=None, engine="numba"):
+                            blowup=D.BLOWUP, max_nfev=D.MAX_NFEV, measurement_noise=None, engine=None,
+                            joint_poles=D.JOINT_POLES):
     """N closed loops of :func:`simulate_tracking` at once: the controller built on ``arm``, the plants ``plants``.
 
     Parameters
     ----------
-    arm : Arm3R
+    arm : PassiveLastJointArm
         The controller's model; its ``K`` and ``g0`` must be the plan's (the model's ``K`` drives
         the plan).  A plant may have another ``l3`` (another ``K``): that is the model mismatch.
     plan : Plan
-    q0, dq0 : array_like, shape (3,) or (N, 3)
+    q0, dq0 : array_like, shape (n,) or (N, n)
         Initial joint states (one for all runs, or one per run); ``dq0`` defaults to rest.
     xi0, eta0 : float or array_like (N,)
     poles : 4 numbers
-    plants : sequence of N Arm3R
+    plants : sequence of N arms of the model's kind
         The true plants.
     t_eval : array_like, optional
         Output times (default: :data:`defaults.BATCH_OUTPUT_POINTS` on [0, T]).
     rtol, atol : float
         As for ``simulate_tracking(method="RK45")`` (the same controller of the same pair);
         default :data:`defaults.BATCH_RTOL`.
-    torque_limit : float, pair, or array_like (N, 2), optional
-        Actuator limits (clipped torques), one for all runs or one pair per run.
+    torque_limit : float, n - 1 floats, or array_like (N, n - 1), optional
+        Actuator limits (clipped torques), one for all runs or one set per run.
     rho_min, blowup, max_nfev :
         As for :func:`simulate_tracking`.
     measurement_noise : sequence of N SensorNoise, optional
         Per run, spline-held noise on the measured ``(q, dq)`` (``hold="spline"``, one sample rate and
         horizon for all), as ``simulate_tracking(..., measurement_noise=...)``: the controller reads
         the noisy state, the plant moves on the true one; ``rho`` and the CP are of the true state.
-    engine : ``"numba"`` or ``"numpy"``
+    engine : ``"numba"``, ``"numpy"`` or ``"scipy"``, optional
+        An :class:`robots.Arm3R` runs on the compiled kernel (``"numba"``, the default) or its
+        numpy reference; any other arm runs the one scipy loop of ``simulate_tracking(method="RK45")``
+        once per plant (``"scipy"``, its default and only engine).
+    joint_poles : 2 numbers
+        As for :func:`simulate_tracking` (arms with more than 3 joints).
 
     Returns
     -------
     SimulationResult
-        With a leading run axis: ``status`` (N,), ``q`` (N, nt, 3), ..., ``cp`` (the plants' CPs),
+        With a leading run axis: ``status`` (N,), ``q`` (N, nt, n), ..., ``cp`` (the plants' CPs),
         ``cp_error``, ``pose_error``, ``cp_model``; a run that stopped holds its state at the stop
         in the later rows.  ``result.run(k)`` is run ``k`` as a single run.
 
     Raises
     ------
     ValueError
-        On empty or non-Arm3R plants, a plan for another ``K`` or ``g0``, shapes that do not
-        match the number of plants, a start with |rho| < ``rho_min`` or on the elbow singularity,
-        or arrays that would not fit in the available memory.
+        On empty plants or plants of another kind than the model, an engine that cannot run the
+        arm, a plan for another ``K`` or ``g0``, shapes that do not match the number of plants, a
+        start with |rho| < ``rho_min`` or on the arm's singularity, or arrays that would not fit in
+        the available memory.
     """
-    if not isinstance(arm, Arm3R):
-        raise ValueError(f"arm must be an Arm3R (the generated closed loop), got {type(arm).__name__}")
-    one_of("engine", engine, ("numba", "numpy"))
+    check_plant(arm, None)
+    compiled = isinstance(arm, Arm3R)
+    engine = ("numba" if compiled else "scipy") if engine is None else engine
+    one_of("engine", engine, ("numba", "numpy", "scipy"))
+    if engine != "scipy" and not compiled:
+        raise ValueError(f"engine={engine!r} runs the generated loop of an Arm3R, got {type(arm).__name__}: "
+                         "use engine='scipy'")
     rtol, atol, rho_min, blowup, max_nfev = check_settings(rtol, atol, rho_min, blowup, max_nfev)
     arm.check_plan(plan)
-    plant_params = _check_plants(arm, plants)
-    n = plant_params.shape[0]
+    plants = _check_plants(arm, plants)
+    n, nj = len(plants), arm.n_joints
     t_out = output_times(plan, t_eval, D.BATCH_OUTPUT_POINTS)
-    noise_c, noise_h = _noise_arrays(measurement_noise, n, plan.T)
+    if engine == "scipy":
+        if measurement_noise is not None and (not hasattr(measurement_noise, "__len__")
+                                              or len(measurement_noise) != n):
+            raise ValueError(f"measurement_noise must be a sequence of {n} noises (one per plant)")
+        noise_c, noise_h = np.zeros((n, 4, 1, 6)), np.zeros((n, 2))
+    else:
+        noise_c, noise_h = _noise_arrays(measurement_noise, n, plan.T)
     need, have = batch_memory(n, t_out.size) + noise_c.nbytes, _available_memory()
     if need > have:
         raise ValueError(f"{n} runs x {t_out.size} output times need {need / 2**30:.2f} GiB, "
                          f"only {have / 2**30:.2f} GiB available: split the batch")
-    q0 = _per_run("q0", q0, n, 3)
-    dq0 = _per_run("dq0", (0.0, 0.0, 0.0) if dq0 is None else dq0, n, 3)
+    q0 = _per_run("q0", q0, n, nj)
+    dq0 = _per_run("dq0", np.zeros(nj) if dq0 is None else dq0, n, nj)
     xi0, eta0 = _per_run("xi0", xi0, n, 1)[:, 0], _per_run("eta0", eta0, n, 1)[:, 0]
     if torque_limit is None:
-        limits = np.full((n, 2), np.inf)
+        limits = np.full((n, nj - 1), np.inf)
     else:
         try:
-            given = np.broadcast_to(torque_limit, (2,)) if np.ndim(torque_limit) == 0 else torque_limit
+            given = np.broadcast_to(torque_limit, (nj - 1,)) if np.ndim(torque_limit) == 0 else torque_limit
         except (TypeError, ValueError):
             given = np.nan
-        limits = _per_run("torque_limit", given, n, 2)
+        limits = _per_run("torque_limit", given, n, nj - 1)
         if not np.all(limits > 0):
             raise ValueError(f"torque_limit must be positive, got {torque_limit!r}")
-    z0 = np.concatenate([q0, dq0, xi0[:, None], eta0[:, None]], axis=1)
-    rho0 = z0[:, 6] + plan.g0 * np.sin(z0[:, :3].sum(axis=1))
-    for k in range(n):
-        check_start(rho0[k], rho_min, run=k if n > 1 else None)
-        check_elbow_start(np.sin(q0[k, 1]), "sin q2", run=k if n > 1 else None)
+    signs = np.array([check_start_state(arm, plan, q0[k], dq0[k], xi0[k], rho_min, run=k if n > 1 else None)[2]
+                      for k in range(n)])
     gains = tracking_gains(poles)
+    if engine == "scipy":
+        runs = [run_continuous(arm, plan, check_inputs(
+            arm, plan, q0[k], dq0[k], xi0=xi0[k], eta0=eta0[k], poles=poles, plant=plants[k], engine="scipy",
+            control_rate=None, torque_limit=None if torque_limit is None else limits[k],
+            measurement_noise=None if measurement_noise is None else measurement_noise[k], t_eval=t_out,
+            rtol=rtol, atol=atol, method=D.KERNEL_METHOD, rho_min=rho_min, blowup=blowup, max_nfev=max_nfev,
+            joint_poles=joint_poles, timestep=None)) for k in range(n)]
+        return _stack_runs(t_out, runs, gains)
+    z0 = np.concatenate([q0, dq0, xi0[:, None], eta0[:, None]], axis=1)
+    return _run_compiled(arm, plan, plants, z0, t_out, limits, noise_c, noise_h, gains, rtol, atol, rho_min, blowup,
+                         max_nfev, signs, engine)
+
+
+def run_kernel(arm, plan, c):
+    """One run of ``simulate_tracking(engine="numba")`` on the compiled kernel, from the checked inputs ``c``."""
+    noise_c, noise_h = _noise_arrays(None if c.noise is None else [c.noise], 1, plan.T)
+    limits = np.full((1, 2), np.inf) if c.limit is None else np.asarray(c.limit, dtype=float)[None, :]
+    z0 = np.concatenate([c.q0, c.dq0, [c.xi0, c.eta0]])[None, :]
+    return _run_compiled(arm, plan, [c.plant], z0, c.t_out, limits, noise_c, noise_h, c.gains, c.rtol, c.atol,
+                         c.rho_min, c.blowup, c.max_nfev, np.array([c.sign0]), "numba").run(0)
+
+
+def _stack_runs(t_out, runs, gains):
+    """Single runs at the output times ``t_out`` as one :class:`SimulationResult` with a leading run axis.
+
+    A run that stopped holds its last row (the stop) at the later output times, as the kernel's do.
+    """
+    rows = [np.clip(np.searchsorted(r.t, t_out, side="right") - 1, 0, r.t.size - 1) for r in runs]
+    arrays = {name: np.stack([getattr(r, name)[i] for r, i in zip(runs, rows)]) for name in
+              ("q", "dq", "xi", "eta", "rho", "tau", "cp", "cp_error", "pose_error", "cp_model")}
+    extra = {"gains": gains}
+    if "joint_error" in runs[0].extra:
+        extra["joint_gains"] = runs[0].extra["joint_gains"]
+        extra["joint_error"] = np.stack([r.extra["joint_error"][i] for r, i in zip(runs, rows)])
+    return SimulationResult(t=t_out, status=np.array([str(r.status) for r in runs]),
+                            min_abs_rho=np.array([r.min_abs_rho for r in runs]),
+                            stop_time=np.array([r.stop_time for r in runs]),
+                            message=np.array([r.message for r in runs]), nfev=np.array([r.nfev for r in runs]),
+                            extra=extra, **arrays)
+
+
+def _run_compiled(arm, plan, plants, z0, t_out, limits, noise_c, noise_h, gains, rtol, atol, rho_min, blowup,
+                  max_nfev, signs, engine):
+    """The generated loop of an :class:`robots.Arm3R` on N plants, compiled (``"numba"``) or over numpy arrays."""
+    n = len(plants)
+    plant_params = np.array([(*p.lengths, *p.masses, p.g0) for p in plants], dtype=float)
     ctrl = np.array([*gains.tolist(), plan.K, *arm.lengths, *arm.masses, arm.g0], dtype=float)
     knots, Dm, starts, durations = plan_arrays(plan)
     args = (z0, t_out, knots, Dm, starts, durations, float(plan.T), ctrl, plant_params, limits, noise_c, noise_h,
-            float(rtol), float(atol), float(rho_min), float(plan.g0), float(blowup), int(max_nfev), np.sign(rho0))
+            float(rtol), float(atol), float(rho_min), float(plan.g0), float(blowup), int(max_nfev), signs)
     zs = np.empty((n, t_out.size, 8))
     taus = np.empty((n, t_out.size, 2))
     rhos = np.empty((n, t_out.size))
@@ -226,7 +287,7 @@ def simulate_tracking_batch(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=D.P
         cp_stop, pose_stop = planned_outputs(plan, stop[stopped])
         for r, c, ps, ts in zip(stopped, cp_stop, pose_stop, stop[stopped]):
             cp_plan[r, t_out > ts], pose_plan[r, t_out > ts] = c, ps
-    out = _plant_outputs(arm, plants, q, (cp_plan, pose_plan))
+    out = outputs_per_run(arm, plants, q, (cp_plan, pose_plan))
     status = np.array(STATUSES)[code]
     result = SimulationResult(t=t_out, status=status, q=q, dq=zs[:, :, 3:6], xi=zs[:, :, 6], eta=zs[:, :, 7],
                               rho=rhos, tau=taus, min_abs_rho=np.abs(rhos).min(axis=1), stop_time=stop,
@@ -237,8 +298,3 @@ def simulate_tracking_batch(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=D.P
             raise RuntimeError(f"simulate_tracking_batch produced a non-finite {name}")
     return result
 
-
-def _plant_outputs(arm, plants, q, planned):
-    """:func:`truth.outputs` per run (each plant its own kinematics and K), stacked on the run axis."""
-    rows = [outputs(arm, p, q[k], (planned[0][k], planned[1][k])) for k, p in enumerate(plants)]
-    return {key: np.stack([r[key] for r in rows]) for key in rows[0]}

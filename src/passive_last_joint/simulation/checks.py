@@ -1,28 +1,75 @@
 """The input checks of every simulation: each raises a one-line ``ValueError`` naming the argument.
 
-Joint vectors, output times, the run settings (tolerances, ``rho_min``, ``blowup``, ``max_nfev``),
-the start (|rho(0)| and the elbow), the measurement noise and the control rate of a sampled
-controller.  The engines of :func:`simulation.simulate_tracking` all call these, so the same
-bad input gets the same message on every engine.
+:func:`check_inputs` checks every input of :func:`simulation.simulate_tracking` at once, before
+any engine runs, and returns them as :class:`Checked`, which the loops read: the same bad input
+gets the same message on every engine.  Its parts: joint vectors, output times, the run settings
+(tolerances, ``rho_min``, ``blowup``, ``max_nfev``), the engine's own refusals, actuator limits,
+the measurement noise, the control rate of a sampled controller, and last the start
+(:func:`check_start_state`: |rho(0)| and the arm's singularity), where the arm is evaluated.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
 from ..robots import Arm3R, PassiveLastJointArm
-from ..util.checks import check_tolerances, count, positive, vector
-from .defaults import ELBOW, MAX_CONTROL_PERIODS, MIN_CONTROL_PERIODS
+from ..tracking.law import joint_gains as pd_gains
+from ..tracking.law import tracking_gains
+from ..util.checks import check_tolerances, count, finite, number, one_of, positive, vector
+from .defaults import ELBOW, KERNEL_METHOD, MAX_CONTROL_PERIODS, MIN_CONTROL_PERIODS, OUTPUT_POINTS
+from .noise import SensorNoise
 
-__all__ = ["joint_vector", "output_times", "check_rho_min", "check_settings", "check_start", "check_elbow_start",
-           "noise_max_step", "check_control_rate", "sample_times", "check_plant"]
+__all__ = ["Checked", "check_inputs", "check_start_state", "joint_vector", "joint_vectors", "output_times", "check_rho_min",
+           "check_settings", "torque_limits", "noise_max_step", "check_control_rate", "check_plant",
+           "ENGINES", "METHODS", "SPLINE_NOISE_ONLY"]
+
+#: The plants a loop can run on.
+ENGINES = ("scipy", "numba", "mujoco")
+#: The compiled kernel's measurement noise: what else it refuses.
+SPLINE_NOISE_ONLY = ("measurement_noise must hold SensorNoise(..., hold='spline') only (a zero-order hold needs a "
+                     "capped step: use simulate_tracking)")
+#: The ``solve_ivp`` methods a scipy run takes.
+METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
+
+
+@dataclass(frozen=True)
+class Checked:
+    """The inputs of one closed loop, checked by :func:`check_inputs`: what every loop reads."""
+
+    engine: str
+    plant: PassiveLastJointArm      # the arm driven (the model without mismatch)
+    q0: np.ndarray
+    dq0: np.ndarray
+    xi0: float
+    eta0: float
+    gains: np.ndarray               # [f3, f2, f1, f0] of (26)
+    joint_gains: tuple              # (k_d, k_p) of the redundant joints, (0, 0) for n = 3
+    limit: np.ndarray | None        # actuator limits (n - 1,)
+    noise: object                   # measurement_noise
+    max_step: float                 # the noise's hold period, else inf
+    rate: float | None              # control_rate (Hz) of a sampled controller
+    t_out: np.ndarray               # output times of the continuous clock
+    sign0: float                    # the sign of rho(0)
+    method: str | None
+    rtol: float
+    atol: float
+    rho_min: float
+    blowup: float
+    max_nfev: int
+    timestep: float | None          # MuJoCo's engine step
 
 
 def joint_vector(name, value, n):
     """A finite float array of shape (n,) (a joint state), or a one-line ValueError naming it."""
-    return vector(name, value, n, f"values (shape ({n},))")
+    return joint_vectors(n, (name, value))[0]
+
+
+def joint_vectors(n, *named):
+    """:func:`joint_vector` of each ``(name, value)`` pair, in one call."""
+    return [vector(name, value, n, f"values (shape ({n},))") for name, value in named]
 
 
 def output_times(plan, t_eval, n_default):
@@ -56,20 +103,42 @@ def check_settings(rtol, atol, rho_min, blowup, max_nfev):
             count("max_nfev", max_nfev))
 
 
-def check_start(rho0, rho_min, run=None):
-    """Refuse a start where the controller is singular: ``|rho(0)| < rho_min`` (``run``: its index in a batch)."""
+def check_start_state(arm, plan, q0, dq0, xi0, rho_min, run=None):
+    """The start ``(q0, dq0)`` as joint vectors (``dq0`` None: rest) and the sign of rho(0), or one line.
+
+    Refuses a start where the controller is singular: ``|rho(0)| < rho_min`` (rho = xi0 + g0
+    sin(theta0)), or the arm's singularity (sin q2 for the 3R arm, the arm's
+    :meth:`~robots.PassiveLastJointArm.singularity_measure` for any other); ``run``: the start's
+    index in a batch.
+    """
+    n = arm.n_joints
+    q0, dq0 = joint_vectors(n, ("q0", q0), ("dq0", np.zeros(n) if dq0 is None else dq0))
+    where = "" if run is None else f"run {run}: "
+    arm3r = isinstance(arm, Arm3R)
+    theta0 = float(q0.sum()) if arm3r else float(arm.forward_kinematics(q0)[2])
+    rho0 = xi0 + plan.g0 * math.sin(theta0)
     if not abs(rho0) >= rho_min:
-        where = "" if run is None else f"run {run}: "
         raise ValueError(f"{where}xi0 gives rho = xi0 + g0 sin(theta0) = {rho0:.3g} at t = 0: the controller is "
                          "singular there; choose xi0 with |rho| > rho_min")
-
-
-def check_elbow_start(measure, what="sin q2", run=None):
-    """Refuse a start on the arm's singularity (``measure`` = sin q2 for the 3R arm, det Jt for any arm)."""
+    measure, what = (math.sin(q0[1]), "sin q2") if arm3r else (float(arm.singularity_measure(q0)), "det Jt")
     if not abs(measure) >= ELBOW:
-        where = "" if run is None else f"run {run}: "
         raise ValueError(f"{where}q0 starts at the arm's singularity ({what} = {measure:.3g}): the controller "
                          "divides by it there; start away from it")
+    return q0, dq0, math.copysign(1.0, rho0)
+
+
+def torque_limits(torque_limit, n_active):
+    """``None``, or the per-joint actuator limits as an array of shape ``(n_active,)``, positive and finite."""
+    if torque_limit is None:
+        return None
+    try:
+        limit = np.broadcast_to(np.asarray(torque_limit, dtype=float), (n_active,)).copy()
+    except (TypeError, ValueError):
+        limit = np.full(n_active, np.nan)
+    if not np.all(np.isfinite(limit) & (limit > 0)):
+        raise ValueError(f"torque_limit must be positive and finite (one value or one per active joint), "
+                         f"got {torque_limit!r}")
+    return limit
 
 
 def noise_max_step(noise, size, T=None):
@@ -110,14 +179,6 @@ def check_control_rate(control_rate, T):
     return rate
 
 
-def sample_times(T, rate):
-    """The sampling instants ``k / rate`` in ``[0, T)``, then ``T`` itself."""
-    n = int(math.floor(T * rate * (1 + 1e-12)))
-    t = np.arange(n + 1) / rate
-    t = t[t < T * (1 - 1e-12)]
-    return np.append(t, T)
-
-
 def check_plant(arm, plant, name="plant"):
     """``plant`` (default ``arm``): a :class:`robots.PassiveLastJointArm` of the model's kind, or one line."""
     if not isinstance(arm, PassiveLastJointArm):
@@ -132,3 +193,60 @@ def check_plant(arm, plant, name="plant"):
     if not isinstance(arm, Arm3R) and getattr(plant, "joints", None) != getattr(arm, "joints", None):
         raise ValueError(f"{name} must have the model's joints {arm.joints!r}, got {plant.joints!r}")
     return plant
+
+
+def _check_engine(arm, engine, method, control_rate, timestep, noise, registered):
+    """The refusals of one engine: what it cannot run, once every value is checked."""
+    if method is not None:
+        one_of("method", method, METHODS)
+    if engine != "mujoco" and timestep is not None:
+        raise ValueError(f"timestep is MuJoCo's engine step; engine={engine!r} does not take it")
+    if engine == "numba":
+        if not isinstance(arm, Arm3R):
+            raise ValueError(f"engine='numba' runs the generated loop of an Arm3R, got {type(arm).__name__}: "
+                             "use engine='scipy'")
+        if method not in (None, KERNEL_METHOD):
+            raise ValueError(f"method: engine='numba' integrates the RK45 pair only, got {method!r}")
+        if control_rate is not None:
+            raise ValueError("control_rate: the numba kernel runs the continuous loop only; use engine='scipy' "
+                             "or 'mujoco' for a sampled controller")
+        if noise is not None and not (isinstance(noise, SensorNoise) and noise.hold == "spline"):
+            raise ValueError(SPLINE_NOISE_ONLY)
+    if engine == "mujoco":
+        if "mujoco" not in registered:
+            raise ValueError("engine='mujoco' is provided by passive_last_joint.engines: import it first")
+        if control_rate is None:
+            raise ValueError("control_rate: engine='mujoco' runs a sampled controller; give control_rate (Hz)")
+
+
+def check_inputs(arm, plan, q0, dq0, *, xi0, eta0, poles, plant, engine, control_rate, torque_limit,
+                 measurement_noise, t_eval, rtol, atol, method, rho_min, blowup, max_nfev, joint_poles, timestep,
+                 registered=()):
+    """Every input of :func:`simulation.simulate_tracking` (its parameters), checked before any engine runs.
+
+    ``registered``: the engines provided from above (``"mujoco"``).  The values come first (the
+    same line on every engine), then what the chosen engine cannot run, and last what evaluates the
+    arm: the plan's ``K`` and ``g0``, the start (:func:`check_start_state`).
+
+    Returns
+    -------
+    Checked
+    """
+    one_of("engine", engine, ENGINES)
+    plant = check_plant(arm, plant)
+    rtol, atol, rho_min, blowup, max_nfev = check_settings(rtol, atol, rho_min, blowup, max_nfev)
+    n = arm.n_joints
+    xi0, eta0 = (float(finite(name, number(name, v))) for name, v in (("xi0", xi0), ("eta0", eta0)))
+    gains = tracking_gains(poles)
+    kd, kp = pd_gains(joint_poles) if n > 3 else (0.0, 0.0)
+    limit = torque_limits(torque_limit, n - 1)
+    max_step = noise_max_step(measurement_noise, 2 * n, plan.T)
+    rate = None if control_rate is None else check_control_rate(control_rate, plan.T)
+    t_out = output_times(plan, t_eval, OUTPUT_POINTS)
+    _check_engine(arm, engine, method, control_rate, timestep, measurement_noise, registered)
+    arm.check_plan(plan)
+    q0, dq0, sign0 = check_start_state(arm, plan, q0, dq0, xi0, rho_min)
+    return Checked(engine=engine, plant=plant, q0=q0, dq0=dq0, xi0=xi0, eta0=eta0, gains=gains, joint_gains=(kd, kp),
+                   limit=limit, noise=measurement_noise, max_step=max_step, rate=rate, t_out=t_out, sign0=sign0,
+                   method=method, rtol=rtol, atol=atol, rho_min=rho_min, blowup=blowup, max_nfev=max_nfev,
+                   timestep=timestep)

@@ -16,10 +16,11 @@ import numpy as np
 from ..maps.generated import closed_loop_function, open_loop_functions
 from ..robots import Arm3R
 from .controller import arm3r_parameters, controller
-from .defaults import KINEMATIC
+from .defaults import KINEMATIC, METHOD
 from .phases import integrate_phases, stop_events
 from .reference import desired_flat_function
 from .result import Status
+from .truth import run_result
 
 __all__ = ["run_continuous"]
 
@@ -89,37 +90,43 @@ def _generic_rhs(arm, plant, desired, gains, K, g0, joint_gains, limit, noise):
     return rhs, torques
 
 
-def run_continuous(arm, plant, plan, z0, t_out, *, gains, joint_gains, limit, noise, max_step, rtol, atol,
-                   method, rho_min, blowup, max_nfev, sign0):
-    """Integrate the continuous loop from ``z0 = (q, dq, xi, eta)`` (inputs checked by the caller).
+def run_continuous(arm, plan, c):
+    """Integrate the continuous loop of the model ``arm`` on ``c.plant`` from the checked inputs ``c``.
+
+    Parameters
+    ----------
+    arm : PassiveLastJointArm
+    plan : Plan
+    c : checks.Checked
 
     Returns
     -------
-    (t, z, tau, status, message, stop_time, nfev)
-        ``tau`` the commanded (unclipped) torques at the output times.
+    SimulationResult
     """
-    n, g0, K = arm.n_joints, plan.g0, plan.K
+    plant, n, g0, K = c.plant, arm.n_joints, plan.g0, plan.K
+    desired = desired_flat_function(plan)
     if isinstance(arm, Arm3R) and isinstance(plant, Arm3R):
-        rhs, torques = _arm3r_rhs(arm, plant, desired_flat_function(plan), gains, K, limit, noise)
+        rhs, torques = _arm3r_rhs(arm, plant, desired, c.gains, K, c.limit, c.noise)
 
         def rho_of(t, z):
             return z[6] + g0 * np.sin(z[0] + z[1] + z[2])
 
-        events = stop_events(rho_of, rho_min, sign0, blowup)
+        events = stop_events(rho_of, c.rho_min, c.sign0, c.blowup)
     else:
-        rhs, torques = _generic_rhs(arm, plant, desired_flat_function(plan), gains, K, g0, joint_gains, limit, noise)
+        rhs, torques = _generic_rhs(arm, plant, desired, c.gains, K, g0, c.joint_gains, c.limit, c.noise)
 
         def rho_of(t, z):
             return z[2 * n] + g0 * np.sin(float(plant.forward_kinematics(z[:n])[2]))
 
-        singular, _, diverged = stop_events(rho_of, rho_min, sign0, blowup)
+        singular, _, diverged = stop_events(rho_of, c.rho_min, c.sign0, c.blowup)
 
         def kinematic(t, z):
             return abs(float(arm.singularity_measure(z[:n]))) - KINEMATIC     # where the controller divides
         kinematic.terminal, kinematic.direction = True, -1
         events = [singular, kinematic, diverged]
+    z0 = np.concatenate([c.q0, c.dq0, [c.xi0, c.eta0]])
     t, z, status, message, stop_time, nfev = integrate_phases(
-        rhs, z0, plan, t_out, events, rtol, atol, method, max_nfev, max_step)
+        rhs, z0, plan, c.t_out, events, c.rtol, c.atol, c.method or METHOD, c.max_nfev, c.max_step)
     if status == Status.SINGULAR:
         message += f" (|rho| = {abs(float(rho_of(t[-1], z[-1]))):.3g})"
     elif status == Status.ELBOW_SINGULAR and not isinstance(arm, Arm3R):
@@ -127,7 +134,10 @@ def run_continuous(arm, plant, plan, z0, t_out, *, gains, joint_gains, limit, no
         message = (f"the arm reached a kinematic singularity (singularity measure < {KINEMATIC:g}) at "
                    f"t = {stop_time:.6g} s")
     tau = np.array([_commanded(torques, tk, zk, n - 1) for tk, zk in zip(t, z)], dtype=float).reshape(-1, n - 1)
-    return t, z, tau, status, message, stop_time, nfev
+    extra = {"gains": c.gains}
+    if n > 3:
+        extra["joint_gains"] = c.joint_gains
+    return run_result(arm, plant, plan, t, z, tau, status, message, stop_time, nfev, extra, c.limit)
 
 
 def _commanded(torques, t, z, size):

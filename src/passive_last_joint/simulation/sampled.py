@@ -22,13 +22,33 @@ from scipy.integrate import solve_ivp
 
 from ..maps.generated import open_loop_functions
 from ..robots import Arm3R
-from .checks import sample_times
 from .controller import arm3r_parameters, controller
-from .defaults import ELBOW, KINEMATIC
+from ..util.checks import one_of
+from .checks import ENGINES
+from .defaults import ELBOW, KINEMATIC, METHOD
 from .reference import desired_flat_function
 from .result import Status
+from .truth import run_result
 
-__all__ = ["HeldODEPlant", "run_sampled"]
+__all__ = ["HeldODEPlant", "register_engine", "run_sampled", "sample_times"]
+
+#: Sampled plants provided by layers above this one (``"mujoco"``, by :mod:`engines.digital`).
+REGISTERED = {}
+
+
+def register_engine(name, make_plant, default_step):
+    """Register a sampled plant: ``make_plant(plant, period, timestep)`` -> an object of this module's kind."""
+    one_of("engine", name, ENGINES)
+    REGISTERED[name] = (make_plant, default_step)
+
+
+def stepped_plant(c):
+    """The sampled clock's plant of the checked inputs ``c``: a registered engine's (MuJoCo) or
+    :class:`HeldODEPlant` (``solve_ivp`` over each period)."""
+    if c.engine in REGISTERED:
+        make, default_step = REGISTERED[c.engine]
+        return make(c.plant, 1.0 / c.rate, default_step if c.timestep is None else c.timestep)
+    return HeldODEPlant(c.plant, c.rtol, c.atol, c.method or METHOD, c.blowup, c.max_nfev)
 
 
 class HeldODEPlant:
@@ -86,29 +106,50 @@ class HeldODEPlant:
         return None
 
 
+def sample_times(T, rate):
+    """The sampling instants ``k / rate`` in ``[0, T)``, then ``T`` itself."""
+    n = int(math.floor(T * rate * (1 + 1e-12)))
+    t = np.arange(n + 1) / rate
+    t = t[t < T * (1 - 1e-12)]
+    return np.append(t, T)
+
+
+
 class _Spent(Exception):
     """The plant's evaluation budget is spent."""
 
 
-def run_sampled(arm, plant_kind, plan, q0, dq0, xi, eta, *, rate, gains, joint_gains, limit, noise, rho_min,
-                blowup, sign0):
-    """Run the sampled loop on ``plant_kind`` (inputs checked by the caller).
+def run_sampled(arm, plan, c):
+    """Run the sampled loop of the model ``arm`` on the stepped plant of ``c.plant`` from the checked inputs ``c``.
+
+    The plant (``reset``, ``state``, ``advance``) is :func:`stepped_plant`'s: ``c.engine``'s when
+    registered (MuJoCo), else :class:`HeldODEPlant`.
 
     Parameters
     ----------
     arm : PassiveLastJointArm
         The controller's model.
-    plant_kind : plant
-        The stepped plant (``reset``, ``state``, ``advance``), e.g. :class:`HeldODEPlant`.
+    plan : Plan
+    c : checks.Checked
 
     Returns
     -------
-    (t, rows, status, message, stop_time)
-        ``rows`` (N, 2 n + 2 + n - 1): ``q, dq`` of the plant, the controller's ``xi, eta``, the
+    SimulationResult
+        At the sampling instants: ``q, dq`` of the plant, the controller's ``xi, eta``, the
         commanded torques held from each instant.
     """
+    rate, limit, noise, rho_min, blowup, sign0 = c.rate, c.limit, c.noise, c.rho_min, c.blowup, c.sign0
+    xi, eta = c.xi0, c.eta0
     n, g0 = arm.n_joints, plan.g0
-    ctrl = controller(arm, desired_flat_function(plan), gains, plan.K, g0, joint_gains)
+    limit_ = None if limit is None else [float(v) for v in limit]
+    period = 1.0 / rate
+    times = sample_times(plan.T, rate)
+    steps = np.diff(times).tolist()
+    n_full = sum(1 for h in steps if abs(h - period) <= 1e-9 * period)    # then at most one shorter period
+    steps[:n_full] = [period] * n_full
+    times = times.tolist()
+    plant_kind = stepped_plant(c)
+    ctrl = controller(arm, desired_flat_function(plan), c.gains, plan.K, g0, c.joint_gains)
     arm3r = isinstance(arm, Arm3R)
     if arm3r:
         def measure(q):
@@ -118,14 +159,7 @@ def run_sampled(arm, plant_kind, plan, q0, dq0, xi, eta, *, rate, gains, joint_g
         def measure(q):
             return float(arm.singularity_measure(np.asarray(q)))
         what = "det Jt"
-    limit_ = None if limit is None else [float(v) for v in limit]
-    period = 1.0 / rate
-    times = sample_times(plan.T, rate)
-    steps = np.diff(times).tolist()
-    n_full = sum(1 for h in steps if abs(h - period) <= 1e-9 * period)    # then at most one shorter period
-    steps[:n_full] = [period] * n_full
-    times = times.tolist()
-    plant_kind.reset(q0, dq0)
+    plant_kind.reset(c.q0, c.dq0)
     rows = []
     status, message = Status.COMPLETED.value, "reached the final time"
     stop_time = float(plan.T)
@@ -176,5 +210,9 @@ def run_sampled(arm, plant_kind, plan, q0, dq0, xi, eta, *, rate, gains, joint_g
         xi, eta = xi + h * eta + 0.5 * h * h * sigma1, eta + h * sigma1
     z = np.array(rows, dtype=float).reshape(-1, 3 * n + 1)
     t = np.array(times[: len(z)])
-    return t, z, status, message, stop_time
+    extra = {"gains": c.gains}
+    if n > 3:
+        extra["joint_gains"] = c.joint_gains
+    extra.update(control_rate=rate, **getattr(plant_kind, "info", {}))
+    return run_result(arm, c.plant, plan, t, z, z[:, 2 * n + 2:], status, message, stop_time, len(z), extra, limit)
 

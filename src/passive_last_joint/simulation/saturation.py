@@ -1,24 +1,10 @@
-"""Actuator limits: the checked limits and the saturation bookkeeping that every loop shares."""
+"""Actuator limits: the saturation bookkeeping that every loop shares (the limits are checked by :mod:`.checks`)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["torque_limits", "saturate"]
-
-
-def torque_limits(torque_limit, n_active):
-    """``None``, or the per-joint actuator limits as an array of shape ``(n_active,)``, positive and finite."""
-    if torque_limit is None:
-        return None
-    try:
-        limit = np.broadcast_to(np.asarray(torque_limit, dtype=float), (n_active,)).copy()
-    except (TypeError, ValueError):
-        limit = np.full(n_active, np.nan)
-    if not np.all(np.isfinite(limit) & (limit > 0)):
-        raise ValueError(f"torque_limit must be positive and finite (one value or one per active joint), "
-                         f"got {torque_limit!r}")
-    return limit
+__all__ = ["saturate"]
 
 
 def saturate(t, tau, limit, extra):
