@@ -26,6 +26,10 @@ The default set:
   the default DOP853 run at the same tolerance (rtol = atol = 1e-9), alternated in one run: their
   ratio, target at least :data:`NUMBA_SPEEDUP_TARGET`.
 
+``--only STEP`` (repeatable) runs one fast benchmark alone, say ``--only numba_single``, and merges
+its rows into ``benchmarks/results.json``: every other row keeps its own measurement, and the
+row's notes give the date and load of its own run.
+
 ``--baseline REF`` also runs the fast set on the git commit ``REF`` (exported to
 a scratch folder and imported through ``PYTHONPATH``) in the same run, and
 prints before/after ratios: the way to show what a change did.
@@ -864,6 +868,15 @@ def _row(rid, label, stats, target_key=None, notes="", failed=False, target_s=No
     return row
 
 
+def _apart_note(step):
+    """The date and load of a benchmark measured apart from the default set (``--only``), for its row's notes."""
+    apart = step.get("measured_apart")
+    if not apart:
+        return ""
+    load = ", ".join(f"{x:.1f}" for x in apart["loadavg_start"])
+    return f"; measured apart ({apart['command']}) at {apart['measured_at']}, load average {load}"
+
+
 def build_report(r):
     rows, ratios = [], []
     p = r["planning"]
@@ -933,7 +946,8 @@ def build_report(r):
                          notes=f"{nb['numba_nfev']} RHS evaluations (RK45 pair, compiled) against {nb['dop853_nfev']} "
                                f"of DOP853; {speedup:.1f}x faster than the default run in the same run (target >= "
                                f"{NUMBA_SPEEDUP_TARGET:g}x: {'within' if speedup >= NUMBA_SPEEDUP_TARGET else 'under'});"
-                               f" CP paths within {nb['cp_gap_m']:.1e} m; status {nb['numba_status']}"))
+                               f" CP paths within {nb['cp_gap_m']:.1e} m; status {nb['numba_status']}"
+                               + _apart_note(nb)))
         ratios.append({"id": "dop853_over_numba_single",
                        "label": f"simulate_tracking DOP853 / engine='numba' (rtol 1e-9), target >= "
                                 f"{NUMBA_SPEEDUP_TARGET:g}", "value": speedup})
@@ -1073,6 +1087,11 @@ def _fast_steps(repeat, first_call_repeat, flatsys=True):
     return steps
 
 
+#: The fast benchmarks by name (``--only``).
+FAST_STEPS = ("planning", "flatsys", "sampling", "tracking", "import", "engine", "numba_single", "batch",
+              "minimum_time")
+
+
 def _run_steps(steps, prefix=""):
     raw = {}
     for name, step in steps:
@@ -1121,6 +1140,9 @@ def main(argv=None):
                     help="also time, in one fresh scratch copy: set-up and make book, make book again with nothing "
                          "changed, with one chapter's prose edited, make pdf (minutes)")
     ap.add_argument("--test", action="store_true", help="also time make test right after make book (minutes)")
+    ap.add_argument("--only", metavar="STEP", action="append", choices=FAST_STEPS,
+                    help="run only this fast benchmark (repeatable; one of " + ", ".join(FAST_STEPS) + ") and merge "
+                         "its rows into the results file, keeping every other row with its own date")
     ap.add_argument("--no-default", action="store_true",
                     help="skip the default set (keep its results from results.json); with --book/--test")
     ap.add_argument("--repeat", type=int, default=5, help="repeats of each fast benchmark (default 5)")
@@ -1149,15 +1171,21 @@ def main(argv=None):
             previous = json.loads(args.output.read_text())
         except ValueError:
             previous = {}
-    if args.no_default and not previous.get("raw"):
-        ap.error(f"--no-default needs an earlier {args.output} with the default set")
+    if (args.no_default or args.only) and not previous.get("raw"):
+        ap.error(f"--no-default and --only need an earlier {args.output} with the default set")
 
     load0 = os.getloadavg()
     t_start = time.perf_counter()
-    if args.no_default:
+    if args.no_default or args.only:
         raw = previous["raw"]
         doc_head = {k: previous[k] for k in ("measured_at", "loadavg_start", "loadavg_end", "machine", "command",
                                               "duration_s")}
+        if args.only:
+            apart = {"measured_at": _now(), "loadavg_start": list(os.getloadavg()),
+                     "command": "benchmarks/run.py " + " ".join(argv or sys.argv[1:])}
+            steps = [step for step in _fast_steps(args.repeat, args.first_call_repeat) if step[0] in args.only]
+            for name, value in _run_steps(steps).items():
+                raw[name] = dict(value, measured_apart=apart) if isinstance(value, dict) else value
     else:
         raw = _run_steps(_fast_steps(args.repeat, args.first_call_repeat))
         if args.baseline:
