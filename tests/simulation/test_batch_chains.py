@@ -49,7 +49,8 @@ def test_each_run_of_a_chain_batch_is_its_single_run(name):
     t = np.linspace(0.0, plan.T, 41)
     batch = simulate_tracking_batch(arm, plan, q0, dq0, xi0=xi0, eta0=eta0, plants=plants, t_eval=t)
     n = arm.n_joints
-    assert batch.q.shape == (3, t.size, n) and batch.tau.shape == (3, t.size, n - 1) and batch.cp.shape == (3, t.size, 2)
+    assert batch.q.shape == (3, t.size, n) and batch.tau.shape == (3, t.size, n - 1)
+    assert batch.cp.shape == (3, t.size, 2)
     assert set(batch.status) <= set(STATUSES)
     for k, plant in enumerate(plants):
         _assert_run_is_single(batch, k, _single(arm, plan, q0[k], dq0, xi0, eta0, plant, t))

@@ -2,10 +2,12 @@
 
 :func:`check_inputs` checks every input of :func:`simulation.simulate_tracking` at once, before
 any engine runs, and returns them as :class:`Checked`, which the loops read: the same bad input
-gets the same message on every engine.  Its parts: joint vectors, output times, the run settings
-(tolerances, ``rho_min``, ``blowup``, ``max_nfev``), the engine's own refusals, actuator limits,
-the measurement noise, the control rate of a sampled controller, and last the start
-(:func:`check_start_state`: |rho(0)| and the arm's singularity), where the arm is evaluated.
+gets the same message on every engine.  In its order: the values (the plant's kind, the run
+settings: tolerances, ``rho_min``, ``blowup``, ``max_nfev``; the compensator's start, the gains,
+actuator limits, the measurement noise, the control rate of a sampled controller, the output
+times), then what the chosen engine cannot run, and last what evaluates the arm: the plan's ``K``
+and ``g0`` and the start (:func:`check_start_state`: the joint vectors, |rho(0)| and the arm's
+singularity).
 """
 
 from __future__ import annotations
@@ -22,8 +24,8 @@ from ..util.checks import check_tolerances, count, finite, number, one_of, posit
 from .defaults import ELBOW, KERNEL_METHOD, MAX_CONTROL_PERIODS, MIN_CONTROL_PERIODS, OUTPUT_POINTS
 from .noise import SensorNoise
 
-__all__ = ["Checked", "check_inputs", "check_start_state", "joint_vector", "joint_vectors", "output_times", "check_rho_min",
-           "check_settings", "torque_limits", "noise_max_step", "check_control_rate", "check_plant",
+__all__ = ["Checked", "check_inputs", "check_start_state", "joint_vector", "joint_vectors", "output_times",
+           "check_rho_min", "check_settings", "torque_limits", "noise_max_step", "check_control_rate", "check_plant",
            "ENGINES", "METHODS", "SPLINE_NOISE_ONLY"]
 
 #: The plants a loop can run on.
