@@ -1,4 +1,4 @@
-"""Free parameters (chapter 9): the optimiser, the time-scaled planner, the via-point fix.
+"""Free parameters (chapter 9): the optimiser and the via-point fix (the time-scaled planner: tests/planning/test_time_scaling.py).
 
 Expected values come from independent routes: a grid search done here, the
 planner's own boundary conditions, joint-space inverse dynamics on joint
@@ -12,8 +12,6 @@ import pytest
 
 import passive_last_joint as plj
 from passive_last_joint import optimize as O, paper
-from passive_last_joint.planning import boundary_conditions
-from passive_last_joint.planning.time_scaling import chain_rule, plan_time_scaled
 from passive_last_joint.studies import free_parameters as FP
 
 ZG = paper.ZERO_GRAVITY
@@ -99,73 +97,7 @@ def test_multiphase_times_are_reported_as_times():
     assert r.value <= r.start_value
 
 
-# ------------------------------------------------------------------ time scaling
-
-def test_chain_rule_matches_sympy():
-    import sympy as sp
-    d, p, s = chain_rule()
-    assert sp.expand(d[1] - (p[2] * s[1] ** 2 + p[1] * s[2])) == 0
-    assert sp.expand(d[3] - (p[4] * s[1] ** 4 + 6 * p[3] * s[1] ** 2 * s[2] + p[2] * (3 * s[2] ** 2 + 4 * s[1] * s[3])
-                             + p[1] * s[4])) == 0
-
-
-@pytest.mark.parametrize("xi, eta", [((-0.1, -0.1), (0.0, 0.0)), ((0.3, 0.2), (0.05, -0.02))])
-def test_time_scaled_meets_boundary_states(xi, eta):
-    p = plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=0.0, xi=xi, eta=eta)
-    f = p.flat([0.0, 10.0], 3)
-    for k, (st, a, b) in enumerate(zip((START, GOAL), xi, eta)):
-        assert np.abs(f[k] - boundary_conditions(st, a, b, K=ZG.K, g0=0.0)).max() < 1e-12
-    s = p.sample([0.0, 10.0])
-    for k, st in enumerate((START, GOAL)):
-        got = np.array([s.x[k], s.y[k], math.remainder(s.theta[k] - st.theta, 2 * math.pi) + st.theta,
-                        s.dx[k], s.dy[k], s.dtheta[k], s.xi[k], s.eta[k]])
-        assert np.abs(got - np.array([*st.as_tuple(), xi[k], eta[k]])).max() < 1e-10
-    # the CP trajectory is the composition p(s(t)): compare with numpy polynomial composition
-    P = np.polynomial.Polynomial
-    s_l = P(p.timing_coefficients)
-    for i in range(2):
-        y = sum(c * s_l**j for j, c in enumerate(p.path_coefficients[:, i]))
-        lam = np.linspace(0, 1, 11)
-        for k in range(5):
-            ref = y.deriv(k)(lam) / p.T**k if k else y(lam)
-            # the power-basis composition (degree 21) is the less accurate side: up to ~1e-7 near lambda = 1
-            assert np.abs(p.flat(lam * p.T, 4)[:, k, i] - ref).max() < 1e-6 * (1 + np.abs(ref).max())
-
-
-def test_time_scaled_torques_equal_joint_space_inverse_dynamics(zg):
-    _, arm = zg
-    p = plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=0.0, xi=(-0.1, -0.1))
-    t = np.linspace(0.0, p.T, 20001)
-    s = p.sample(t)
-    q = arm.inverse_kinematics(s.x, s.y, s.theta)
-    q[:, 0] = np.unwrap(q[:, 0])
-    q[:, 2] = np.asarray(s.theta) - q[:, 0] - q[:, 1]
-    dq = np.gradient(q, t, axis=0, edge_order=2)
-    ddq = np.gradient(dq, t, axis=0, edge_order=2)
-    tau = arm.inverse_dynamics(q, dq, ddq)[5:-5]
-    nominal = arm.nominal_torques(p, t)[5:-5]
-    scale = np.abs(nominal).max()
-    assert np.abs(tau[:, :2] - nominal).max() < 1e-4 * scale
-    assert np.abs(tau[:, 2]).max() < 1e-4 * scale          # the passive joint needs no torque
-
-
-def test_time_scaled_min_rho_is_exact():
-    p = plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=0.0, xi=(-0.1, -0.1))
-    v, when = p.min_abs_rho()
-    t = np.linspace(0, p.T, 200001)
-    grid = np.abs(p.sample(t).rho)
-    assert grid.min() >= v * (1 - 1e-9) and grid.min() - v < 1e-6
-    assert abs(t[np.argmin(grid)] - when) < 1e-3
-
-
-def test_inverted_transfer_septic_is_time_scaled_straight_line():
-    c = paper.INVERTED_FAST
-    sep = paper.case_plan(c)
-    ts = plan_time_scaled(*sep.states, c.T, K=c.K, g0=c.g0, xi=c.xi, eta=c.eta)
-    t = np.linspace(0, c.T, 301)
-    assert np.abs(sep.flat(t, 4) - ts.flat(t, 4)).max() < 1e-9
-    assert np.ptp(ts.path(np.linspace(0, 1, 11), 0)[:, 0, 1]) < 1e-12     # horizontal straight CP path
-
+# ------------------------------------------------------------------ via point (time scaling: tests/planning)
 
 def test_straight_line_needs_a_via_point():
     s = FP.straight_line_study()
@@ -206,15 +138,3 @@ def test_optimize_plan_bad_objects(zg):
     with pytest.raises(ValueError, match="Arm3R"):
         O.plan_metrics(plan, object())
 
-
-def test_plan_time_scaled_bad_input():
-    with pytest.raises(ValueError, match="rest state"):
-        plan_time_scaled(plj.LinkState(0.5, 1.0, 0.0, dx=0.1), GOAL, 10.0, K=ZG.K, g0=0.0, xi=(-0.1, -0.1))
-    with pytest.raises(ValueError, match="tangents"):
-        plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=0.0, xi=(-0.1, -0.1), tangents=(1.0, 0.0))
-    with pytest.raises(ValueError, match="T must"):
-        plan_time_scaled(START, GOAL, -1.0, K=ZG.K, g0=0.0, xi=(-0.1, -0.1))
-    with pytest.raises(ValueError, match="parallel"):   # gravity, horizontal link: eta must be 0
-        plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=9.81, xi=(-12.0, -12.0), eta=(1.0, 0.0))
-    with pytest.raises(plj.SingularPlanError):
-        plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=0.0, xi=(-0.1, 0.1))

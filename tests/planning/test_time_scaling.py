@@ -1,0 +1,265 @@
+"""Time scaling (section 6.1, chapter 9): a cubic CP path p(s) and a septic timing law s(t).
+
+Moved from tests/optimize (they test planning.time_scaling, and the mutation run of planning/ uses
+tests/planning as its killing suite), with checks against independent computations: numpy's
+polynomial composition and derivatives, central finite differences of the planner's own output,
+the closed-form CP acceleration A = R(theta) (xi, -g0 cos theta) of a rest state, a polyline's
+length, and joint-space inverse dynamics of joint motion differentiated numerically.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+import passive_last_joint as plj
+from passive_last_joint import paper
+from passive_last_joint.planning import boundary_conditions
+from passive_last_joint.planning.time_scaling import (chain_rule, end_directions, hermite_coefficients,
+                                                      plan_time_scaled)
+
+ZG = paper.ZERO_GRAVITY
+START, GOAL = plj.LinkState(0.5, 1.0, 0.0), plj.LinkState(1.5, 2.0, math.pi / 4)
+# In gravity a vertical link (cos theta = 0) lets eta e be parallel to A at the ends.
+G_START, G_GOAL = plj.LinkState(0.5, 1.0, math.pi / 2), plj.LinkState(1.5, 1.4, math.pi / 2)
+G_XI, G_ETA = (-2.0, -3.0), (0.4, -0.3)
+P = np.polynomial.Polynomial
+
+
+@pytest.fixture(scope="module")
+def gravity_plan():
+    return plan_time_scaled(G_START, G_GOAL, 4.0, K=ZG.K, g0=9.81, xi=G_XI, eta=G_ETA)
+
+
+def _cp(state, K):
+    return np.array([state.x + K * math.cos(state.theta), state.y + K * math.sin(state.theta)])
+
+
+def test_chain_rule_matches_sympy():
+    import sympy as sp
+    d, p, s = chain_rule()
+    assert sp.expand(d[1] - (p[2] * s[1] ** 2 + p[1] * s[2])) == 0
+    assert sp.expand(d[3] - (p[4] * s[1] ** 4 + 6 * p[3] * s[1] ** 2 * s[2] + p[2] * (3 * s[2] ** 2 + 4 * s[1] * s[3])
+                             + p[1] * s[4])) == 0
+
+
+@pytest.mark.parametrize("xi, eta", [((-0.1, -0.1), (0.0, 0.0)), ((0.3, 0.2), (0.05, -0.02))])
+def test_time_scaled_meets_boundary_states(xi, eta):
+    p = plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=0.0, xi=xi, eta=eta)
+    f = p.flat([0.0, 10.0], 3)
+    for k, (st, a, b) in enumerate(zip((START, GOAL), xi, eta)):
+        assert np.abs(f[k] - boundary_conditions(st, a, b, K=ZG.K, g0=0.0)).max() < 1e-12
+    s = p.sample([0.0, 10.0])
+    for k, st in enumerate((START, GOAL)):
+        got = np.array([s.x[k], s.y[k], math.remainder(s.theta[k] - st.theta, 2 * math.pi) + st.theta,
+                        s.dx[k], s.dy[k], s.dtheta[k], s.xi[k], s.eta[k]])
+        assert np.abs(got - np.array([*st.as_tuple(), xi[k], eta[k]])).max() < 1e-10
+    # the CP trajectory is the composition p(s(t)): compare with numpy polynomial composition
+    P = np.polynomial.Polynomial
+    s_l = P(p.timing_coefficients)
+    for i in range(2):
+        y = sum(c * s_l**j for j, c in enumerate(p.path_coefficients[:, i]))
+        lam = np.linspace(0, 1, 11)
+        for k in range(5):
+            ref = y.deriv(k)(lam) / p.T**k if k else y(lam)
+            # the power-basis composition (degree 21) is the less accurate side: up to ~1e-7 near lambda = 1
+            assert np.abs(p.flat(lam * p.T, 4)[:, k, i] - ref).max() < 1e-6 * (1 + np.abs(ref).max())
+
+
+def test_time_scaled_torques_equal_joint_space_inverse_dynamics(zero_gravity_arm):
+    arm = zero_gravity_arm
+    p = plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=0.0, xi=(-0.1, -0.1))
+    t = np.linspace(0.0, p.T, 20001)
+    s = p.sample(t)
+    q = arm.inverse_kinematics(s.x, s.y, s.theta)
+    q[:, 0] = np.unwrap(q[:, 0])
+    q[:, 2] = np.asarray(s.theta) - q[:, 0] - q[:, 1]
+    dq = np.gradient(q, t, axis=0, edge_order=2)
+    ddq = np.gradient(dq, t, axis=0, edge_order=2)
+    tau = arm.inverse_dynamics(q, dq, ddq)[5:-5]
+    nominal = arm.nominal_torques(p, t)[5:-5]
+    scale = np.abs(nominal).max()
+    assert np.abs(tau[:, :2] - nominal).max() < 1e-4 * scale
+    assert np.abs(tau[:, 2]).max() < 1e-4 * scale          # the passive joint needs no torque
+
+
+def test_time_scaled_min_rho_is_exact():
+    p = plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=0.0, xi=(-0.1, -0.1))
+    v, when = p.min_abs_rho()
+    t = np.linspace(0, p.T, 200001)
+    grid = np.abs(p.sample(t).rho)
+    assert grid.min() >= v * (1 - 1e-9) and grid.min() - v < 1e-6
+    assert abs(t[np.argmin(grid)] - when) < 1e-3
+
+
+def test_inverted_transfer_septic_is_time_scaled_straight_line():
+    c = paper.INVERTED_FAST
+    sep = paper.case_plan(c)
+    ts = plan_time_scaled(*sep.states, c.T, K=c.K, g0=c.g0, xi=c.xi, eta=c.eta)
+    t = np.linspace(0, c.T, 301)
+    assert np.abs(sep.flat(t, 4) - ts.flat(t, 4)).max() < 1e-9
+    assert np.ptp(ts.path(np.linspace(0, 1, 11), 0)[:, 0, 1]) < 1e-12     # horizontal straight CP path
+
+
+def test_plan_time_scaled_bad_input():
+    with pytest.raises(ValueError, match="rest state"):
+        plan_time_scaled(plj.LinkState(0.5, 1.0, 0.0, dx=0.1), GOAL, 10.0, K=ZG.K, g0=0.0, xi=(-0.1, -0.1))
+    with pytest.raises(ValueError, match="tangents"):
+        plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=0.0, xi=(-0.1, -0.1), tangents=(1.0, 0.0))
+    with pytest.raises(ValueError, match="T must"):
+        plan_time_scaled(START, GOAL, -1.0, K=ZG.K, g0=0.0, xi=(-0.1, -0.1))
+    with pytest.raises(ValueError, match="parallel"):   # gravity, horizontal link: eta must be 0
+        plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=9.81, xi=(-12.0, -12.0), eta=(1.0, 0.0))
+    with pytest.raises(plj.SingularPlanError):
+        plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=0.0, xi=(-0.1, 0.1))
+
+
+# ------------------------------------------------------------------ independent checks
+
+def test_hermite_coefficients_meet_their_four_conditions():
+    rng = np.random.default_rng(3)
+    p0, m0, p1, m1 = rng.normal(size=(4, 2))
+    c = hermite_coefficients(p0, m0, p1, m1)
+    assert c.shape == (4, 2)
+    for i in range(2):
+        poly = P(c[:, i])
+        assert np.allclose([poly(0), poly.deriv()(0), poly(1), poly.deriv()(1)],
+                           [p0[i], m0[i], p1[i], m1[i]], atol=1e-14)
+
+
+@pytest.mark.parametrize("order", [0, 1, 2, 3, 4])
+def test_path_derivatives_are_numpys(order, gravity_plan):
+    s = np.linspace(0.0, 1.0, 7)
+    got = gravity_plan.path(s, order)
+    assert got.shape == (7, order + 1, 2)
+    for i in range(2):
+        poly = P(gravity_plan.path_coefficients[:, i])
+        for k in range(order + 1):
+            assert np.abs(got[:, k, i] - poly.deriv(k)(s)).max() < 1e-12 * (1 + np.abs(poly.coef).max())
+
+
+def test_gravity_plan_meets_its_boundary_states(gravity_plan):
+    p = gravity_plan
+    f = p.flat([0.0, p.T], 3)
+    for k, (st, a, b) in enumerate(zip((G_START, G_GOAL), G_XI, G_ETA)):
+        assert np.abs(f[k] - boundary_conditions(st, a, b, K=ZG.K, g0=9.81)).max() < 1e-10
+    s = p.sample([0.0, p.T])
+    for k, st in enumerate((G_START, G_GOAL)):
+        got = np.array([s.x[k], s.y[k], s.theta[k], s.dx[k], s.dy[k], s.dtheta[k], s.xi[k], s.eta[k]])
+        assert np.abs(got - np.array([*st.as_tuple(), G_XI[k], G_ETA[k]])).max() < 1e-9
+    # rho = xi + g0 sin(theta) (20) along the plan, of one sign
+    t = np.linspace(0.0, p.T, 101)
+    s = p.sample(t)
+    assert np.abs(s.rho - (s.xi + 9.81 * np.sin(s.theta))).max() < 1e-9 * 9.81
+    assert np.all(np.sign(s.rho) == p.sign)
+
+
+@pytest.mark.parametrize("order", [1, 2, 3, 4])
+def test_flat_derivatives_are_finite_differences_of_the_lower_order(order, gravity_plan):
+    p, h = gravity_plan, 1e-4
+    t = np.linspace(0.3, p.T - 0.3, 9)
+    lo = lambda tt: p.flat(tt, order - 1)[:, order - 1]
+    fd = (lo(t - 2 * h) - 8 * lo(t - h) + 8 * lo(t + h) - lo(t + 2 * h)) / (12 * h)
+    got = p.flat(t, order)[:, order]
+    assert np.abs(got - fd).max() < 1e-6 * (1 + np.abs(got).max())
+
+
+def test_timing_law_is_a_rest_to_rest_septic_from_0_to_1(gravity_plan):
+    p = gravity_plan
+    s = p.timing([0.0, p.T], 4)
+    assert s.shape == (2, 5)
+    assert np.allclose(s[:, :2], [[0.0, 0.0], [1.0, 0.0]], atol=1e-12)
+    # s'' at the ends: |A| / alpha (start, along +u) and -|A| / alpha (goal, the tangent is -u)
+    A = [np.hypot(*boundary_conditions(st, a, b, K=ZG.K, g0=9.81)[2]) for st, a, b in
+         zip((G_START, G_GOAL), G_XI, G_ETA)]
+    assert s[0, 2] == pytest.approx(A[0] / p.tangents[0], rel=1e-10)
+    assert s[1, 2] == pytest.approx(-A[1] / p.tangents[1], rel=1e-10)
+    # s(t) against numpy's derivatives of its coefficients in lambda
+    lam = np.linspace(0.0, 1.0, 11)
+    got = p.timing(lam * p.T, 4)
+    poly = P(p.timing_coefficients)
+    for k in range(5):
+        assert np.abs(got[:, k] - poly.deriv(k)(lam) / p.T**k).max() < 1e-10 * (1 + np.abs(got[:, k]).max())
+
+
+def test_end_directions_follow_the_cp_acceleration_of_a_rest_state():
+    # A = R(theta) (xi, -g0 cos theta) at rest (module notes): start along +A, goal along -A.
+    for g0, (st0, st1), xi, eta in [(0.0, (START, GOAL), (-0.1, -0.3), (0.0, 0.0)),
+                                    (9.81, (G_START, G_GOAL), G_XI, G_ETA),
+                                    (9.81, (START, GOAL), (-12.0, -11.0), (0.0, 0.0))]:
+        out = end_directions(st0, st1, K=ZG.K, g0=g0, xi=xi, eta=eta)
+        for end, (st, a, b) in enumerate(zip((st0, st1), xi, eta)):
+            c, s = math.cos(st.theta), math.sin(st.theta)
+            A = np.array([c * a + s * g0 * c, s * a - c * g0 * c])
+            u, a2, a3 = out[end]
+            sign = 1.0 if end == 0 else -1.0
+            assert np.allclose(u, sign * A / np.hypot(*A), atol=1e-12)
+            assert a2 == pytest.approx(np.hypot(*A), rel=1e-12)
+            J = b * np.array([c, s])     # the CP jerk eta e at rest
+            assert a3 == pytest.approx(sign * float(J @ (A / np.hypot(*A))), abs=1e-12)
+
+
+def test_end_directions_without_acceleration():
+    # g0 = 0, xi = 0: A = 0 at both ends; with eta != 0 the path leaves along the jerk eta e,
+    # with eta = 0 along the chord between the two CPs.
+    out = end_directions(START, GOAL, K=ZG.K, g0=0.0, xi=(0.0, 0.0), eta=(0.5, -0.2))
+    for end, (st, b) in enumerate(zip((START, GOAL), (0.5, -0.2))):
+        e = np.array([math.cos(st.theta), math.sin(st.theta)])
+        u, a2, a3 = out[end]
+        assert np.allclose(u, np.sign(b) * e, atol=1e-12) and a2 == 0.0 and a3 == pytest.approx(abs(b))
+    chord = _cp(GOAL, ZG.K) - _cp(START, ZG.K)
+    for u, a2, a3 in end_directions(START, GOAL, K=ZG.K, g0=0.0, xi=(0.0, 0.0)):
+        assert np.allclose(u, chord / np.hypot(*chord), atol=1e-12) and a2 == 0.0 and a3 == 0.0
+    with pytest.raises(ValueError, match="same centre of percussion"):
+        end_directions(START, START, K=ZG.K, g0=0.0, xi=(-0.1, -0.1))
+
+
+def test_tangents_are_the_lengths_of_the_path_derivative_at_the_ends():
+    d = float(np.hypot(*(_cp(GOAL, ZG.K) - _cp(START, ZG.K))))
+    default = plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=0.0, xi=(-0.1, -0.1))
+    assert default.tangents == pytest.approx((d, d), rel=1e-14)
+    p = plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=0.0, xi=(-0.1, -0.1), tangents=(0.7, 1.9))
+    d1 = p.path(np.array([0.0, 1.0]), 1)[:, 1]
+    assert np.hypot(*d1.T) == pytest.approx([0.7, 1.9], rel=1e-12)
+    assert np.allclose(p.path(np.array([0.0, 1.0]), 0)[:, 0], [_cp(START, ZG.K), _cp(GOAL, ZG.K)], atol=1e-14)
+
+
+def test_path_length_is_the_polylines(gravity_plan):
+    pts = gravity_plan.path(np.linspace(0.0, 1.0, 200001), 0)[:, 0]
+    assert gravity_plan.path_length() == pytest.approx(np.hypot(*np.diff(pts, axis=0).T).sum(), rel=1e-9)
+
+
+def test_min_speed_parameter_is_the_minimum_of_the_numerical_ds_dt(gravity_plan):
+    p = gravity_plan
+    t = np.linspace(0.0, p.T, 2001)
+    s = p.timing(t, 0)[:, 0]
+    ds = np.gradient(s, t, edge_order=2)
+    assert p.min_speed_parameter() == pytest.approx(ds.min(), abs=1e-5 * np.abs(ds).max())
+    p2 = plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=0.0, xi=(-0.1, -0.1), tangents=(0.2, 0.2))
+    assert p2.min_speed_parameter() < 0          # short tangents, s'' = |A| / alpha large: the CP overshoots and backs up
+
+
+def test_gravity_min_rho_is_exact_and_reported(gravity_plan):
+    p = gravity_plan
+    v, when = p.min_abs_rho()
+    t = np.linspace(0, p.T, 40001)
+    grid = np.abs(p.sample(t).rho)
+    assert grid.min() >= v * (1 - 1e-9) and grid.min() - v < 1e-6 * grid.max()
+    assert abs(t[np.argmin(grid)] - when) < 2e-3
+    assert f"min|rho|={v:.4g}" in repr(p) and "T=4 s" in repr(p)
+
+
+def test_sample_refuses_times_outside_the_plan(gravity_plan):
+    for bad in ([-0.1], [gravity_plan.T + 0.1], [[0.0, 1.0]], [np.nan]):
+        with pytest.raises(ValueError, match="t must"):
+            gravity_plan.sample(bad)
+    assert gravity_plan.sample(gravity_plan.T * (1 + 1e-13)).t.size == 1
+
+
+def test_singular_ends_are_refused():
+    with pytest.raises(plj.SingularPlanError, match="is 0 at an end"):
+        plan_time_scaled(G_START, G_GOAL, 4.0, K=ZG.K, g0=9.81, xi=(-9.81, -3.0))
+    with pytest.raises(plj.SingularPlanError, match="opposite signs"):
+        plan_time_scaled(G_START, G_GOAL, 4.0, K=ZG.K, g0=9.81, xi=(-2.0, -11.0))
+    p = plan_time_scaled(G_START, G_GOAL, 4.0, K=ZG.K, g0=9.81, xi=(-2.0, -11.0), check=False)
+    assert p.sign == 1.0
