@@ -203,12 +203,18 @@ bench: $(STAMP)
 # mutant never writes to the shared one); `mutmut run` resumes where a stopped run left off.
 # Then benchmarks/mutation-<date>.md: the score and every surviving mutant (tools/mutation_report.py).
 # The printed forms of paper.py under mutation are part of `make test` (tests/claims/test_printed_mutation.py).
+# MUTANTS= names (wildcards) runs only those, e.g. MUTANTS='passive_last_joint.planning.plan.*'.
+# The report also writes benchmarks/mutation-score.md, the table that book/verification.md includes;
+# equivalent mutants, each with its reason, are in benchmarks/mutation-equivalent.toml.
 MUTATION_ARGS ?= --max-children 1
+MUTANTS ?=
 .PHONY: mutation
 mutation: $(STAMP)
 	@start=$$($(PY) -c 'import time; print(int(time.time()))'); rc=0; \
-	PASSIVE_LAST_JOINT_CACHE=$(CURDIR)/$(BUILD)/mutation-cache $(VENV)/bin/mutmut run $(MUTATION_ARGS) || rc=$$?; \
-	$(PY) tools/mutation_report.py --minutes $$(( ($$($(PY) -c 'import time; print(int(time.time()))') - start) / 60 )); exit $$rc
+	load=$$($(PY) -c 'import os; print(" ".join(f"{v:.1f}" for v in os.getloadavg()))'); \
+	PASSIVE_LAST_JOINT_CACHE=$(CURDIR)/$(BUILD)/mutation-cache $(VENV)/bin/mutmut run $(MUTATION_ARGS) $(MUTANTS) || rc=$$?; \
+	$(PY) tools/mutation_report.py --command "mutmut run $(MUTATION_ARGS) $(MUTANTS)" --load-start "$$load" \
+	  --minutes $$(( ($$($(PY) -c 'import time; print(int(time.time()))') - start) / 60 )); exit $$rc
 
 # ---------------------------------------------------------------- clean
 

@@ -36,6 +36,13 @@ def test_csv_rows_refuses_more_than_ten_million_rows(T, rate):
         csv_rows(T, rate)
 
 
+def test_csv_rows_says_how_many_rows_and_which_rate_fits():
+    with pytest.raises(ValueError) as exc:
+        csv_rows(2.0, 1e7)
+    assert str(exc.value) == ("rate 1e+07 Hz over T = 2 s gives more than 10^7 rows (2e+07); "
+                              "choose a rate <= 5e+06 Hz")
+
+
 def test_csv_rows_names_its_arguments():
     with pytest.raises(ValueError, match=r"^rate must be finite and > 0 \(samples per second\), got -1"):
         csv_rows(1.0, -1.0)
@@ -173,3 +180,58 @@ def test_singular_message_names_the_phase_and_the_tolerance():
     assert msg.startswith(f"rho vanishes at t = {when:.6g} s on phase 0 [0, 2] s, within the tolerance: "
                           f"min |rho| = {value:.3g} m/s^2 is not above {1e-9 * max(top, floor):.3g} m/s^2 ")
     assert f"max |rho| = {top:.3g} and K / T^2 = {floor:.3g})" in msg
+
+
+# ------------------------------------------------------------------ to_csv
+
+class _OverflowingArm:
+    """A stand-in arm whose joint motion (q, dq) or torques overflow to inf at chosen samples, as a real arm's do
+    when its lengths and masses are far from the plan's scale (the overflow raises numpy's RuntimeWarning)."""
+
+    def __init__(self, q=(), dq=(), tau=()):
+        self.rows = {"q": list(q), "dq": list(dq), "tau": list(tau)}
+
+    def _column(self, name, n, width):
+        scale = np.ones((n, width))
+        scale[self.rows[name]] = 1e308
+        return scale * 10.0             # inf (with an overflow warning) at the chosen rows
+
+    def joint_trajectory(self, plan, t):
+        n = len(t)
+        return self._column("q", n, 3), self._column("dq", n, 3), None
+
+    def nominal_torques(self, plan, t, sample=None):
+        return self._column("tau", len(t), 2)
+
+
+@pytest.mark.parametrize("rows", [dict(q=[2, 5]), dict(dq=[3]), dict(tau=[4, 6]), dict(q=[7], dq=[1], tau=[9, 10]),
+                                  dict(tau=[0])])
+def test_to_csv_refuses_non_finite_joints_or_torques_counting_them(tmp_path, zero_gravity_plan, rows):
+    import warnings
+    bad = sorted(set(sum(rows.values(), [])))
+    t = np.arange(11) / 1.0                           # 1 Hz over T = 10 s
+    path = tmp_path / "a.csv"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")                # the overflow is reported as the one-line error, not a warning
+        with pytest.raises(ValueError) as exc:
+            zero_gravity_plan.to_csv(path, 1.0, arm=_OverflowingArm(**rows))
+    assert str(exc.value) == (f"the arm's joint motion or torques are not finite in double precision at {len(bad)} "
+                              f"of 11 samples (first t = {t[bad[0]]:g} s): its lengths and masses are too far from "
+                              f"the scale of the plan")
+    assert not path.exists()
+    assert _OverflowingArm().nominal_torques(None, t).shape == (11, 2)
+    assert zero_gravity_plan.to_csv(path, 1.0, arm=_OverflowingArm()) == 11     # all finite: written
+
+
+def test_to_csv_names_the_rate_and_its_unit(tmp_path, zero_gravity_plan):
+    with pytest.raises(ValueError, match=r"^rate must be finite and > 0 \(samples per second\), got -2"):
+        zero_gravity_plan.to_csv(tmp_path / "p.csv", -2.0)
+
+
+def test_to_csv_does_not_append_T_within_round_off_of_the_last_sample(tmp_path):
+    # T = 1 + 1e-12 s at 10 Hz: the sample at t = 1 s is the end (within 1e-12 s), no second row at T
+    plan = plj.plan_transfer(plj.LinkState(0, 0, 0), plj.LinkState(1, 1, 0.5), 1.0 + 1e-12, K=0.5, g0=0.0,
+                             xi=(-0.2, -0.3))
+    rows = plan.to_csv(tmp_path / "p.csv", 10)
+    t = np.loadtxt(tmp_path / "p.csv", delimiter=",", skiprows=1)[:, 0]
+    assert rows == t.size == 11 and np.diff(t).min() > 0.05

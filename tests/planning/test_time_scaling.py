@@ -219,6 +219,8 @@ def test_tangents_are_the_lengths_of_the_path_derivative_at_the_ends():
     default = plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=0.0, xi=(-0.1, -0.1))
     assert default.tangents == pytest.approx((d, d), rel=1e-14)
     p = plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=0.0, xi=(-0.1, -0.1), tangents=(0.7, 1.9))
+    assert p.times == (0.0, 10.0) and p.states == (START, GOAL) and p.n_phases == 1
+    assert "tangents=(0.7, 1.9) m" in repr(p)
     d1 = p.path(np.array([0.0, 1.0]), 1)[:, 1]
     assert np.hypot(*d1.T) == pytest.approx([0.7, 1.9], rel=1e-12)
     assert np.allclose(p.path(np.array([0.0, 1.0]), 0)[:, 0], [_cp(START, ZG.K), _cp(GOAL, ZG.K)], atol=1e-14)
@@ -263,3 +265,30 @@ def test_singular_ends_are_refused():
         plan_time_scaled(G_START, G_GOAL, 4.0, K=ZG.K, g0=9.81, xi=(-2.0, -11.0))
     p = plan_time_scaled(G_START, G_GOAL, 4.0, K=ZG.K, g0=9.81, xi=(-2.0, -11.0), check=False)
     assert p.sign == 1.0
+
+
+def test_plan_time_scaled_names_the_state_it_refuses():
+    with pytest.raises(ValueError, match=r"^start must be a LinkState, got tuple"):
+        plan_time_scaled((0.5, 1.0, 0.0), GOAL, 10.0, K=ZG.K, g0=0.0, xi=(-0.1, -0.1))
+    with pytest.raises(ValueError, match=r"^goal must be a LinkState, got NoneType"):
+        plan_time_scaled(START, None, 10.0, K=ZG.K, g0=0.0, xi=(-0.1, -0.1))
+    with pytest.raises(ValueError, match=r"^start must be a rest state \(dx = dy = dtheta = 0\).* got rates "
+                                         r"\(0\.0, 0\.0, 0\.2\)"):
+        plan_time_scaled(plj.LinkState(0.5, 1.0, 0.0, dtheta=0.2), GOAL, 10.0, K=ZG.K, g0=0.0, xi=(-0.1, -0.1))
+    with pytest.raises(ValueError, match=r"^goal must be a rest state"):
+        plan_time_scaled(START, plj.LinkState(1.5, 2.0, 0.0, dy=-0.1), 10.0, K=ZG.K, g0=0.0, xi=(-0.1, -0.1))
+
+
+@pytest.mark.parametrize("T, tangents", [(10.0, (0.2, 0.2)), (10.0, (0.02, 3.0)), (1.2, (0.003, 3.0))])
+def test_min_speed_parameter_is_the_exact_minimum_to_the_grids_resolution(T, tangents):
+    # short tangents: s overshoots 1 and backs up (at t = 0.77 s for T = 1.2 s); the exact minimum of ds/dt (a degree-6 polynomial) is
+    # at a root of d2s/dt2 or an end, and a uniform grid of 2001 points over [0, T] is within
+    # h^2 max|d3s/dt3| / 8 of it
+    p = plan_time_scaled(START, GOAL, T, K=ZG.K, g0=0.0, xi=(-0.1, -0.1), tangents=tangents)
+    s = P(p.timing_coefficients)
+    r = s.deriv(2).roots()
+    lam = np.concatenate([[0.0, 1.0], np.real(r[(abs(r.imag) < 1e-9) & (r.real >= 0) & (r.real <= 1)])])
+    exact = float(min(s.deriv(1)(lam))) / T
+    bound = (T / 2000) ** 2 / 8 * float(np.abs(s.deriv(3)(np.linspace(0, 1, 100001))).max()) / T**3
+    got = p.min_speed_parameter()
+    assert exact < 0 and exact - 1e-12 <= got <= exact + bound
