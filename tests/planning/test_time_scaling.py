@@ -292,3 +292,32 @@ def test_min_speed_parameter_is_the_exact_minimum_to_the_grids_resolution(T, tan
     bound = (T / 2000) ** 2 / 8 * float(np.abs(s.deriv(3)(np.linspace(0, 1, 100001))).max()) / T**3
     got = p.min_speed_parameter()
     assert exact < 0 and exact - 1e-12 <= got <= exact + bound
+
+
+def test_plan_time_scaled_names_a_bad_vector():
+    for kwargs, name in (({"xi": (-0.1,)}, "xi"), ({"xi": (-0.1, -0.1), "eta": (0.0, 0.0, 0.0)}, "eta"),
+                         ({"xi": (-0.1, -0.1), "tangents": (1.0,)}, "tangents")):
+        with pytest.raises(ValueError, match=rf"^{name} must have 2 values"):
+            plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=0.0, **kwargs)
+
+
+def test_singular_ends_in_gravity_off_the_vertical():
+    # goal at theta = pi/4 in gravity: rho_g = xi_g + g0 sin(pi/4) (20), zero for xi_g = -g0 sin(pi/4)
+    g0 = 9.81
+    xi_g = -g0 * math.sin(GOAL.theta)
+    with pytest.raises(plj.SingularPlanError, match=r"^rho = xi \+ g0 sin\(theta\) is 0 at an end: choose xi so "
+                                                    r"that rho != 0$"):
+        plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=g0, xi=(-1.0, xi_g))
+    r1 = -3.0 + g0 * math.sin(GOAL.theta)            # > 0, while rho_s = -1 + g0 sin(0) = -1 < 0
+    with pytest.raises(plj.SingularPlanError, match=rf"^rho has opposite signs at the ends \(-1, {r1:.4g}\): choose "
+                                                    r"xi so that xi \+ g0 sin\(theta\) has one sign$"):
+        plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=g0, xi=(-1.0, -3.0))
+
+
+def test_rho_of_one_at_the_ends_is_regular_and_the_sign_comes_from_the_start():
+    p = plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=0.0, xi=(1.0, 1.0))
+    assert p.sign == 1.0 and p.min_abs_rho()[0] > 0
+    # unchecked: the sign is rho's at the start, or at the goal where rho_s = 0
+    assert plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=0.0, xi=(1.0, -1.0), check=False).sign == 1.0
+    assert plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=0.0, xi=(0.0, -1.0), check=False).sign == -1.0
+
