@@ -321,3 +321,49 @@ def test_rho_of_one_at_the_ends_is_regular_and_the_sign_comes_from_the_start():
     assert plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=0.0, xi=(1.0, -1.0), check=False).sign == 1.0
     assert plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=0.0, xi=(0.0, -1.0), check=False).sign == -1.0
 
+
+
+def test_theta_is_continuous_from_the_start_states_value():
+    # a start angle outside (-pi, pi] (theta is unwrapped along a plan from the start state's value, the
+    # convention of ARCHITECTURE): theta(0) is that value, theta(T) the goal's modulo 2 pi (the path decides the turn),
+    # and theta(t) - theta(0) is the integral of dtheta (trapezoid on a fine grid, independent of unwrapping)
+    start = plj.LinkState(0.5, 1.0, 2 * math.pi + 0.3)
+    goal = plj.LinkState(1.5, 2.0, 2 * math.pi + 3.0)
+    p = plan_time_scaled(start, goal, 10.0, K=ZG.K, g0=0.0, xi=(-0.3, -0.3))
+    t = np.linspace(0.0, p.T, 20001)
+    s = p.sample(t)
+    assert s.theta[0] == pytest.approx(start.theta, abs=1e-12)
+    assert math.remainder(s.theta[-1] - goal.theta, 2 * math.pi) == pytest.approx(0.0, abs=1e-9)
+    integral = np.concatenate([[0.0], np.cumsum(0.5 * (s.dtheta[1:] + s.dtheta[:-1]) * np.diff(t))])
+    assert np.abs(s.theta - s.theta[0] - integral).max() < 1e-3      # trapezoid error 2e-4; a wrap would be 2 pi
+    # sampled alone, a late time gives the same branch as on the grid
+    assert p.sample([7.3]).theta[0] == pytest.approx(float(np.interp(7.3, t, s.theta)), abs=1e-6)
+
+
+def test_end_directions_refuse_a_jerk_off_the_acceleration_naming_the_end():
+    # in gravity with a horizontal link A = R(theta) (xi, -g0 cos theta) is not along e: eta e cannot be met
+    g0, K = 9.81, ZG.K
+    for start, goal, eta, end, st, b, xi in (
+            (START, G_GOAL, (0.5, 0.0), "start", START, 0.5, -12.0),
+            (G_START, GOAL, (0.0, -0.7), "goal", GOAL, -0.7, -12.0)):
+        c, s = math.cos(st.theta), math.sin(st.theta)
+        A = (c * xi + s * g0 * c, s * xi - c * g0 * c)
+        J = (b * c, b * s)
+        with pytest.raises(ValueError) as exc:
+            end_directions(start, goal, K=K, g0=g0, xi=(xi, xi), eta=eta)
+        assert str(exc.value) == (
+            f"at the {end} the CP jerk eta e = ({J[0]:.3g}, {J[1]:.3g}) is not parallel to the CP acceleration "
+            f"({A[0]:.3g}, {A[1]:.3g}): a time-scaled path cannot meet both; choose eta = 0 there (or a vertical "
+            f"link in gravity)")
+    with pytest.raises(ValueError, match=r"^start and goal have the same centre of percussion: no path to "
+                                         r"time-scale$"):
+        end_directions(START, START, K=K, g0=0.0, xi=(-0.1, -0.1))
+
+
+def test_an_acceleration_below_1e_9_of_the_scale_counts_as_zero():
+    # |A| = 1e-9 against a scale 1 + max|xi, eta| = 101: zero, so the path leaves along the jerk eta e
+    # (+e for eta > 0), not along A (-e for xi < 0)
+    out = end_directions(START, GOAL, K=ZG.K, g0=0.0, xi=(-1e-9, -1e-9), eta=(100.0, 100.0))
+    for (u, a2, a3), st in zip(out, (START, GOAL)):
+        e = np.array([math.cos(st.theta), math.sin(st.theta)])
+        assert np.allclose(u, e, atol=1e-12) and a2 == 0.0 and a3 == pytest.approx(100.0)
