@@ -367,3 +367,17 @@ def test_an_acceleration_below_1e_9_of_the_scale_counts_as_zero():
     for (u, a2, a3), st in zip(out, (START, GOAL)):
         e = np.array([math.cos(st.theta), math.sin(st.theta)])
         assert np.allclose(u, e, atol=1e-12) and a2 == 0.0 and a3 == pytest.approx(100.0)
+
+
+def test_sample_carries_the_flat_output_and_the_compensator_input(gravity_plan):
+    # flat is flat(t, 4); phase is the (integer) index 0 of the single phase; sigma = (sigma1, sigma2) of (21):
+    # sigma1 = d(eta)/dt (the compensator's second integrator) and sigma2 the transverse CP-free input of (15),
+    # (ddx, ddy) = R(theta) (xi + K dtheta^2, sigma2): both checked by central differences of the sample itself
+    p, h = gravity_plan, 1e-5
+    t = np.linspace(0.5, p.T - 0.5, 7)
+    s, sp, sm = p.sample(t), p.sample(t + h), p.sample(t - h)
+    assert np.array_equal(s.flat, p.flat(t, 4))
+    assert s.phase.dtype.kind == "i" and not s.phase.any()
+    assert np.allclose(s.sigma[:, 0], (sp.eta - sm.eta) / (2 * h), rtol=1e-5, atol=1e-5)
+    ax, ay = (sp.dx - sm.dx) / (2 * h), (sp.dy - sm.dy) / (2 * h)
+    assert np.allclose(s.sigma[:, 1], -np.sin(s.theta) * ax + np.cos(s.theta) * ay, rtol=1e-5, atol=1e-5)
