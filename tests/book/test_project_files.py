@@ -123,3 +123,18 @@ def test_public_api_of_the_design_card():
                  "simulate_tracking", "simulate_open_loop"):
         assert callable(getattr(plj, name)), name
     assert issubclass(plj.SingularPlanError, ValueError)
+
+
+def test_verification_page_shows_the_mutation_runs_own_score():
+    """The library's mutation score on book/verification.md is the file `make mutation` writes
+    (benchmarks/mutation-score.md, included), and that file agrees with the dated report it names."""
+    page = (ROOT / "book" / "verification.md").read_text(encoding="utf-8")
+    assert "```{include} ../benchmarks/mutation-score.md" in page
+    score = (ROOT / "benchmarks" / "mutation-score.md").read_text(encoding="utf-8")
+    assert score.startswith("<!-- written by tools/mutation_report.py")
+    report_name = re.search(r"`benchmarks/(mutation-\d{4}-\d\d-\d\d\.md)`", score).group(1)
+    report = (ROOT / "benchmarks" / report_name).read_text(encoding="utf-8")
+    headline = re.search(r"\*\*Score: .*", score).group(0)
+    assert headline in report
+    table = [ln for ln in score.splitlines() if ln.startswith("| ")]
+    assert table and all(ln in report for ln in table)

@@ -82,3 +82,11 @@ def test_start_and_goal_of_different_shapes_are_refused():
     # start of the right shape, goal not: the check needs both (4, ...) and equal shapes
     with pytest.raises(ValueError, match=r"start and goal must both have shape \(4, ...\), got \(4, 2\) and \(4, 3\)"):
         septic_coefficients(np.zeros((4, 2)), np.zeros((4, 3)), 1.0)
+
+
+def test_derivatives_default_to_orders_0_to_4():
+    # the documented default order = 4: derivatives 0..4 (the output, three rates and the input v of (22))
+    a = septic_coefficients(np.array([0.0, 0.1, 0.0, 0.0]), np.array([1.0, 0.0, 0.0, 0.0]), 2.0)
+    t = np.linspace(0.0, 2.0, 5)
+    assert septic_derivatives(a, 2.0, t).shape == (5, 5)
+    assert np.array_equal(septic_derivatives(a, 2.0, t), septic_derivatives(a, 2.0, t, 4))

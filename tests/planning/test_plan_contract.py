@@ -11,7 +11,6 @@ import numpy as np
 import pytest
 
 import passive_last_joint as plj
-from passive_last_joint import paper
 from passive_last_joint.planning import boundary_conditions, csv_rows
 from passive_last_joint.planning.plan import CSV_MAX_ROWS
 

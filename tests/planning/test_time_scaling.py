@@ -127,7 +127,7 @@ def test_hermite_coefficients_meet_their_four_conditions():
                            [p0[i], m0[i], p1[i], m1[i]], atol=1e-14)
 
 
-@pytest.mark.parametrize("order", [0, 1, 2, 3, 4])
+@pytest.mark.parametrize("order", [0, 1, 2, 3, 4, 5])
 def test_path_derivatives_are_numpys(order, gravity_plan):
     s = np.linspace(0.0, 1.0, 7)
     got = gravity_plan.path(s, order)
@@ -252,8 +252,11 @@ def test_gravity_min_rho_is_exact_and_reported(gravity_plan):
 
 
 def test_sample_refuses_times_outside_the_plan(gravity_plan):
-    for bad in ([-0.1], [gravity_plan.T + 0.1], [[0.0, 1.0]], [np.nan]):
-        with pytest.raises(ValueError, match="t must"):
+    for bad in ([[0.0, 1.0]], [np.nan]):
+        with pytest.raises(ValueError, match=r"^t must be a finite scalar or 1-D array$"):
+            gravity_plan.sample(bad)
+    for bad, got in (([-0.1], r"\[-0\.1, -0\.1\]"), ([1.0, 4.1], r"\[1, 4\.1\]")):
+        with pytest.raises(ValueError, match=r"^t must lie in \[0, T\] = \[0, 4\] s, got " + got + "$"):
             gravity_plan.sample(bad)
     assert gravity_plan.sample(gravity_plan.T * (1 + 1e-13)).t.size == 1
 
@@ -327,8 +330,10 @@ def test_theta_is_continuous_from_the_start_states_value():
     # a start angle outside (-pi, pi] (theta is unwrapped along a plan from the start state's value, the
     # convention of ARCHITECTURE): theta(0) is that value, theta(T) the goal's modulo 2 pi (the path decides the turn),
     # and theta(t) - theta(0) is the integral of dtheta (trapezoid on a fine grid, independent of unwrapping)
-    start = plj.LinkState(0.5, 1.0, 2 * math.pi + 0.3)
-    goal = plj.LinkState(1.5, 2.0, 2 * math.pi + 3.0)
+    # two turns above its wrapped value 2.0, the goal a turn below its wrapped 0.5: a reference branch off by
+    # a turn, or by more than pi, shows at t = 0
+    start = plj.LinkState(0.5, 1.0, 4 * math.pi + 2.0)
+    goal = plj.LinkState(1.5, 2.0, 0.5 - 2 * math.pi)
     p = plan_time_scaled(start, goal, 10.0, K=ZG.K, g0=0.0, xi=(-0.3, -0.3))
     t = np.linspace(0.0, p.T, 20001)
     s = p.sample(t)
@@ -381,3 +386,21 @@ def test_sample_carries_the_flat_output_and_the_compensator_input(gravity_plan):
     assert np.allclose(s.sigma[:, 0], (sp.eta - sm.eta) / (2 * h), rtol=1e-5, atol=1e-5)
     ax, ay = (sp.dx - sm.dx) / (2 * h), (sp.dy - sm.dy) / (2 * h)
     assert np.allclose(s.sigma[:, 1], -np.sin(s.theta) * ax + np.cos(s.theta) * ay, rtol=1e-5, atol=1e-5)
+
+
+def test_default_orders_and_shapes(gravity_plan):
+    # timing: derivatives 0..4, path: 0..3, flat: 0..4 unless asked otherwise; shape (N, order + 1[, 2])
+    p, t = gravity_plan, np.array([0.0, 1.0, 2.0])
+    assert p.timing(t).shape == (3, 5) and p.timing(t, 1).shape == (3, 2)
+    assert p.path(t / p.T).shape == (3, 4, 2) and p.path(t / p.T, 1).shape == (3, 2, 2)
+    assert p.flat(t).shape == (3, 5, 2) and p.flat(t, 2).shape == (3, 3, 2)
+
+
+def test_min_abs_rho_at_the_start_with_a_jerk_there():
+    # eta_s != 0: d(rho^2)/dt != 0 at t = 0, so the minimum at the start is found only as an end point:
+    # |rho(0)| = |xi_s + g0 sin(theta_s)| = |-3 + 9.81| (20)
+    p = plan_time_scaled(G_START, G_GOAL, 4.0, K=ZG.K, g0=9.81, xi=(-3.0, -2.0), eta=(0.4, -0.3))
+    v, when = p.min_abs_rho()
+    assert when == 0.0 and v == pytest.approx(9.81 - 3.0, rel=1e-12)
+    grid = np.abs(p.sample(np.linspace(0.0, p.T, 4001)).rho)
+    assert grid.min() >= v * (1 - 1e-12)
