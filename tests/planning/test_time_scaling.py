@@ -220,7 +220,6 @@ def test_tangents_are_the_lengths_of_the_path_derivative_at_the_ends():
     assert default.tangents == pytest.approx((d, d), rel=1e-14)
     p = plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=0.0, xi=(-0.1, -0.1), tangents=(0.7, 1.9))
     assert p.times == (0.0, 10.0) and p.states == (START, GOAL) and p.n_phases == 1
-    assert "tangents=(0.7, 1.9) m" in repr(p)
     d1 = p.path(np.array([0.0, 1.0]), 1)[:, 1]
     assert np.hypot(*d1.T) == pytest.approx([0.7, 1.9], rel=1e-12)
     assert np.allclose(p.path(np.array([0.0, 1.0]), 0)[:, 0], [_cp(START, ZG.K), _cp(GOAL, ZG.K)], atol=1e-14)
@@ -251,7 +250,7 @@ def test_gravity_min_rho_is_exact_and_reported(gravity_plan):
     assert f"min|rho|={v:.4g}" in repr(p) and "T=4 s" in repr(p)
 
 
-def test_sample_refuses_times_outside_the_plan(gravity_plan):
+def test_sample_refuses_times_off_the_plan_in_one_line(gravity_plan):
     for bad in ([[0.0, 1.0]], [np.nan]):
         with pytest.raises(ValueError, match=r"^t must be a finite scalar or 1-D array$"):
             gravity_plan.sample(bad)
@@ -404,3 +403,39 @@ def test_min_abs_rho_at_the_start_with_a_jerk_there():
     assert when == 0.0 and v == pytest.approx(9.81 - 3.0, rel=1e-12)
     grid = np.abs(p.sample(np.linspace(0.0, p.T, 4001)).rho)
     assert grid.min() >= v * (1 - 1e-12)
+
+
+def test_repr_names_both_tangents_and_the_minimum():
+    p = plan_time_scaled(START, GOAL, 10.0, K=ZG.K, g0=0.0, xi=(-0.1, -0.1), tangents=(0.7, 1.9))
+    v, when = p.min_abs_rho()
+    assert repr(p) == (f"TimeScaledPlan(T=10 s, K={ZG.K:g}, g0=0, tangents=(0.7, 1.9) m, min|rho|={v:.4g} "
+                       f"at t={when:.4g} s)")
+
+
+def test_a_straight_time_scaled_path_meets_rho_zero_inside():
+    # chapter 9: both links along the chord in zero gravity, so the CP path is the straight chord and its
+    # acceleration p' s'' along it must change sign on the way: rho = |ydd| vanishes inside, not at the ends
+    start, goal = plj.LinkState(0.0, 0.0, 0.0), plj.LinkState(1.0, 0.0, 0.0)
+    p = plan_time_scaled(start, goal, 2.0, K=ZG.K, g0=0.0, xi=(-0.1, -0.1), check=False)
+    v, when = p.min_abs_rho()
+    assert v < 1e-12 and 0.1 < when < 1.9
+    assert np.ptp(p.path(np.linspace(0, 1, 11), 0)[:, 0, 1]) == 0.0          # the path is the x axis
+    with pytest.raises(plj.SingularPlanError) as exc:
+        plan_time_scaled(start, goal, 2.0, K=ZG.K, g0=0.0, xi=(-0.1, -0.1))
+    assert str(exc.value) == (f"rho vanishes at t = {when:.6g} s on the time-scaled path (min |rho| = {v:.3g}): "
+                              f"change the tangents or xi")
+
+
+def test_end_direction_tolerances_are_relative_to_the_problems_scale():
+    # an acceleration of 1.5e-9 at unit scale (1 + |g0| + max |xi, eta| = 1) is one: the path leaves along it
+    out = end_directions(START, GOAL, K=ZG.K, g0=0.0, xi=(-1.5e-9, -1.5e-9))
+    assert np.allclose(out[0][0], [-1.0, 0.0], atol=1e-12) and out[0][1] == pytest.approx(1.5e-9)
+    # a jerk of 1e-9 at scale 101 is not: with no acceleration either, the start leaves along the chord
+    chord = _cp(GOAL, ZG.K) - _cp(START, ZG.K)
+    out = end_directions(START, GOAL, K=ZG.K, g0=0.0, xi=(0.0, 0.0), eta=(1e-9, 100.0))
+    assert np.allclose(out[0][0], chord / np.hypot(*chord), atol=1e-12) and out[0][2] == 0.0
+    # a link 1e-11 rad off the vertical in gravity (a rounded vertical state) still takes a jerk along it:
+    # its cross term with A, ~5e-8, is below 1e-9 of the scale 1 + 9.81 + 100
+    tilted = plj.LinkState(0.5, 1.0, math.pi / 2 + 1e-11)
+    (u, a2, a3), _ = end_directions(tilted, G_GOAL, K=ZG.K, g0=9.81, xi=(-2.0, -3.0), eta=(100.0, 0.0))
+    assert np.allclose(u, [0.0, -1.0], atol=1e-9) and a3 == pytest.approx(-100.0, rel=1e-9)
