@@ -40,6 +40,7 @@ CASES = [  # a, eps, c, f (degree 4): minima inside, at an end, tiny, of either 
     (0.5, 1e-12, 1.0, [1.0, 1.0, 1.0, 1.0, 1.0]),
     (0.0, 0.3, 4.0, [1.0, 0.0, 0.0, 0.0, 3.0]),
     (1.0, 0.05, 1.0, [-1.0, 2.0, 0.0, 1.0, 0.5]),
+    (0.37, 1e-3, 0.0, [1.0, 0.0, 0.0, 0.0, 0.0]),   # a straight line at distance 1e-3: |w|^2 quadratic
 ]
 
 
@@ -136,3 +137,13 @@ def test_certainly_regular_uses_the_floor_and_the_tolerance():
     w1, w2 = _known_minimum(0.5, 0.005, 1.0, [30.0, 0, 0, 0, 0])
     value, _, top = min_abs_rho(w1, w2)
     assert value > RHO_RTOL * top and certainly_regular(w1, w2)
+
+
+def test_batch_rows_of_very_different_sizes_are_each_exact():
+    # min |w| is homogeneous: a row scaled by 1e-15 next to one of size 1 has its minimum scaled by 1e-15
+    # (round-off trimming is relative to each row, not to the batch)
+    w1, w2 = _known_minimum(*CASES[0])
+    for scale in (1e-15, 1e-30, 1e15):
+        v, lam, top = min_abs_rho_batch(np.stack([w1, scale * w1]), np.stack([w2, scale * w2]))
+        assert v[1] == pytest.approx(scale * v[0], rel=1e-9) and lam[1] == pytest.approx(lam[0], abs=1e-9)
+        assert top[1] == pytest.approx(scale * top[0], rel=1e-12)
