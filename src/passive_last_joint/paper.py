@@ -127,8 +127,9 @@ def printed():
         "20": rho,
         "24": Y[2][0] ** 2 + (Y[2][1] + g0) ** 2,
     }
-    # (21): sigma = A^-1(theta, xi) (R^T(theta) v - b(theta, dtheta, xi, eta)), with the printed A and b
-    out["21"] = out["A"].inv() * (R.T * sp.Matrix([S.v1, S.v2]) - out["b"])
+    # (21): sigma = A^-1(theta, xi) (R^T(theta) v - b(theta, dtheta, xi, eta)), with the printed A and b,
+    # solved by elimination (the same expression as A.inv() * (...), whose pivot search takes half a second)
+    out["21"] = out["A"].LUsolve(R.T * sp.Matrix([S.v1, S.v2]) - out["b"])
     y1, y2 = Y[0]
     dy1, dy2 = Y[1]
     ddy1, ddy2 = Y[2]

@@ -47,6 +47,7 @@ from functools import lru_cache
 
 from .. import paper
 from ..util.cache import ENV, disk_cached
+from .printed_values import differs, printed_value
 
 __all__ = ["FORMS", "CASE_DATA", "Mutant", "MutantResult", "mutants", "applied", "readers", "printed_keys",
            "run", "all_results", "summary"]
@@ -547,45 +548,20 @@ class MutantResult:
     left: tuple = ()
 
 
-def _printed_value(name, function):
-    """What a printed function gives, as a dict of comparable SymPy values."""
-    if name == "printed":
-        return function()
-    if name == "printed_septic":
-        a, v, _ = function()
-        return {"a": a, "v": v}
-    if name == "printed_regularity":
-        import sympy as sp
-        return dict(zip(("27", "28", "29"), function(*sp.symbols("y1s y2s y1g y2g ths thg xis xig T", real=True))))
-    return {kind: function(kind) for kind in ("rest_zero_gravity", "inverted", "hanging", "intermediate_theta0")}
+def _changed_keys(mutant, originals=None):
+    """The keys of the printed value that the mutant changes (empty: an equivalent mutant); ``None`` if it raises.
 
-
-def _differs(a, b):
-    from ..derivation.linearization import trig_difference
-
-    if isinstance(a, dict) or isinstance(b, dict):
-        if not (isinstance(a, dict) and isinstance(b, dict)) or set(a) != set(b):
-            return True
-        return any(_differs(a[k], b[k]) for k in a)
-    if isinstance(a, (list, tuple)):
-        return len(a) != len(b) or any(_differs(x, y) for x, y in zip(a, b))
-    if a == b:
-        return False
+    ``originals``: a dict that keeps the value of each unmutated form between calls.
+    """
+    originals = {} if originals is None else originals
+    if mutant.target not in originals:
+        originals[mutant.target] = printed_value(mutant.target, getattr(paper, mutant.target))
+    original = originals[mutant.target]
     try:
-        d = trig_difference(a, b)
-    except Exception:       # shapes differ, or not expressions at all
-        return True
-    return any(e != 0 for e in d) if hasattr(d, "is_Matrix") and d.is_Matrix else d != 0
-
-
-def _changed_keys(mutant):
-    """The keys of the printed value that the mutant changes (empty: an equivalent mutant); ``None`` if it raises."""
-    original = _printed_value(mutant.target, getattr(paper, mutant.target))
-    try:
-        new = _printed_value(mutant.target, _materialise(mutant)[mutant.target])
+        new = printed_value(mutant.target, _materialise(mutant)[mutant.target])
     except Exception:
         return None
-    return {k for k in original if k not in new or _differs(new[k], original[k])} | (set(new) - set(original))
+    return {k for k in original if k not in new or differs(new[k], original[k])} | (set(new) - set(original))
 
 
 def _claims_for(mutant, changed):
@@ -624,10 +600,11 @@ def run(selection=None, *, budget=CASE_BUDGET):
 
     baseline = {}       # the verdicts on the paper as transcribed, of the claims run (disk-cached)
     cost = {}
+    originals = {}      # the value of each printed form as transcribed
     out = []
     for mutant in (mutants() if selection is None else selection):
         t0 = time.perf_counter()
-        changed = _changed_keys(mutant) if mutant.target in FORMS else {"value"}
+        changed = _changed_keys(mutant, originals) if mutant.target in FORMS else {"value"}
         if changed is not None and not changed:
             out.append(MutantResult(mutant, "equivalent", how="the mutated printed value equals the original "
                                                                "(SymPy, modulo the Pythagorean identity)"))

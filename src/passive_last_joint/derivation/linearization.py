@@ -283,17 +283,29 @@ def inverse_round_trip(inverse):
         symbol -> residual; ``theta`` -> Matrix ``(cos, sin)`` residuals for ``sgn = +1, -1``.
     """
     d = derivation()
-    out = {}
-    r = sp.Symbol("r", positive=True)
-    rows = []
-    for sign in (1, -1):
-        back = d.on_state(inverse[theta]).subs(sgn, sign).subs(xi, sign * r - g0 * sp.sin(theta))
-        rows += [sp.simplify(sp.cos(back) - sp.cos(theta)), sp.simplify(sp.sin(back) - sp.sin(theta))]
-    out[theta] = sp.Matrix(rows)
+    out = {theta: sp.Matrix(_theta_round_trip(inverse[theta]))}
     for var, row in inverse.items():
         if var != theta:
-            out[var] = trig_difference(d.on_state(row), var)
+            out[var] = _row_round_trip(var, row)
     for var in d.inverse:
         if var not in inverse:       # no row gives this variable back (e.g. one keyed by the wrong symbol)
             out[var] = var
     return out
+
+
+# The residual of one row depends on that row alone: kept, so that an inverse map that differs from another in
+# one row (a mutant of the printed (23), claims.printed_mutation) simplifies only that row again.
+@lru_cache(maxsize=None)
+def _theta_round_trip(row):
+    d = derivation()
+    r = sp.Symbol("r", positive=True)
+    rows = []
+    for sign in (1, -1):
+        back = d.on_state(row).subs(sgn, sign).subs(xi, sign * r - g0 * sp.sin(theta))
+        rows += [sp.simplify(sp.cos(back) - sp.cos(theta)), sp.simplify(sp.sin(back) - sp.sin(theta))]
+    return sp.ImmutableMatrix(rows)
+
+
+@lru_cache(maxsize=None)
+def _row_round_trip(var, row):
+    return trig_difference(derivation().on_state(row), var)

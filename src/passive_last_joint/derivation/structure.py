@@ -229,6 +229,7 @@ def base_dof_after_one_joint():
     return {k: int(v.jacobian([q1]).rank(simplify=True)) for k, v in axis.items()}
 
 
+@lru_cache(maxsize=None)
 def relative_degrees():
     """The relative degrees of the CP output (13) of (12) with the compensator (15), (17)-(18), and the
     Jacobian of the map from the state to the linearizing coordinates (section 4, after (22)).
