@@ -7,7 +7,8 @@
 #   make pdf     the whole book as one PDF ($(BUILD)/html/book.pdf), from the executions of `make book`
 #   make check-reproducible   build the book twice, compare every page
 #   make lab     JupyterLab on book/, the MyST .md chapters open as notebooks
-#   make mutation  mutmut over planning/ and maps/ (hours on a shared machine), then its dated report
+#   make mutation  the case data of paper.py under mutation (make mutation-cases), then mutmut over planning/
+#                and maps/ (hours on a shared machine); each with its dated report in benchmarks/
 #   make clean   remove _build and .nbmake
 #
 # Needs Python 3.11, 3.12 or 3.13, make and npm (and the package registries for the first
@@ -63,7 +64,7 @@ help:
 	@echo "make check-reproducible   two clean builds of the book, every page compared"
 	@echo "make lab    JupyterLab on book/ (chapters open as notebooks)"
 	@echo "make bench  timing benchmarks -> benchmarks/results.json (BENCH_ARGS=\"--book --test\" adds the slow ones)"
-	@echo "make mutation  mutmut over planning/ and maps/ -> benchmarks/mutation-<date>.md"
+	@echo "make mutation  the case data of paper.py, then mutmut over planning/ and maps/ -> benchmarks/"
 	@echo "make clean  remove $(BUILD) and $(NBDIR)"
 
 # ---------------------------------------------------------------- environment
@@ -202,13 +203,20 @@ bench: $(STAMP)
 # tests/planning and tests/maps as the killing suite), one worker, in its own cache folder (a
 # mutant never writes to the shared one); `mutmut run` resumes where a stopped run left off.
 # Then benchmarks/mutation-<date>.md: the score and every surviving mutant (tools/mutation_report.py).
-# The printed forms of paper.py under mutation are part of `make test` (tests/claims/test_printed_mutation.py).
+# The printed forms of paper.py under mutation are part of `make test` (tests/claims/test_printed_mutation.py);
+# its case data are not (their readers are the whole report's simulations, without the disk cache): first
+# `make mutation-cases` runs them (the baselines from the results cache of make test / make book) and
+# stores the run, benchmarks/printed-mutation-cases.json (read by the book and the test) and a dated .md.
 MUTATION_ARGS ?= --max-children 1
-.PHONY: mutation
+.PHONY: mutation mutation-cases
 mutation: $(STAMP)
-	@start=$$($(PY) -c 'import time; print(int(time.time()))'); rc=0; \
+	@rc=0; $(MAKE) --no-print-directory mutation-cases || rc=$$?; \
+	start=$$($(PY) -c 'import time; print(int(time.time()))'); \
 	PASSIVE_LAST_JOINT_CACHE=$(CURDIR)/$(BUILD)/mutation-cache $(VENV)/bin/mutmut run $(MUTATION_ARGS) || rc=$$?; \
 	$(PY) tools/mutation_report.py --minutes $$(( ($$($(PY) -c 'import time; print(int(time.time()))') - start) / 60 )); exit $$rc
+
+mutation-cases: $(STAMP)
+	$(PY) tools/printed_mutation_report.py --part cases
 
 # ---------------------------------------------------------------- clean
 

@@ -642,9 +642,10 @@ def run(selection=None, *, budget=CASE_BUDGET):
 def all_results(part="forms"):
     """:func:`run` over the mutants of ``part`` (cached on disk: the tests and the report share one run).
 
-    ``"forms"``: the printed forms (:data:`FORMS`), a few minutes, in ``make test``; ``"cases"``: the
-    case data (:data:`CASE_DATA`), whose readers are the simulations, Monte Carlo studies and MuJoCo
-    runs of the whole report, each recomputed without the disk cache: not in ``make test``.
+    ``"forms"``: the printed forms (:data:`FORMS`), in ``make test``; ``"cases"``: the case data
+    (:data:`CASE_DATA`), whose readers are the simulations, Monte Carlo studies and MuJoCo runs of the
+    whole report, each recomputed without the disk cache: in ``make mutation-cases``, which stores the
+    run (:mod:`claims.printed_mutation_store`).
     """
     names = {"forms": FORMS, "cases": CASE_DATA}[part]
     return run([m for m in mutants() if m.target in names])
@@ -657,15 +658,18 @@ def summary(results=None):
     -------
     dict
         ``"all"``, ``"forms"``, ``"cases"``: dicts of ``mutants``, ``killed``, ``equivalent``,
-        ``survived`` and ``kill_rate`` (killed / non-equivalent); ``"by_claim"``: claim id -> mutants
-        it killed; ``"survivors"``: the surviving :class:`MutantResult` s.
+        ``survived``, ``undecided`` (of the survivors, those with readers left by the budget: they may
+        still be killed) and ``kill_rate`` (killed / non-equivalent, an undecided mutant counted as a
+        survivor); ``"by_claim"``: claim id -> mutants it killed; ``"survivors"``: the surviving
+        :class:`MutantResult` s.
     """
     results = all_results("forms") if results is None else results
 
     def counts(rs):
         n = {k: sum(r.status == k for r in rs) for k in ("killed", "equivalent", "survived")}
         live = n["killed"] + n["survived"]
-        return {"mutants": len(rs), **n, "kill_rate": n["killed"] / live if live else 1.0}
+        return {"mutants": len(rs), **n, "undecided": sum(r.status == "survived" and bool(r.left) for r in rs),
+                "kill_rate": n["killed"] / live if live else 1.0}
 
     by_claim = {}
     for r in results:

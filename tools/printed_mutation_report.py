@@ -1,0 +1,82 @@
+"""Run the case-data mutants of paper.py (`make mutation`) and keep the run: JSON for the book, Markdown to read.
+
+``claims.printed_mutation.all_results("cases")``: every number of the cases of section 5 mutated, the
+claims that read it run against each mutant (a budget of seconds of claim evaluation per mutant,
+``CASE_BUDGET``: the readers not started within it are listed).  Writes
+``benchmarks/printed-mutation-cases.json`` (read by the Verification and Report pages and by
+``tests/claims/test_printed_mutation.py``, which holds every survivor to a reviewed reason) and
+``benchmarks/printed-mutation-cases-<date>.md``.
+
+    python tools/printed_mutation_report.py [--part cases|forms] [--out-dir benchmarks]
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import subprocess
+import time
+from collections import Counter
+from pathlib import Path
+
+from passive_last_joint.claims import printed_mutation as pm
+from passive_last_joint.claims import printed_mutation_store as store
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _commit():
+    try:
+        return subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"], capture_output=True,
+                              text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def markdown(results, head):
+    s = pm.summary(results)[head["part"]]
+    lines = [f"# The {head['part']} of paper.py under mutation ({head['date']})", "",
+             f"Command: `make mutation` (`tools/printed_mutation_report.py --part {head['part']}`), commit "
+             f"{head['commit']}, {head['minutes']:.0f} min wall on the shared 2-core machine; at most "
+             f"{head['budget']:g} s of claim evaluation per mutant (`CASE_BUDGET`), cheapest claims first.", "",
+             f"**{s['killed']} of {s['killed'] + s['survived']} non-equivalent mutants killed "
+             f"({100 * s['kill_rate']:.1f} %)**; {s['equivalent']} equivalent, {s['survived']} survive.", "",
+             "| target | mutants | killed | survived |", "|---|---|---|---|"]
+    by = {}
+    for r in results:
+        by.setdefault(r.mutant.target, Counter())[r.status] += 1
+    for t, c in by.items():
+        lines.append(f"| `{t}` | {sum(c.values())} | {c['killed']} | {c['survived']} |")
+    lines += ["", "## Survivors", "",
+              "Each with the claims that ran against it and those left by the budget; the review of each "
+              "(a check that kills it, or why it is equivalent) is in `REVIEWED_CASES` of "
+              "`tests/claims/test_printed_mutation.py`.", ""]
+    for r in results:
+        if r.status == "survived":
+            lines.append(f"- `{r.mutant.key}` (line {r.mutant.line}): ran {len(r.ran)} claims in {r.seconds:.0f} s, "
+                         f"left {len(r.left)}" + (f" ({', '.join(r.left)})" if r.left else ""))
+    lines += ["", "## Killed", ""]
+    for r in results:
+        if r.status == "killed":
+            lines.append(f"- `{r.mutant.key}`: `{r.by}` {r.how}")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--part", choices=("cases", "forms"), default="cases")
+    p.add_argument("--out-dir", type=Path, default=ROOT / "benchmarks")
+    a = p.parse_args(argv)
+    t0 = time.monotonic()
+    results = pm.all_results(a.part)
+    today = dt.date.today().isoformat()
+    head = {"part": a.part, "date": today, "commit": _commit(), "minutes": (time.monotonic() - t0) / 60,
+            "budget": pm.CASE_BUDGET}
+    store.write(a.out_dir / f"printed-mutation-{a.part}.json", results, **head)
+    (a.out_dir / f"printed-mutation-{a.part}-{today}.md").write_text(markdown(results, head), encoding="utf-8")
+    s = pm.summary(results)[a.part]
+    print(f"{a.part}: {s['killed']} of {s['killed'] + s['survived']} killed, {s['equivalent']} equivalent")
+
+
+if __name__ == "__main__":
+    main()
