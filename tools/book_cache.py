@@ -52,9 +52,10 @@ from pathlib import Path
 
 #: What every chapter's outputs may depend on besides its own code: the library, the pins, the
 #: book's configuration, and the files the chapters read (environment.md: the pins and MathJax's
-#: version; performance.md: the benchmark results).  A change re-executes every chapter.
+#: version; performance.md: the benchmark results; report.md, verification.md: the stored run of the case-data
+#: mutants).  A change re-executes every chapter.
 EXECUTION_INPUTS = ("src/**/*.py", "requirements.txt", "pyproject.toml", "_config.yml", "package.json",
-                    "package-lock.json", "benchmarks/results.json")
+                    "package-lock.json", "benchmarks/results.json", "benchmarks/printed-mutation-*.json")
 #: What the build reads besides them and the pages: a change re-reads every page (``--all``).
 BUILD_INPUTS = ("_toc.yml", "book/_ext/*.py", "book/*.bib", "tools/book_cache.py")
 #: And the pages themselves: a change re-reads the pages that changed.

@@ -6,7 +6,8 @@ operator, a mutant is put in place and taken out again, the static readers inclu
 reads at run time, a planted equivalent mutant is recognised, and every survivor of the run over
 the printed forms is one of :data:`REVIEWED` with the reason it survives (no more, no fewer).  The
 case data (``all_results("cases")``) are too slow for this suite: their readers are the whole
-report's simulations, recomputed without the disk cache.
+report's simulations, recomputed without the disk cache.  ``make mutation-cases`` runs them and stores
+the run (``benchmarks/printed-mutation-cases.json``); the store is tested here on a small run.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import pytest
 
 from passive_last_joint import claims, paper
 from passive_last_joint.claims import printed_mutation as pm
+from passive_last_joint.claims import printed_mutation_store as store
 
 #: Surviving mutants (by ``Mutant.key``), each with the reason no claim can tell it from the paper.
 #: Reviewed by hand: a new survivor fails the test until it is killed by a check or listed here.
@@ -121,3 +123,34 @@ def test_the_kill_rate_counts_every_mutant(results):
     assert a["kill_rate"] == a["killed"] / (a["killed"] + a["survived"])
     assert sum(s["by_claim"].values()) == a["killed"]
     assert s["cases"]["mutants"] == 0        # the case data are not part of this run (all_results("cases"))
+
+
+def test_a_stored_run_reads_back_as_it_was_written(tmp_path):
+    ms = [m for m in pm.mutants() if m.target == "TRACKING_GAINS"][:2]
+    results = (pm.MutantResult(ms[0], "killed", "gains", "[Re] -> [¬Re]", ("gains",), 0.25),
+               pm.MutantResult(ms[1], "survived", ran=("gains", "fig7-rate"), seconds=20.5, left=("engine-step",)))
+    path = tmp_path / "run.json"
+    store.write(path, results, part="cases", date="2026-12-18", commit="abc", minutes=1.5, budget=20.0)
+    assert store.load(path) == results
+    assert store.header(path) == {"part": "cases", "date": "2026-12-18", "commit": "abc", "minutes": 1.5,
+                                  "budget": 20.0}
+    assert pm.summary(store.load(path))["cases"]["kill_rate"] == 0.5
+    path.write_text(path.read_text().replace("printed-mutation/1", "other/1"))
+    with pytest.raises(ValueError, match="not a printed-mutation record"):
+        store.load(path)
+
+
+def test_equal_printed_values_are_told_from_different_ones_exactly():
+    """The look at one point says only 'differs', and only when sure; the exact reduction decides the rest."""
+    import sympy as sp
+
+    from passive_last_joint.claims.printed_values import differs
+    from passive_last_joint.derivation import linearization as S
+
+    c, s = sp.cos(S.theta), sp.sin(S.theta)
+    assert not differs(S.xi * (c**2 + s**2), S.xi)                      # the same modulo cos^2 + sin^2 = 1
+    assert not differs(sp.Matrix([S.K * c**2, 1]), sp.Matrix([S.K - S.K * s**2, 1]))
+    assert differs(S.xi * c, S.xi * s)                                   # far apart at any point
+    tiny = S.xi + sp.Rational(1, 10**40) * S.K                           # equal to 30 digits, not exactly
+    assert differs(tiny, S.xi) and not differs({"a": [S.xi]}, {"a": [S.xi]})
+    assert differs({"a": S.xi}, {"b": S.xi}) and differs([S.xi], [S.xi, S.xi])
