@@ -185,7 +185,7 @@ class PassiveLastJointArm:
             Jt, M, c, g, h = (self.task_jacobian(q), self.mass_matrix(q), self.coriolis(q, dq), self.gravity(q),
                               self.jdot_dq(q, dq))
         else:
-            M, c, g, _, Jt, h = terms
+            M, c, g, _, Jt, h = terms[:6]
         JinvT = np.swapaxes(np.linalg.inv(Jt), -1, -2)
         MJinv = M @ np.swapaxes(JinvT, -1, -2)
         B = JinvT @ MJinv
@@ -286,9 +286,13 @@ class PassiveLastJointArm:
         return z, z, z
 
     def dynamics_terms(self, q, dq):
-        """All the closed loop needs at one state: ``(M, c, g, (x, y, theta), Jt, Jtdot dq)`` (NumPy arrays)."""
+        """All the closed loop needs at one state: ``(M, c, g, (x, y, theta), Jt, Jtdot dq, measure)``.
+
+        NumPy arrays and, last, the :meth:`singularity_measure` (a float): where the controller divides.
+        """
         M = self.mass_matrix(q)
         c = self.coriolis(q, dq)
         g = self.gravity(q)
         x, y, th = self.forward_kinematics(q)
-        return M, c, g, np.array([float(x), float(y), float(th)]), self.task_jacobian(q), self.jdot_dq(q, dq)
+        return (M, c, g, np.array([float(x), float(y), float(th)]), self.task_jacobian(q), self.jdot_dq(q, dq),
+                float(self.singularity_measure(q)))

@@ -286,7 +286,7 @@ class PlanarChain(PassiveLastJointArm):
         q = self._q(q)
         if self.types[-3:-1] == "RR":
             return np.sin(q[..., -2])
-        return np.linalg.det(self.task_jacobian(q))
+        return np.linalg.det(self._eval("Jt", q))           # task_jacobian of the q checked just above
 
     def _sub_base(self, qr):
         """Position of joint ``n - 2`` and the orientation of its frame for redundant joints ``qr``."""
@@ -429,7 +429,10 @@ class PlanarChain(PassiveLastJointArm):
         return q, dq, ddq
 
     def dynamics_terms(self, q, dq):
-        """``(M, c, g, (x, y, theta), Jt, Jtdot dq)`` at one state, from one generated scalar function."""
+        """``(M, c, g, (x, y, theta), Jt, Jtdot dq, measure)`` at one state, from one generated scalar function.
+
+        ``measure`` is :meth:`singularity_measure` at ``q`` (its ``det Jt`` of this ``Jt``), a float.
+        """
         n = self.n_joints
         out = _chain_numeric(self.types)["all"](*q, *dq, *self._params)
         k = 0
@@ -439,7 +442,8 @@ class PlanarChain(PassiveLastJointArm):
         fk = np.array(out[k:k + 3]); k += 3
         Jt = np.array(out[k:k + n * n], dtype=float).reshape(n, n); k += n * n
         h = np.array(out[k:k + n], dtype=float)
-        return M, c, g, fk, Jt, h
+        measure = np.sin(float(q[-2])) if self.types[-3:-1] == "RR" else np.linalg.det(Jt)
+        return M, c, g, fk, Jt, h, float(measure)
 
 
 def gantry(masses=(10.0, 5.0, 1.0), l3=1.0, g0=0.0):
