@@ -110,19 +110,20 @@ def check_start_state(arm, plan, q0, dq0, xi0, rho_min, run=None):
 
     Refuses a start where the controller is singular: ``|rho(0)| < rho_min`` (rho = xi0 + g0
     sin(theta0)), or the arm's singularity (sin q2 for the 3R arm, the arm's
-    :meth:`~robots.PassiveLastJointArm.singularity_measure` for any other); ``run``: the start's
-    index in a batch.
+    :meth:`~robots.PassiveLastJointArm.singularity_measure` for any other, from its one
+    :meth:`~robots.PassiveLastJointArm.dynamics_terms` at the start); ``run``: the start's index in a batch.
     """
     n = arm.n_joints
     q0, dq0 = joint_vectors(n, ("q0", q0), ("dq0", np.zeros(n) if dq0 is None else dq0))
     where = "" if run is None else f"run {run}: "
     arm3r = isinstance(arm, Arm3R)
-    theta0 = float(q0.sum()) if arm3r else float(arm.forward_kinematics(q0)[2])
+    terms = None if arm3r else arm.dynamics_terms(q0, dq0)     # the arm evaluated once, at the checked start
+    theta0 = float(q0.sum()) if arm3r else float(terms[3][2])
     rho0 = xi0 + plan.g0 * math.sin(theta0)
     if not abs(rho0) >= rho_min:
         raise ValueError(f"{where}xi0 gives rho = xi0 + g0 sin(theta0) = {rho0:.3g} at t = 0: the controller is "
                          "singular there; choose xi0 with |rho| > rho_min")
-    measure, what = (math.sin(q0[1]), "sin q2") if arm3r else (float(arm.singularity_measure(q0)), "det Jt")
+    measure, what = (math.sin(q0[1]), "sin q2") if arm3r else (terms[6], "det Jt")
     if not abs(measure) >= ELBOW:
         raise ValueError(f"{where}q0 starts at the arm's singularity ({what} = {measure:.3g}): the controller "
                          "divides by it there; start away from it")

@@ -29,7 +29,10 @@ def arm3r_parameters(arm):
 
 
 def controller(arm, desired, gains, K, g0, joint_gains=(0.0, 0.0)):
-    """The controller built on the model ``arm``: ``c(t, q, dq, xi, eta) -> (tau, sigma1)``.
+    """The controller built on the model ``arm``: ``c(t, q, dq, xi, eta, terms=None) -> (tau, sigma1)``.
+
+    ``terms``: the model's :meth:`~robots.PassiveLastJointArm.dynamics_terms` at ``(q, dq)`` when
+    the loop has them already (the modular controller uses them; the generated one needs none).
 
     Parameters
     ----------
@@ -54,7 +57,7 @@ def controller(arm, desired, gains, K, g0, joint_gains=(0.0, 0.0)):
         gen = controller_function()
         fixed = (*gains.tolist(), K, *arm3r_parameters(arm))
 
-        def arm3r(t, q, dq, xi, eta):
+        def arm3r(t, q, dq, xi, eta, terms=None):          # the generated function evaluates the arm itself
             sigma1, tau1, tau2, _ = gen(*q, *dq, xi, eta, *desired(t).tolist(), *fixed)
             return np.array([tau1, tau2]), sigma1
 

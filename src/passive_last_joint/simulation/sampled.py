@@ -151,14 +151,6 @@ def run_sampled(arm, plan, c):
     plant_kind = stepped_plant(c)
     ctrl = controller(arm, desired_flat_function(plan), c.gains, plan.K, g0, c.joint_gains)
     arm3r = isinstance(arm, Arm3R)
-    if arm3r:
-        def measure(q):
-            return math.sin(q[1])
-        what = "sin q2"
-    else:
-        def measure(q):
-            return float(arm.singularity_measure(np.asarray(q)))
-        what = "det Jt"
     plant_kind.reset(c.q0, c.dq0)
     rows = []
     status, message = Status.COMPLETED.value, "reached the final time"
@@ -166,12 +158,18 @@ def run_sampled(arm, plan, c):
     for k, t in enumerate(times):
         state = plant_kind.state()
         measured = state if noise is None else (np.asarray(state) + noise(t)).tolist()
+        terms = None
         try:
-            tau, sigma1 = ctrl(t, measured[:n], measured[n:], xi, eta)
+            if not arm3r:      # the model once per step, at the plant's state: the controller's terms without noise
+                terms = arm.dynamics_terms(state[:n], state[n:])
+            tau, sigma1 = ctrl(t, measured[:n], measured[n:], xi, eta, terms if noise is None else None)
             tau = [float(v) for v in tau]
         except (ZeroDivisionError, OverflowError, ValueError, np.linalg.LinAlgError):
             tau, sigma1 = [math.nan] * (n - 1), math.nan
-        theta = state[0] + state[1] + state[2] if arm3r else float(arm.forward_kinematics(np.asarray(state[:n]))[2])
+        if arm3r:
+            theta = state[0] + state[1] + state[2]
+        else:
+            theta = float(terms[3][2]) if terms is not None else math.nan     # no terms: tau is NaN, a stop below
         rho = xi + g0 * math.sin(theta) if math.isfinite(theta) else math.nan
         finite_now = all(map(math.isfinite, (*tau, sigma1)))
         if not finite_now or not max(map(abs, state)) <= blowup or not abs(xi) <= blowup or not abs(eta) <= blowup:
@@ -189,12 +187,12 @@ def run_sampled(arm, plan, c):
             message = (f"rho = {rho:.3g} at t = {t:.6g} s: |rho| fell below rho_min or rho changed sign since "
                        "the last sample; the linearizing controller is singular there")
             break
-        m = measure(state[:n])
+        m = math.sin(state[1]) if arm3r else terms[6]
         if abs(m) < (ELBOW if arm3r else KINEMATIC):
             status, stop_time = (Status.ELBOW_SINGULAR.value if arm3r
                                  else Status.KINEMATIC_SINGULAR.value), float(t)
-            message = (f"the arm reached its elbow singularity (sin q2 = 0) at t = {t:.6g} s" if what == "sin q2" else
-                       f"the arm reached a kinematic singularity ({what} = {m:.3g}) at t = {t:.6g} s")
+            message = (f"the arm reached its elbow singularity (sin q2 = 0) at t = {t:.6g} s" if arm3r else
+                       f"the arm reached a kinematic singularity (det Jt = {m:.3g}) at t = {t:.6g} s")
             break
         if k == len(times) - 1:
             break
