@@ -432,3 +432,21 @@ def test_simulate_tracking_dispatches_other_arms_to_the_generic_loop():
     np.testing.assert_array_equal(a.q, b.q)
     assert a.status == "completed"
     assert np.abs(a.cp_error).max() < 1e-6
+
+
+@pytest.mark.parametrize("make", [R.gantry, R.arm_4r, lambda: R.PlanarChain.from_arm3r(Arm3R()), Arm3R],
+                         ids=["gantry", "4r", "rrr", "arm3r"])
+def test_dynamics_terms_carry_the_singularity_measure_of_the_state(make):
+    """The closed loop's one evaluation of a state: its last entry is singularity_measure there, bit for bit
+    (the RR chains' sin q_{n-1}, the gantry's det Jt), also at a stretched arm where it vanishes."""
+    arm = make()
+    rng = np.random.default_rng(7)
+    n = arm.n_joints
+    states = [rng.normal(size=n) * 2 for _ in range(200)] + [np.r_[np.full(n - 2, 0.3), 0.0, 0.2]]
+    for q in states:
+        dq = rng.normal(size=n)
+        terms = arm.dynamics_terms(q, dq)
+        assert len(terms) == 7 and isinstance(terms[6], float)
+        assert terms[6] == float(arm.singularity_measure(q)), q
+    if arm.n_joints > 3 or isinstance(arm, R.PlanarChain) and arm.types[-3:-1] == "RR":
+        assert arm.dynamics_terms(states[-1], np.zeros(n))[6] == 0.0
