@@ -79,7 +79,10 @@ def _per_run(name, value, n, width):
         raise ValueError(f"{name} must have shape {' or '.join(map(str, shapes))} (one per run), got {a.shape}")
     if not np.all(np.isfinite(a)):
         raise ValueError(f"{name} must be finite")
-    return np.broadcast_to(a.reshape(-1, width) if width > 1 else a.reshape(-1, 1), (n, width)).astype(float)
+    # C order always: numba compiles the kernel once per layout of its arguments, and a broadcast copied
+    # by astype comes out in Fortran order (torque limits given or not were two compilations)
+    return np.ascontiguousarray(np.broadcast_to(a.reshape(-1, width) if width > 1 else a.reshape(-1, 1), (n, width)),
+                                dtype=float)
 
 
 def _check_plants(arm, plants):
@@ -188,7 +191,7 @@ def simulate_tracking_batch(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=D.P
         limits = _per_run("torque_limit", given, n, 2)
         if not np.all(limits > 0):
             raise ValueError(f"torque_limit must be positive, got {torque_limit!r}")
-    z0 = np.concatenate([q0, dq0, xi0[:, None], eta0[:, None]], axis=1)
+    z0 = np.ascontiguousarray(np.concatenate([q0, dq0, xi0[:, None], eta0[:, None]], axis=1))
     rho0 = z0[:, 6] + plan.g0 * np.sin(z0[:, :3].sum(axis=1))
     for k in range(n):
         check_start(rho0[k], rho_min, run=k if n > 1 else None)
