@@ -84,13 +84,15 @@ def accessibility_determinant():
     return sp.simplify(sp.trigsimp(sp.expand(sum(m**2 for m in minors))))
 
 
+@lru_cache(maxsize=None)
 def minimum_over_states(expr):
     """Exact minimum over all states of ``K^8 expr``, ``expr`` a function of ``theta`` and ``K`` only.
 
     ``expr`` is written as a polynomial in ``c = cos(theta)`` (even powers of ``sin`` through
     ``sin^2 = 1 - c^2``) and minimised on ``[-1, 1]`` at the real roots of its derivative and
     the ends.  Raises ``ValueError`` if ``expr`` depends on another state variable or on an
-    odd power of ``sin(theta)``.
+    odd power of ``sin(theta)``.  Kept per expression for the process (the real roots of the
+    certificate's derivative take seconds, and chapter 2 and its claim ask for them four times).
     """
     c, s2 = sp.symbols("c s2", real=True)
     e = sp.expand(expr * S.K**8)
@@ -107,7 +109,7 @@ def minimum_over_states(expr):
 
 
 def pure_rotation_about_cp():
-    """A rotation ``theta(t)`` about a CP fixed at ``(c1, c2)``, through (12) and (15).
+    """A rotation ``theta(t)`` about a CP fixed at ``(c1, c2)``, through (12) and (15) (derived once per process).
 
     The base moves on ``(x, y) = (c1, c2) - K (cos theta, sin theta)``; its accelerations are the
     inputs ``(a_x, a_y)``.
@@ -119,6 +121,12 @@ def pure_rotation_about_cp():
         of the robot); ``xi``: the compensator state that (15) needs for these inputs;
         ``rho``: ``xi + g0 sin theta``.  Functions of ``theta, dtheta, ddtheta`` and ``g0``.
     """
+    return dict(_pure_rotation_about_cp())
+
+
+@lru_cache(maxsize=None)
+def _pure_rotation_about_cp():
+    """The dict of :func:`pure_rotation_about_cp`, kept (the public function returns a copy)."""
     t = sp.Symbol("t", real=True)
     th = sp.Function("theta_t", real=True)(t)
     c1, c2 = sp.symbols("c_1 c_2", real=True)
