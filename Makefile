@@ -70,15 +70,17 @@ help:
 
 venv: $(STAMP)
 
-# Re-run only when the pins or the package metadata change.
+# Re-run only when the pins or the package metadata change. --no-compile: pip would byte-compile
+# every module of every package (170 MB of Python, about a minute of one core); Python compiles
+# the modules that are imported, once, on first import (into __pycache__, as usual).
 $(STAMP): requirements.txt pyproject.toml
 	@py="$$($(SETUP) python)"; \
 	if [ -x $(PY) ] && ! $(PY) -c '$(PY_SUPPORTED)' 2>/dev/null; then \
 	  echo "$(VENV) is not a working Python 3.11-3.13 environment: recreating it"; rm -rf $(VENV); \
 	fi; \
 	if [ ! -x $(PY) ]; then echo "creating $(VENV) with $$py"; "$$py" -m venv $(VENV); fi
-	$(PIP) install --quiet -r requirements.txt
-	$(PIP) install --quiet -e . --no-deps
+	$(PIP) install --quiet --no-compile -r requirements.txt
+	$(PIP) install --quiet --no-compile -e . --no-deps
 	@touch $@
 
 # MathJax, pinned by package-lock.json; `npm ci` takes about a second.
