@@ -127,7 +127,7 @@ def test_every_program_of_the_makefile_is_installed_by_it_or_checked_up_front():
             unexplained.append(word)
     assert not unexplained, f"programs neither installed by the Makefile nor checked up front: {unexplained}"
     # the venv rule installs the pins, and the lab rule JupyterLab's: the console scripts above
-    assert "$(PIP) install --quiet -r requirements.txt" in (ROOT / "Makefile").read_text()
+    assert "$(PIP) install --quiet --no-compile -r requirements.txt" in (ROOT / "Makefile").read_text()
     for tool, user in USED_BY_TESTS.items():
         assert tool in checked, f"{tool} (run by {user}) is not checked by the Makefile"
 
