@@ -181,7 +181,7 @@ check-reproducible: $(STAMP) $(NPM_STAMP)
 # jupytext ships the JupyterLab extension; overrides.json makes it the default
 # viewer for Markdown and MyST files of this environment only (not ~/.jupyter).
 $(LAB_STAMP): requirements-lab.txt jupyterlab/overrides.json $(STAMP)
-	$(PIP) install --quiet -r requirements-lab.txt
+	$(PIP) install --quiet --no-compile -r requirements-lab.txt
 	mkdir -p $(VENV)/share/jupyter/lab/settings
 	cp jupyterlab/overrides.json $(VENV)/share/jupyter/lab/settings/overrides.json
 	@touch $@
