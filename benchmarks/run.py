@@ -751,15 +751,31 @@ def _pytest_runs(log):
     return [(m.group(1), float(m.group(2))) for m in _PYTEST_SUMMARY.finditer(Path(log).read_text(errors="replace"))]
 
 
-def _notebook_times(repo):
-    """Seconds of each chapter's nbmake execution, from the junit report of the last make book."""
+def _junit_times(repo, report):
+    """``{test: seconds}`` from a junit report of the scratch copy's last make (``_build/test-reports``)."""
     import xml.etree.ElementTree as ET
 
-    path = repo / "_build" / "test-reports" / "notebooks.xml"
+    path = repo / "_build" / "test-reports" / report
     if not path.is_file():
         return {}
-    return {Path(case.get("file") or case.get("name")).stem.split("::")[0].split(".")[0]: float(case.get("time", 0))
+    return {f"{case.get('classname')}::{case.get('name')}": float(case.get("time", 0))
             for case in ET.parse(path).getroot().iter("testcase")}
+
+
+def _notebook_times(repo):
+    """Seconds of each chapter's nbmake execution, from the junit report of the last make book."""
+    return {name.split("::")[-1].split(".")[0]: t for name, t in _junit_times(repo, "notebooks.xml").items()}
+
+
+def _short_test(name):
+    """``tests.claims.test_x::test_y[0.5]`` -> ``test_x::test_y[0.5]``."""
+    module, _, test = name.partition("::")
+    return f"{module.rsplit('.', 1)[-1]}::{test}"
+
+
+def _slowest(times, n=6):
+    """The ``n`` longest of ``{name: seconds}``, longest first, as ``[[name, seconds]]``."""
+    return [[k, v] for k, v in sorted(times.items(), key=lambda kv: -kv[1])[:n]]
 
 
 def bench_book_and_test(log_dir, book=True, test=True):
@@ -806,6 +822,8 @@ def bench_book_and_test(log_dir, book=True, test=True):
             out["pdf"] = run("pdf", "pdf")
         if test:
             out["test"] = run("test", "test")
+            unit = _junit_times(repo, "unit.xml")
+            out["test"].update(unit_tests=len(unit), unit_test_s=sum(unit.values()), slowest_unit=_slowest(unit))
     finally:
         shutil.rmtree(repo.parent, ignore_errors=True)
     return out
@@ -991,6 +1009,11 @@ def build_report(r):
                      f"{TARGETS['book_prose']:.0f} s; nothing executed, the page read again")
         if b.get("pytest"):
             note += "; pytest runs: " + ", ".join(f"{summary} in {t:.0f} s" for summary, t in b["pytest"])
+        if b.get("slowest_unit"):
+            note += (f"; the {b['unit_tests']} unit tests took {b['unit_test_s']:.0f} s of worker time, the longest "
+                     + ", ".join(f"{_short_test(name)} {t:.0f} s" for name, t in b["slowest_unit"]))
+        if b.get("loadavg_start"):
+            note += "; load average at its start " + " ".join(f"{x:.1f}" for x in b["loadavg_start"])
         if b.get("carried_over"):
             note += " (earlier run)"
         rows.append(_row(key, label, b, key, note, failed=b["returncode"] != 0,
