@@ -42,7 +42,7 @@ PY_SUPPORTED := import sys; sys.exit(not ((3, 11) <= sys.version_info[:2] <= (3,
 # Parallel workers for pytest (pytest-xdist); `make test XDIST=` runs serially.
 XDIST        ?= -n 2
 PYTEST_ARGS  ?=
-NB_TIMEOUT   ?= 300
+NB_TIMEOUT   ?= 900
 LAB_ARGS     ?=
 
 # Expensive deterministic studies (Monte Carlo, optimisation) are computed once and shared by

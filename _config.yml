@@ -26,7 +26,7 @@ execute:
   execute_notebooks: force
   allow_errors: false
   raise_on_error: true
-  timeout: 300
+  timeout: 900
 
 parse:
   myst_enable_extensions:
