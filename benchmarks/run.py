@@ -790,6 +790,11 @@ def bench_book_and_test(log_dir, book=True, test=True):
     log_dir = Path(log_dir)
     out = {}
 
+    partial = log_dir / "book-and-test.partial.json"
+
+    def keep():                      # what is measured so far, for --slow-from after an interrupted run
+        partial.write_text(json.dumps(out, indent=1, default=float) + "\n")
+
     def run(key, *targets):
         log = log_dir / f"make-{key}.log"
         load = os.getloadavg()
@@ -812,18 +817,23 @@ def bench_book_and_test(log_dir, book=True, test=True):
                                  phases={"setup_s": setup["wall_s"], "nbmake_s": nbmake,
                                          "sphinx_and_rest_s": first["wall_s"] - nbmake},
                                  executions_s=executions)
+        keep()
         if book:
             out["book_noop"] = run("book_noop", "book")
+            keep()
             chapter = repo / "book" / f"{PROSE_CHAPTER}.md"
             chapter.write_text(chapter.read_text(encoding="utf-8")
                                + "\nA sentence that the benchmark adds to the prose.\n", encoding="utf-8")
             out["book_prose"] = dict(run("book_prose", "book"), chapter=PROSE_CHAPTER,
                                      chapter_execution_s=executions.get(PROSE_CHAPTER))
+            keep()
             out["pdf"] = run("pdf", "pdf")
+            keep()
         if test:
             out["test"] = run("test", "test")
             unit = _junit_times(repo, "unit.xml")
             out["test"].update(unit_tests=len(unit), unit_test_s=sum(unit.values()), slowest_unit=_slowest(unit))
+            keep()
     finally:
         shutil.rmtree(repo.parent, ignore_errors=True)
     return out
@@ -1144,6 +1154,9 @@ def main(argv=None):
                     help="also time, in one fresh scratch copy: set-up and make book, make book again with nothing "
                          "changed, with one chapter's prose edited, make pdf (minutes)")
     ap.add_argument("--test", action="store_true", help="also time make test right after make book (minutes)")
+    ap.add_argument("--slow-from", type=Path, metavar="JSON",
+                    help="take the --book/--test results from this file (book-and-test.partial.json, which a run "
+                         "writes after each case) instead of measuring them")
     ap.add_argument("--no-default", action="store_true",
                     help="skip the default set (keep its results from results.json); with --book/--test")
     ap.add_argument("--repeat", type=int, default=5, help="repeats of each fast benchmark (default 5)")
@@ -1190,7 +1203,9 @@ def main(argv=None):
                     "duration_s": time.perf_counter() - t_start}
 
     slow = {}
-    if args.book or args.test:
+    if args.slow_from:
+        slow = json.loads(args.slow_from.read_text())
+    elif args.book or args.test:
         print("  make (one scratch copy, one run each):", end="", flush=True, file=sys.stderr)
         slow = bench_book_and_test(tempfile.gettempdir(), book=args.book, test=args.test)
         print(file=sys.stderr)
