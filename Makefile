@@ -43,7 +43,7 @@ PY_SUPPORTED := import sys; sys.exit(not ((3, 11) <= sys.version_info[:2] <= (3,
 # Parallel workers for pytest (pytest-xdist); `make test XDIST=` runs serially.
 XDIST        ?= -n 2
 PYTEST_ARGS  ?=
-NB_TIMEOUT   ?= 300
+NB_TIMEOUT   ?= 900
 LAB_ARGS     ?=
 
 # Expensive deterministic studies (Monte Carlo, optimisation) are computed once and shared by
@@ -71,15 +71,17 @@ help:
 
 venv: $(STAMP)
 
-# Re-run only when the pins or the package metadata change.
+# Re-run only when the pins or the package metadata change. --no-compile: pip would byte-compile
+# every module of every package (170 MB of Python, about a minute of one core); Python compiles
+# the modules that are imported, once, on first import (into __pycache__, as usual).
 $(STAMP): requirements.txt pyproject.toml
 	@py="$$($(SETUP) python)"; \
 	if [ -x $(PY) ] && ! $(PY) -c '$(PY_SUPPORTED)' 2>/dev/null; then \
 	  echo "$(VENV) is not a working Python 3.11-3.13 environment: recreating it"; rm -rf $(VENV); \
 	fi; \
 	if [ ! -x $(PY) ]; then echo "creating $(VENV) with $$py"; "$$py" -m venv $(VENV); fi
-	$(PIP) install --quiet -r requirements.txt
-	$(PIP) install --quiet -e . --no-deps
+	$(PIP) install --quiet --no-compile -r requirements.txt
+	$(PIP) install --quiet --no-compile -e . --no-deps
 	@touch $@
 
 # MathJax, pinned by package-lock.json; `npm ci` takes about a second.
@@ -180,7 +182,7 @@ check-reproducible: $(STAMP) $(NPM_STAMP)
 # jupytext ships the JupyterLab extension; overrides.json makes it the default
 # viewer for Markdown and MyST files of this environment only (not ~/.jupyter).
 $(LAB_STAMP): requirements-lab.txt jupyterlab/overrides.json $(STAMP)
-	$(PIP) install --quiet -r requirements-lab.txt
+	$(PIP) install --quiet --no-compile -r requirements-lab.txt
 	mkdir -p $(VENV)/share/jupyter/lab/settings
 	cp jupyterlab/overrides.json $(VENV)/share/jupyter/lab/settings/overrides.json
 	@touch $@

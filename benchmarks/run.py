@@ -755,15 +755,31 @@ def _pytest_runs(log):
     return [(m.group(1), float(m.group(2))) for m in _PYTEST_SUMMARY.finditer(Path(log).read_text(errors="replace"))]
 
 
-def _notebook_times(repo):
-    """Seconds of each chapter's nbmake execution, from the junit report of the last make book."""
+def _junit_times(repo, report):
+    """``{test: seconds}`` from a junit report of the scratch copy's last make (``_build/test-reports``)."""
     import xml.etree.ElementTree as ET
 
-    path = repo / "_build" / "test-reports" / "notebooks.xml"
+    path = repo / "_build" / "test-reports" / report
     if not path.is_file():
         return {}
-    return {Path(case.get("file") or case.get("name")).stem.split("::")[0].split(".")[0]: float(case.get("time", 0))
+    return {f"{case.get('classname')}::{case.get('name')}": float(case.get("time", 0))
             for case in ET.parse(path).getroot().iter("testcase")}
+
+
+def _notebook_times(repo):
+    """Seconds of each chapter's nbmake execution, from the junit report of the last make book."""
+    return {name.split("::")[-1].split(".")[0]: t for name, t in _junit_times(repo, "notebooks.xml").items()}
+
+
+def _short_test(name):
+    """``tests.claims.test_x::test_y[0.5]`` -> ``test_x::test_y[0.5]``."""
+    module, _, test = name.partition("::")
+    return f"{module.rsplit('.', 1)[-1]}::{test}"
+
+
+def _slowest(times, n=6):
+    """The ``n`` longest of ``{name: seconds}``, longest first, as ``[[name, seconds]]``."""
+    return [[k, v] for k, v in sorted(times.items(), key=lambda kv: -kv[1])[:n]]
 
 
 def bench_book_and_test(log_dir, book=True, test=True):
@@ -777,6 +793,11 @@ def bench_book_and_test(log_dir, book=True, test=True):
     repo = scratch_copy(link_setup=False)
     log_dir = Path(log_dir)
     out = {}
+
+    partial = log_dir / "book-and-test.partial.json"
+
+    def keep():                      # what is measured so far, for --slow-from after an interrupted run
+        partial.write_text(json.dumps(out, indent=1, default=float) + "\n")
 
     def run(key, *targets):
         log = log_dir / f"make-{key}.log"
@@ -800,16 +821,23 @@ def bench_book_and_test(log_dir, book=True, test=True):
                                  phases={"setup_s": setup["wall_s"], "nbmake_s": nbmake,
                                          "sphinx_and_rest_s": first["wall_s"] - nbmake},
                                  executions_s=executions)
+        keep()
         if book:
             out["book_noop"] = run("book_noop", "book")
+            keep()
             chapter = repo / "book" / f"{PROSE_CHAPTER}.md"
             chapter.write_text(chapter.read_text(encoding="utf-8")
                                + "\nA sentence that the benchmark adds to the prose.\n", encoding="utf-8")
             out["book_prose"] = dict(run("book_prose", "book"), chapter=PROSE_CHAPTER,
                                      chapter_execution_s=executions.get(PROSE_CHAPTER))
+            keep()
             out["pdf"] = run("pdf", "pdf")
+            keep()
         if test:
             out["test"] = run("test", "test")
+            unit = _junit_times(repo, "unit.xml")
+            out["test"].update(unit_tests=len(unit), unit_test_s=sum(unit.values()), slowest_unit=_slowest(unit))
+            keep()
     finally:
         shutil.rmtree(repo.parent, ignore_errors=True)
     return out
@@ -1005,6 +1033,11 @@ def build_report(r):
                      f"{TARGETS['book_prose']:.0f} s; nothing executed, the page read again")
         if b.get("pytest"):
             note += "; pytest runs: " + ", ".join(f"{summary} in {t:.0f} s" for summary, t in b["pytest"])
+        if b.get("slowest_unit"):
+            note += (f"; the {b['unit_tests']} unit tests took {b['unit_test_s']:.0f} s of worker time, the longest "
+                     + ", ".join(f"{_short_test(name)} {t:.0f} s" for name, t in b["slowest_unit"]))
+        if b.get("loadavg_start"):
+            note += "; load average at its start " + " ".join(f"{x:.1f}" for x in b["loadavg_start"])
         if b.get("carried_over"):
             note += " (earlier run)"
         rows.append(_row(key, label, b, key, note, failed=b["returncode"] != 0,
@@ -1143,6 +1176,9 @@ def main(argv=None):
     ap.add_argument("--only", metavar="STEP", action="append", choices=FAST_STEPS,
                     help="run only this fast benchmark (repeatable; one of " + ", ".join(FAST_STEPS) + ") and merge "
                          "its rows into the results file, keeping every other row with its own date")
+    ap.add_argument("--slow-from", type=Path, metavar="JSON",
+                    help="take the --book/--test results from this file (book-and-test.partial.json, which a run "
+                         "writes after each case) instead of measuring them")
     ap.add_argument("--no-default", action="store_true",
                     help="skip the default set (keep its results from results.json); with --book/--test")
     ap.add_argument("--repeat", type=int, default=5, help="repeats of each fast benchmark (default 5)")
@@ -1195,7 +1231,9 @@ def main(argv=None):
                     "duration_s": time.perf_counter() - t_start}
 
     slow = {}
-    if args.book or args.test:
+    if args.slow_from:
+        slow = json.loads(args.slow_from.read_text())
+    elif args.book or args.test:
         print("  make (one scratch copy, one run each):", end="", flush=True, file=sys.stderr)
         slow = bench_book_and_test(tempfile.gettempdir(), book=args.book, test=args.test)
         print(file=sys.stderr)

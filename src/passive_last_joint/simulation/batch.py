@@ -80,7 +80,10 @@ def _per_run(name, value, n, width):
         raise ValueError(f"{name} must have shape {' or '.join(map(str, shapes))} (one per run), got {a.shape}")
     if not np.all(np.isfinite(a)):
         raise ValueError(f"{name} must be finite")
-    return np.broadcast_to(a.reshape(-1, width) if width > 1 else a.reshape(-1, 1), (n, width)).astype(float)
+    # C order always: numba compiles the kernel once per layout of its arguments, and a broadcast copied
+    # by astype comes out in Fortran order (torque limits given or not were two compilations)
+    return np.ascontiguousarray(np.broadcast_to(a.reshape(-1, width) if width > 1 else a.reshape(-1, 1), (n, width)),
+                                dtype=float)
 
 
 def _check_plants(arm, plants):
@@ -217,7 +220,7 @@ def simulate_tracking_batch(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=D.P
             rtol=rtol, atol=atol, method=D.KERNEL_METHOD, rho_min=rho_min, blowup=blowup, max_nfev=max_nfev,
             joint_poles=joint_poles, timestep=None)) for k in range(n)]
         return _stack_runs(t_out, runs, gains)
-    z0 = np.concatenate([q0, dq0, xi0[:, None], eta0[:, None]], axis=1)
+    z0 = np.ascontiguousarray(np.concatenate([q0, dq0, xi0[:, None], eta0[:, None]], axis=1))
     return _run_compiled(arm, plan, plants, z0, t_out, limits, noise_c, noise_h, gains, rtol, atol, rho_min, blowup,
                          max_nfev, signs, engine)
 
