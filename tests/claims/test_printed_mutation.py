@@ -215,13 +215,19 @@ def results():
     return pm.all_results("forms")
 
 
-def test_every_survivor_is_reviewed(results):
+def _assert_survivors_reviewed(results, reviewed, what, detail):
+    """Every survivor of ``results`` is a key of ``reviewed``, and every key of it still survives."""
     survivors = {r.mutant.key: r for r in results if r.status == "survived"}
-    unreviewed = sorted(set(survivors) - set(REVIEWED))
-    assert not unreviewed, f"{len(unreviewed)} mutant(s) survive every claim that reads them:\n" + "\n".join(
-        f"{k} (ran {survivors[k].ran})" for k in unreviewed[:20])
-    stale = sorted(set(REVIEWED) - set(survivors))
+    unreviewed = sorted(set(survivors) - set(reviewed))
+    assert not unreviewed, f"{len(unreviewed)} {what}:\n" + "\n".join(
+        f"{k} ({detail(survivors[k])})" for k in unreviewed[:30])
+    stale = sorted(set(reviewed) - set(survivors))
     assert not stale, f"reviewed survivors that are now killed or gone: {stale}"
+
+
+def test_every_survivor_is_reviewed(results):
+    _assert_survivors_reviewed(results, REVIEWED, "mutant(s) survive every claim that reads them",
+                               lambda r: f"ran {r.ran}")
 
 
 def test_the_kill_rate_counts_every_mutant(results):
@@ -264,12 +270,8 @@ def test_the_stored_case_run_is_of_the_case_data_as_they_are(stored_cases):
 
 
 def test_every_survivor_of_the_stored_case_run_is_reviewed(stored_cases):
-    survivors = {r.mutant.key: r for r in stored_cases if r.status == "survived"}
-    unreviewed = sorted(set(survivors) - set(REVIEWED_CASES))
-    assert not unreviewed, f"{len(unreviewed)} case-data mutant(s) survive the stored run:\n" + "\n".join(
-        f"{k} (ran {len(survivors[k].ran)}, left {survivors[k].left})" for k in unreviewed[:30])
-    stale = sorted(set(REVIEWED_CASES) - set(survivors))
-    assert not stale, f"reviewed case-data survivors that are now killed or gone: {stale}"
+    _assert_survivors_reviewed(stored_cases, REVIEWED_CASES, "case-data mutant(s) survive the stored run",
+                               lambda r: f"ran {len(r.ran)}, left {r.left}")
 
 
 def test_equal_printed_values_are_told_from_different_ones_exactly():
