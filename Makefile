@@ -103,7 +103,7 @@ $(NPM_STAMP): package.json package-lock.json
 book: $(STAMP) $(NPM_STAMP)
 	@if $(BOOK_CACHE) fresh; then exit 0; fi; \
 	rc=0; $(MAKE) --no-print-directory test-notebooks || rc=$$?; \
-	args="$$($(BOOK_CACHE) prime --executed $(NBDIR))"; \
+	args="$$($(BOOK_CACHE) prime --executed $(NBDIR) --junit $(REPORTS)/notebooks.xml)"; \
 	$(JB_BUILD) $$args --config $(BUILD)/_config.cached.yml . || rc=$$?; \
 	if [ $$rc -eq 0 ]; then $(BOOK_CACHE) built --executed $(NBDIR); \
 	  echo; echo "The book is at: $(CURDIR)/$(BUILD)/html/index.html"; fi; \
@@ -151,7 +151,7 @@ test-unit: $(STAMP) $(NPM_STAMP)
 # execution for these inputs in the cache into $(NBDIR), keeping its place relative to the root
 # (and record the inputs it runs on); none to run means every chapter is fresh (no pytest run).
 test-notebooks: $(STAMP) $(NPM_STAMP)
-	@mkdir -p $(REPORTS)
+	@mkdir -p $(REPORTS); rm -f $(REPORTS)/notebooks.xml
 	@$(BOOK_CACHE) convert --out $(NBDIR)
 	@set -- $(NBDIR)/book/*.ipynb; if [ ! -e "$$1" ]; then \
 	  echo "notebooks: every chapter was executed before for these very inputs (not run again)"; exit 0; fi; \

@@ -145,17 +145,36 @@ def _passed(nb):
             and not any(o.get("output_type") == "error" for c in cells for o in c.get("outputs", [])))
 
 
-def prime(executed_dir, cache_path, book_dir):
-    """Cache every execution in ``executed_dir`` whose code is the chapter's; return (cached, skipped)."""
+def failed_tests(junit):
+    """The notebook names (``stem.ipynb``) that nbmake's junit report ``junit`` marks failed or in error.
+
+    A cell cut off by nbmake's timeout leaves a notebook whose cells all have an execution count
+    and no error output; only the report says that it failed.  No report: nothing is known failed.
+    """
+    import xml.etree.ElementTree as ET
+
+    if junit is None or not Path(junit).is_file():
+        return set()
+    return {case.get("name") for case in ET.parse(junit).getroot().iter("testcase")
+            if case.find("failure") is not None or case.find("error") is not None}
+
+
+def prime(executed_dir, cache_path, book_dir, junit=None):
+    """Cache every execution in ``executed_dir`` whose code is the chapter's and whose nbmake test did
+    not fail (``junit``: nbmake's junit report of that run); return (cached, skipped)."""
     import nbformat
     from jupyter_cache import get_cache
     from jupyter_cache.base import CacheBundleIn
 
     cache = get_cache(str(cache_path))
     cached, skipped = [], []
+    failed = failed_tests(junit)
     for twin in sorted((executed_dir / "book").glob("*.ipynb")):
         md = book_dir / (twin.stem + ".md")
         if not md.exists():
+            continue
+        if twin.name in failed:
+            skipped.append(f"{md.name} (its nbmake test failed: an error or a timeout)")
             continue
         try:
             nb = _myst_notebook(md)
@@ -229,6 +248,7 @@ def main(argv=None):
     cv.add_argument("--out", type=Path, required=True, help="folder for book/*.ipynb and SOURCES (emptied)")
     pr = sub.add_parser("prime", help="cache nbmake's executions, write the build's config, print its arguments")
     pr.add_argument("--executed", type=Path, required=True, help="folder nbmake ran in (holds book/*.ipynb)")
+    pr.add_argument("--junit", type=Path, help="nbmake's junit report of that run: its failed chapters are not stored")
     bt = sub.add_parser("built", help="record that the build of the inputs seen by convert passed")
     bt.add_argument("--executed", type=Path, required=True, help="the folder given to convert (its SOURCES)")
     args = ap.parse_args(argv)
@@ -290,7 +310,7 @@ def main(argv=None):
         if seen.get("execution") != now["execution"]:
             cached, skipped = [], ["every chapter nbmake ran (the inputs changed since, or it did not run)"]
         else:
-            cached, skipped = prime(args.executed, keep, root / "book")
+            cached, skipped = prime(args.executed, keep, root / "book", junit=args.junit)
         write_config(root / "_config.yml", build / CONFIG, keep)
         say(f"{len(cached)} execution(s) from nbmake stored"
             + (f"; executed by the build: {', '.join(skipped)}" if skipped else ""))

@@ -107,6 +107,30 @@ def test_a_failed_execution_is_not_stored(book_cache, tmp_path, how):
     assert not _matched(book_cache, cache)
 
 
+def test_an_execution_that_nbmake_failed_is_not_stored(book_cache, tmp_path):
+    """A cell cut off by nbmake's timeout leaves every cell numbered and no error output: the
+    execution looks whole, and only nbmake's junit report says that it failed."""
+    cache = tmp_path / "cache"
+    _fake_execution(book_cache, tmp_path / "nbmake", cache)
+    junit = tmp_path / "notebooks.xml"
+    junit.write_text(
+        '<?xml version="1.0" encoding="utf-8"?><testsuites><testsuite name="pytest">'
+        f'<testcase classname=".nbmake.book.{CHAPTER}.ipynb" name="{CHAPTER}.ipynb" time="900.1">'
+        '<failure message="nbmake.pytest_items.NotebookFailedException">Cell execution timed out</failure>'
+        '</testcase><testcase classname=".nbmake.book.01_model.ipynb" name="01_model.ipynb" time="9.0" />'
+        '</testsuite></testsuites>')
+    assert book_cache.failed_tests(junit) == {f"{CHAPTER}.ipynb"}
+    cached, skipped = book_cache.prime(tmp_path / "nbmake", cache, ROOT / "book", junit=junit)
+    assert not cached and "nbmake test failed" in skipped[0]
+    assert not _matched(book_cache, cache)
+    passed = tmp_path / "passed.xml"                 # the same run, passed: stored
+    passed.write_text(junit.read_text().replace(
+        '<failure message="nbmake.pytest_items.NotebookFailedException">Cell execution timed out</failure>', ""))
+    assert book_cache.failed_tests(passed) == set() and book_cache.failed_tests(tmp_path / "none.xml") == set()
+    cached, skipped = book_cache.prime(tmp_path / "nbmake", cache, ROOT / "book", junit=passed)
+    assert cached == [f"{CHAPTER}.md"] and _matched(book_cache, cache)
+
+
 def test_one_unreadable_execution_does_not_stop_the_others(book_cache, tmp_path):
     cache = tmp_path / "cache"
     twin = _fake_execution(book_cache, tmp_path / "nbmake", cache)
