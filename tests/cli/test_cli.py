@@ -145,14 +145,17 @@ def test_ctrl_c_during_the_export_exits_130_with_one_line_and_no_partial_file(tm
     import time
 
     out = tmp_path / "plan.csv"
+    # As from a terminal: SIGINT at its default in the child. A run started in the background
+    # (nohup, `cmd &`) inherits SIGINT ignored, and Python then installs no KeyboardInterrupt.
     proc = subprocess.Popen([sys.executable, "-m", "passive_last_joint", *PLAN, "--csv", str(out), "--rate", "50000"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 240
     while not any(p.name.endswith(".tmp") for p in tmp_path.iterdir()):      # the export has begun
         assert proc.poll() is None and time.monotonic() < deadline, "the export ended before it could be interrupted"
         time.sleep(0.01)
     proc.send_signal(signal.SIGINT)
     stdout, stderr = proc.communicate(timeout=120)
-    assert proc.returncode == 130, stderr
+    assert proc.returncode == 130, (stdout, stderr, sorted(p.name for p in tmp_path.iterdir()))
     assert stderr.strip() == "interrupted" and stdout == ""
     assert list(tmp_path.iterdir()) == []
