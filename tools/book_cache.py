@@ -155,8 +155,22 @@ def failed_tests(junit):
 
     if junit is None or not Path(junit).is_file():
         return set()
-    return {case.get("name") for case in ET.parse(junit).getroot().iter("testcase")
+    try:
+        cases = list(ET.parse(junit).getroot().iter("testcase"))
+    except ET.ParseError:          # cut off (a killed run): nothing is known to have passed
+        return ALL
+    return {case.get("name") for case in cases
             if case.find("failure") is not None or case.find("error") is not None}
+
+
+class _All:
+    """Every notebook name (an unreadable junit report)."""
+
+    def __contains__(self, name):
+        return True
+
+
+ALL = _All()
 
 
 def prime(executed_dir, cache_path, book_dir, junit=None):

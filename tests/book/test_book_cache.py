@@ -127,6 +127,10 @@ def test_an_execution_that_nbmake_failed_is_not_stored(book_cache, tmp_path):
     passed.write_text(junit.read_text().replace(
         '<failure message="nbmake.pytest_items.NotebookFailedException">Cell execution timed out</failure>', ""))
     assert book_cache.failed_tests(passed) == set() and book_cache.failed_tests(tmp_path / "none.xml") == set()
+    cut = tmp_path / "cut.xml"                       # a report cut off by a killed run: nothing stored
+    cut.write_text(junit.read_text()[:120])
+    cached, skipped = book_cache.prime(tmp_path / "nbmake", tmp_path / "cache2", ROOT / "book", junit=cut)
+    assert not cached and "nbmake test failed" in skipped[0]
     cached, skipped = book_cache.prime(tmp_path / "nbmake", cache, ROOT / "book", junit=passed)
     assert cached == [f"{CHAPTER}.md"] and _matched(book_cache, cache)
 
