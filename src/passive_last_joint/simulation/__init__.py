@@ -12,12 +12,14 @@
   input checks; :mod:`.phases`: ``solve_ivp`` phase by phase with terminal events;
   :mod:`.saturation`: actuator limits;
 - :mod:`.reference`: fast scalar evaluation of a plan (flat coordinates, joint motion, torques);
-- :class:`SensorNoise` (:mod:`.noise`): seeded, deterministic measurement noise.
+- :class:`SensorNoise` (:mod:`.noise`): seeded, deterministic measurement noise;
+- :mod:`.effects`: measurement delay, torque response and :class:`TorqueDisturbance` (issue 24).
 
 A simulation stops with a status, never with NaN, and never spins.
 """
 
 from .batch import BatchResult, simulate_tracking_batch
+from .effects import TorqueDisturbance
 from .noise import SensorNoise
 from .open_loop import simulate_open_loop
 from .reference import initial_state_on_plan
@@ -25,4 +27,4 @@ from .result import STATUSES, SimulationResult, Status
 from .tracking import ENGINES, simulate_tracking, simulate_tracking_arm
 
 __all__ = ["BatchResult", "ENGINES", "STATUSES", "SensorNoise", "SimulationResult", "Status", "initial_state_on_plan",
-           "simulate_open_loop", "simulate_tracking", "simulate_tracking_arm", "simulate_tracking_batch"]
+           "TorqueDisturbance", "simulate_open_loop", "simulate_tracking", "simulate_tracking_arm", "simulate_tracking_batch"]

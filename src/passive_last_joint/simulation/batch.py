@@ -32,6 +32,7 @@ from ..util.checks import one_of
 from . import defaults as D
 from .checks import SPLINE_NOISE_ONLY, check_inputs, check_plant, check_settings, check_start_state, output_times
 from .continuous import run_continuous
+from .effects import check_effects
 from .reference import plan_arrays
 from .result import STATUSES, SimulationResult, stop_message
 from .truth import outputs_per_run, planned_outputs
@@ -123,7 +124,7 @@ def _noise_arrays(noise, n, T):
 def simulate_tracking_batch(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=D.POLES, plants,
                             t_eval=None, rtol=D.BATCH_RTOL, atol=D.BATCH_ATOL, torque_limit=None, rho_min=D.RHO_MIN,
                             blowup=D.BLOWUP, max_nfev=D.MAX_NFEV, measurement_noise=None, engine=None,
-                            joint_poles=D.JOINT_POLES):
+                            joint_poles=D.JOINT_POLES, delay=0.0, torque_response=1.0, torque_disturbance=None):
     """N closed loops of :func:`simulate_tracking` at once: the controller built on ``arm``, the plants ``plants``.
 
     Parameters
@@ -157,6 +158,10 @@ def simulate_tracking_batch(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=D.P
         once per plant (``"scipy"``, its default and only engine).
     joint_poles : 2 numbers
         As for :func:`simulate_tracking` (arms with more than 3 joints).
+    delay, torque_response : float or array_like (N,), optional
+        Per run, as for :func:`simulate_tracking` (:mod:`simulation.effects`; the numba engine only).
+    torque_disturbance : sequence of N TorqueDisturbance (or None entries), optional
+        Per run, added to the applied torques (one hold rate and horizon for all).
 
     Returns
     -------
@@ -212,6 +217,7 @@ def simulate_tracking_batch(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=D.P
     signs = np.array([check_start_state(arm, plan, q0[k], dq0[k], xi0[k], rho_min, run=k if n > 1 else None)[2]
                       for k in range(n)])
     gains = tracking_gains(poles)
+    effects = _effect_arrays(delay, torque_response, torque_disturbance, n, plan.T, nj - 1, engine)
     if engine == "scipy":
         runs = [run_continuous(arm, plan, check_inputs(
             arm, plan, q0[k], dq0[k], xi0=xi0[k], eta0=eta0[k], poles=poles, plant=plants[k], engine="scipy",
@@ -222,7 +228,7 @@ def simulate_tracking_batch(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=D.P
         return _stack_runs(t_out, runs, gains)
     z0 = np.ascontiguousarray(np.concatenate([q0, dq0, xi0[:, None], eta0[:, None]], axis=1))
     return _run_compiled(arm, plan, plants, z0, t_out, limits, noise_c, noise_h, gains, rtol, atol, rho_min, blowup,
-                         max_nfev, signs, engine)
+                         max_nfev, signs, engine, effects)
 
 
 def run_kernel(arm, plan, c):
@@ -230,8 +236,41 @@ def run_kernel(arm, plan, c):
     noise_c, noise_h = _noise_arrays(None if c.noise is None else [c.noise], 1, plan.T)
     limits = np.full((1, 2), np.inf) if c.limit is None else np.asarray(c.limit, dtype=float)[None, :]
     z0 = np.concatenate([c.q0, c.dq0, [c.xi0, c.eta0]])[None, :]
+    fx = c.effects
+    effects = _effect_arrays(fx.delay, fx.response, [fx.disturbance], 1, plan.T, 2, "numba")
     return _run_compiled(arm, plan, [c.plant], z0, c.t_out, limits, noise_c, noise_h, c.gains, c.rtol, c.atol,
-                         c.rho_min, c.blowup, c.max_nfev, np.array([c.sign0]), "numba").run(0)
+                         c.rho_min, c.blowup, c.max_nfev, np.array([c.sign0]), "numba", effects).run(0)
+
+
+def _effect_arrays(delay, torque_response, torque_disturbance, n, T, n_active, engine):
+    """The kernel's per-run effects ``(effects (n, 6), held (n, m, n_active), pulses (n, P, 4))``, checked
+    (:func:`effects.check_effects` per run); ``None`` when no run has any."""
+    delays = _per_run("delay", delay, n, 1)[:, 0]
+    ks = _per_run("torque_response", torque_response, n, 1)[:, 0]
+    if torque_disturbance is None:
+        torque_disturbance = [None] * n
+    elif not hasattr(torque_disturbance, "__len__") or len(torque_disturbance) != n:
+        raise ValueError(f"torque_disturbance must be a sequence of {n} TorqueDisturbance (one per plant)")
+    checked = [check_effects(d, k, w, T, n_active) for d, k, w in zip(delays, ks, torque_disturbance)]
+    if all(e.none for e in checked):
+        return None
+    if engine != "numba":
+        raise ValueError(f"delay, torque_response, torque_disturbance: engine={engine!r} runs without effects; "
+                         "use engine='numba'")
+    given = [e.disturbance for e in checked if e.disturbance is not None]
+    if len({(w.rate, w.held.shape) for w in given}) > 1:
+        raise ValueError("torque_disturbance: every TorqueDisturbance needs the same rate and horizon")
+    m = given[0].held.shape[0] if given else 1
+    p = max([1] + [w.pulse_table.shape[0] for w in given])
+    effects, held, pulses = np.zeros((n, 6)), np.zeros((n, m, n_active)), np.zeros((n, p, 4))
+    for i, e in enumerate(checked):
+        effects[i, :2] = e.response, e.delay
+        if e.disturbance is not None:
+            w = e.disturbance
+            effects[i, 2:4] = 1.0 / w.rate, w.pulse_table.shape[0]
+            held[i] = w.held
+            pulses[i, :w.pulse_table.shape[0]] = w.pulse_table
+    return effects, held, pulses
 
 
 def _stack_runs(t_out, runs, gains):
@@ -254,9 +293,13 @@ def _stack_runs(t_out, runs, gains):
 
 
 def _run_compiled(arm, plan, plants, z0, t_out, limits, noise_c, noise_h, gains, rtol, atol, rho_min, blowup,
-                  max_nfev, signs, engine):
-    """The generated loop of an :class:`robots.Arm3R` on N plants, compiled (``"numba"``) or over numpy arrays."""
+                  max_nfev, signs, engine, effects=None):
+    """The generated loop of an :class:`robots.Arm3R` on N plants, compiled (``"numba"``) or over numpy arrays;
+    ``effects``: :func:`_effect_arrays` (numba only)."""
     n = len(plants)
+    if effects is None:
+        effects = (np.ascontiguousarray(np.tile([1.0, 0.0, 0.0, 0.0, 0.0, 0.0], (n, 1))), np.zeros((n, 1, 2)),
+                   np.zeros((n, 1, 4)))
     plant_params = np.array([(*p.lengths, *p.masses, p.g0) for p in plants], dtype=float)
     ctrl = np.array([*gains.tolist(), plan.K, *arm.lengths, *arm.masses, arm.g0], dtype=float)
     knots, Dm, starts, durations = plan_arrays(plan)
@@ -271,7 +314,7 @@ def _run_compiled(arm, plan, plants, z0, t_out, limits, noise_c, noise_h, gains,
     if engine == "numba":
         kernel = compiled_kernel()
         with _KERNEL_LOCK:
-            kernel.run_batch(*args, zs, taus, rhos, code, stop, nfev)
+            kernel.run_batch(*args[:12], *effects, *args[12:], zs, taus, rhos, code, stop, nfev)
     else:
         from .batch_numpy import run_batch
 

@@ -62,6 +62,8 @@ RK_P = np.array([
     [0.0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
     [0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423]])
 ELBOW = 1e-6
+#: Accepted steps a delayed run keeps (its dense output, a ring): at least delay / step of them are read.
+HISTORY = 4096
 
 
 @kernel
@@ -79,15 +81,71 @@ def desired(t, D, starts, durations, T, yd):
 
 
 @kernel
-def rhs(t, z, D, starts, durations, T, c, p, limit, nc, nh, yd, f, tau):
-    """The closed loop's state derivative into ``f``, the applied torques into ``tau``; returns rho.
+def delayed_row(tq, hist, hn):
+    """The row of ``hist`` (the ring of accepted steps) whose step holds time ``tq``: -1 before the first
+    step (the start state), -2 when it is older than the ring keeps."""
+    size = hist.shape[0]
+    count = hn[0]
+    oldest = max(0, count - size)
+    for j in range(count - 1, oldest - 1, -1):
+        row = j % size
+        if hist[row, 0] <= tq:
+            return row
+    return -1 if count <= size else -2
+
+
+@kernel
+def set_interval(t, fx, dp):
+    """The disturbance's interval of a step from ``t`` (into ``fx[4]``, ``fx[5]``); returns where it ends: the
+    next hold boundary or pulse edge.  A step never crosses it, so the torques are smooth on every step."""
+    hold = fx[2]
+    i = int(t / hold)
+    if (i + 1) * hold <= t:
+        i += 1
+    fx[4], fx[5] = i, t
+    end = (i + 1) * hold
+    for q in range(int(fx[3])):
+        if t < dp[q, 0] < end:
+            end = dp[q, 0]
+        if t < dp[q, 1] < end:
+            end = dp[q, 1]
+    return end
+
+
+@kernel
+def rhs(t, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f, tau):
+    """The closed loop's state derivative into ``f``, the commanded (clipped) torques into ``tau``; returns rho.
 
     ``nh = (T_noise, hold)``: with ``hold > 0`` the controller reads the joint state plus the
     cubic-spline noise of :class:`simulation.SensorNoise` (per-interval coefficients ``nc``,
     shape (4, intervals, 6)) and the plant moves on its true state, as in :func:`simulate_tracking`.
+    ``fx = (k, delay, hold of dv, pulses, interval, its time)`` are the effects of :mod:`simulation.effects`: with
+    ``delay > 0`` the controller reads the state ``delay`` back on the dense output ``hist``
+    (rows ``t_old, h, y_old (8), Q (8 x 4)``; ``zr`` before the first step); the plant gets
+    ``k`` times the clipped torques plus the held disturbance ``dv`` and the pulses ``dp``.
     """
     desired(t, D, starts, durations, T, yd)
     m0, m1, m2, m3, m4, m5 = z[0], z[1], z[2], z[3], z[4], z[5]
+    delayed = fx[1] > 0
+    if delayed:
+        row = delayed_row(t - fx[1], hist, hn)
+        if row == -1:
+            m0, m1, m2, m3, m4, m5 = zr[0], zr[1], zr[2], zr[3], zr[4], zr[5]
+        elif row == -2:          # older than the ring keeps: no reading, the run fails (never a wrong one)
+            m0 = math.nan
+        else:
+            hh = hist[row, 1]
+            x = min((t - fx[1] - hist[row, 0]) / hh, 1.0)
+            x2 = x * x
+            x3 = x2 * x
+            x4 = x3 * x
+            r = hist[row]
+            m0 = hh * (r[10] * x + r[11] * x2 + r[12] * x3 + r[13] * x4) + r[2]
+            m1 = hh * (r[14] * x + r[15] * x2 + r[16] * x3 + r[17] * x4) + r[3]
+            m2 = hh * (r[18] * x + r[19] * x2 + r[20] * x3 + r[21] * x4) + r[4]
+            m3 = hh * (r[22] * x + r[23] * x2 + r[24] * x3 + r[25] * x4) + r[5]
+            m4 = hh * (r[26] * x + r[27] * x2 + r[28] * x3 + r[29] * x4) + r[6]
+            m5 = hh * (r[30] * x + r[31] * x2 + r[32] * x3 + r[33] * x4) + r[7]
     noisy = nh[1] > 0
     if noisy:
         s = min(max(t, 0.0), nh[0]) / nh[1]
@@ -107,12 +165,26 @@ def rhs(t, z, D, starts, durations, T, c, p, limit, nc, nh, yd, f, tau):
         f[i] = out[i]
     t1 = min(max(out[8], -limit[0]), limit[0])
     t2 = min(max(out[9], -limit[1]), limit[1])
-    if noisy or t1 != out[8] or t2 != out[9]:     # the plant's own dynamics under the applied torques
-        dd = forward_dynamics(z[0], z[1], z[2], z[3], z[4], z[5], t1, t2, p[0], p[1], p[2], p[3], p[4], p[5], p[6])
+    a1, a2 = t1, t2
+    acted = fx[0] != 1.0 or fx[2] > 0
+    if acted:                    # the actuators: k times the command, plus the disturbance
+        a1, a2 = fx[0] * t1, fx[0] * t2
+        if fx[2] > 0:            # the values of the step's interval (fx[4], fx[5]: set_interval)
+            i = min(int(fx[4]), dv.shape[0] - 1)
+            a1 += dv[i, 0]
+            a2 += dv[i, 1]
+            for q in range(int(fx[3])):
+                if dp[q, 0] <= fx[5] < dp[q, 1]:
+                    if dp[q, 2] == 0:
+                        a1 += dp[q, 3]
+                    else:
+                        a2 += dp[q, 3]
+    if noisy or delayed or acted or t1 != out[8] or t2 != out[9]:    # the plant's own dynamics, applied torques
+        dd = forward_dynamics(z[0], z[1], z[2], z[3], z[4], z[5], a1, a2, p[0], p[1], p[2], p[3], p[4], p[5], p[6])
         f[0], f[1], f[2] = z[3], z[4], z[5]
         f[3], f[4], f[5] = dd[0], dd[1], dd[2]
     tau[0], tau[1] = t1, t2
-    if noisy:
+    if noisy or delayed:
         return z[6] + c[11] * math.sin(z[0] + z[1] + z[2])     # rho of the true state
     return out[10]
 
@@ -168,9 +240,9 @@ def event_root(e, t_old, t_new, h, y_old, Q, sign0, rho_min, g0, blowup, y, g):
 
 
 @kernel
-def store(j, tt, y, D, starts, durations, T, c, p, limit, nc, nh, yd, f, tau, zs, taus, rhos):
+def store(j, tt, y, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f, tau, zs, taus, rhos):
     """Output row ``j``: the state, the applied torques and rho at ``tt``."""
-    rho = rhs(tt, y, D, starts, durations, T, c, p, limit, nc, nh, yd, f, tau)
+    rho = rhs(tt, y, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f, tau)
     for i in range(8):
         zs[j, i] = y[i]
     taus[j, 0], taus[j, 1] = tau[0], tau[1]
@@ -186,15 +258,15 @@ def finite_vector(v):
 
 
 @kernel
-def freeze(j, t, z, D, starts, durations, T, c, p, limit, nc, nh, yd, f, tau, zs, taus, rhos):
+def freeze(j, t, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f, tau, zs, taus, rhos):
     """Every output row from ``j`` on holds the state ``z`` at the stop ``t``."""
     for jj in range(j, zs.shape[0]):
-        store(jj, t, z, D, starts, durations, T, c, p, limit, nc, nh, yd, f, tau, zs, taus, rhos)
+        store(jj, t, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f, tau, zs, taus, rhos)
 
 
 @kernel
-def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, nc, nh, rtol, atol, rho_min, g0, blowup, max_nfev,
-            sign0, zs, taus, rhos):
+def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, rtol, atol, rho_min, g0, blowup,
+            max_nfev, sign0, zs, taus, rhos):
     """One closed loop from ``z0``; fills the output rows; returns ``(status, stop time, evaluations)``."""
     n = z0.shape[0]
     nt = t_out.shape[0]
@@ -211,16 +283,22 @@ def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, nc, nh, rtol
     g_old = np.empty(3)
     g_new = np.empty(3)
     g = np.empty(3)
+    zr = z0.copy()
+    hist = np.empty((HISTORY if fx[1] > 0 else 1, 2 + 5 * n))
+    hn = np.zeros(1, dtype=np.int64)
     nfev = 0
     j = 0
     n_phases = knots.shape[0] - 1
+    edge = math.inf
     for ph in range(n_phases):
         a, b = knots[ph], knots[ph + 1]
         last = ph == n_phases - 1
-        rhs(a, z, D, starts, durations, T, c, p, limit, nc, nh, yd, f, tau)
+        if fx[2] > 0:
+            edge = set_interval(a, fx, dp)
+        rhs(a, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f, tau)
         nfev += 1
         if not finite_vector(f):          # a slope that is not finite at the start: nothing to integrate
-            freeze(j, a, z, D, starts, durations, T, c, p, limit, nc, nh, yd, y, tau, zs, taus, rhos)
+            freeze(j, a, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, y, tau, zs, taus, rhos)
             return 3, a, nfev
         # initial step (scipy.integrate._ivp.common.select_initial_step, error order 4)
         interval = abs(b - a)
@@ -234,7 +312,7 @@ def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, nc, nh, rtol
         h0 = min(h0, interval)
         for i in range(n):
             y[i] = z[i] + h0 * f[i]
-        rhs(a + h0, y, D, starts, durations, T, c, p, limit, nc, nh, yd, f1, tau)
+        rhs(a + h0, y, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f1, tau)
         nfev += 1
         for i in range(n):
             y[i] = (f1[i] - f[i]) / (atol + abs(z[i]) * rtol)
@@ -252,16 +330,24 @@ def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, nc, nh, rtol
         h = 0.0
         while t < b:
             min_step = 10 * abs(np.nextafter(t, np.inf) - t)
+            if fx[2] > 0 and t >= edge:   # a new interval of the disturbance: its slope, not the last step's
+                edge = set_interval(t, fx, dp)
+                rhs(t, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f, tau)
+                nfev += 1
             if h_abs < min_step:
                 h_abs = min_step
             rejected = False
             while True:
                 if not h_abs >= min_step:   # scipy's "step size too small" (or a NaN step): the integrator failed
-                    freeze(j, t, z, D, starts, durations, T, c, p, limit, nc, nh, yd, y, tau, zs, taus, rhos)
+                    freeze(j, t, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, y, tau, zs, taus, rhos)
                     return 3, t, nfev
                 if nfev > max_nfev:         # the budget, also while steps are rejected
-                    freeze(j, t, z, D, starts, durations, T, c, p, limit, nc, nh, yd, y, tau, zs, taus, rhos)
+                    freeze(j, t, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, y, tau, zs, taus, rhos)
                     return 4, t, nfev
+                if fx[1] > 0 and h_abs > fx[1]:     # the method of steps: the delayed state is known
+                    h_abs = fx[1]
+                if t + h_abs > edge and edge - t >= min_step:   # end the step at the disturbance's next edge
+                    h_abs = edge - t
                 t_new = t + h_abs
                 if t_new - b > 0:
                     t_new = b
@@ -275,13 +361,13 @@ def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, nc, nh, rtol
                         for k in range(s):
                             acc += K[k, i] * RK_A[s, k]
                         y[i] = z[i] + acc * h
-                    rhs(t + RK_C[s] * h, y, D, starts, durations, T, c, p, limit, nc, nh, yd, K[s], tau)
+                    rhs(t + RK_C[s] * h, y, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, K[s], tau)
                 for i in range(n):
                     acc = 0.0
                     for k in range(6):
                         acc += K[k, i] * RK_B[k]
                     y_new[i] = z[i] + h * acc
-                rhs(t + h, y_new, D, starts, durations, T, c, p, limit, nc, nh, yd, K[6], tau)
+                rhs(t + h, y_new, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, K[6], tau)
                 nfev += 6
                 for i in range(n):
                     acc = 0.0
@@ -322,13 +408,21 @@ def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, nc, nh, rtol
                     which, t_end = 3, root
             while j < nt and t_out[j] <= t_end and (last or t_out[j] < b):
                 interpolate(t_out[j], t, h, z, Q, y)
-                store(j, t_out[j], y, D, starts, durations, T, c, p, limit, nc, nh, yd, f1, tau, zs, taus, rhos)
+                store(j, t_out[j], y, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f1, tau, zs, taus, rhos)
                 j += 1
             if which >= 0:
                 interpolate(t_end, t, h, z, Q, y)
                 for jj in range(j, nt):
-                    store(jj, t_end, y, D, starts, durations, T, c, p, limit, nc, nh, yd, f1, tau, zs, taus, rhos)
+                    store(jj, t_end, y, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f1, tau, zs, taus, rhos)
                 return which + 1, t_end, nfev
+            if fx[1] > 0:                 # the accepted step's dense output, for the delayed reading
+                row = hn[0] % hist.shape[0]
+                hist[row, 0], hist[row, 1] = t, h
+                for i in range(n):
+                    hist[row, 2 + i] = z[i]
+                    for m in range(4):
+                        hist[row, 2 + n + 4 * i + m] = Q[i, m]
+                hn[0] += 1
             for i in range(n):
                 y_old[i] = z[i]
                 z[i] = y_new[i]
@@ -343,12 +437,14 @@ def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, nc, nh, rtol
 
 
 @kernel_parallel
-def run_batch(z0, t_out, knots, D, starts, durations, T, c, plants, limits, noise_c, noise_h, rtol, atol, rho_min,
-              g0, blowup, max_nfev, sign0, zs, taus, rhos, status, stop_time, nfev):
-    """Every run of the batch (rows of ``z0``, ``plants``, ``limits``, ``noise_c``, ``noise_h``, ``sign0``)."""
+def run_batch(z0, t_out, knots, D, starts, durations, T, c, plants, limits, noise_c, noise_h, effects, held, pulses,
+              rtol, atol, rho_min, g0, blowup, max_nfev, sign0, zs, taus, rhos, status, stop_time, nfev):
+    """Every run of the batch (rows of ``z0``, ``plants``, ``limits``, ``noise_c``, ``noise_h``, ``effects``,
+    ``held``, ``pulses``, ``sign0``)."""
     for i in prange(z0.shape[0]):
         s, ts, nf = run_one(z0[i], t_out, knots, D, starts, durations, T, c, plants[i], limits[i], noise_c[i],
-                            noise_h[i], rtol, atol, rho_min, g0, blowup, max_nfev, sign0[i], zs[i], taus[i], rhos[i])
+                            noise_h[i], effects[i], held[i], pulses[i], rtol, atol, rho_min, g0, blowup, max_nfev,
+                            sign0[i], zs[i], taus[i], rhos[i])
         status[i] = s
         stop_time[i] = ts
         nfev[i] = nf

@@ -5,7 +5,7 @@ any engine runs, and returns them as :class:`Checked`, which the loops read: the
 gets the same message on every engine.  In its order: the values (the plant's kind, the run
 settings: tolerances, ``rho_min``, ``blowup``, ``max_nfev``; the compensator's start, the gains,
 actuator limits, the measurement noise, the control rate of a sampled controller, the output
-times), then what the chosen engine cannot run, and last what evaluates the arm: the plan's ``K``
+times, the effects of :mod:`.effects`), then what the chosen engine cannot run, and last what evaluates the arm: the plan's ``K``
 and ``g0`` and the start (:func:`check_start_state`: the joint vectors, |rho(0)| and the arm's
 singularity).
 """
@@ -22,6 +22,7 @@ from ..tracking.law import joint_gains as pd_gains
 from ..tracking.law import tracking_gains
 from ..util.checks import check_tolerances, count, finite, number, one_of, positive, vector
 from .defaults import ELBOW, KERNEL_METHOD, MAX_CONTROL_PERIODS, MIN_CONTROL_PERIODS, OUTPUT_POINTS
+from .effects import NO_EFFECTS, Effects, check_effects
 from .noise import SensorNoise
 
 __all__ = ["Checked", "check_inputs", "check_start_state", "joint_vector", "joint_vectors", "output_times",
@@ -62,6 +63,7 @@ class Checked:
     blowup: float
     max_nfev: int
     timestep: float | None          # MuJoCo's engine step
+    effects: Effects = NO_EFFECTS   # delay, torque response, torque disturbance (:mod:`.effects`)
 
 
 def joint_vector(name, value, n):
@@ -198,8 +200,12 @@ def check_plant(arm, plant, name="plant"):
     return plant
 
 
-def _check_engine(arm, engine, method, control_rate, timestep, noise, registered):
+def _check_engine(arm, engine, method, control_rate, timestep, noise, registered, effects=NO_EFFECTS):
     """The refusals of one engine: what it cannot run, once every value is checked."""
+    if engine == "scipy" and control_rate is None and not effects.none:
+        which = ("delay" if effects.delay else "torque_response" if effects.response != 1.0 else "torque_disturbance")
+        raise ValueError(f"{which}: the continuous scipy loop runs without effects; give control_rate (the sampled "
+                         "loop) or use engine='numba'")
     if method is not None:
         one_of("method", method, METHODS)
     if engine != "mujoco" and timestep is not None:
@@ -224,7 +230,7 @@ def _check_engine(arm, engine, method, control_rate, timestep, noise, registered
 
 def check_inputs(arm, plan, q0, dq0, *, xi0, eta0, poles, plant, engine, control_rate, torque_limit,
                  measurement_noise, t_eval, rtol, atol, method, rho_min, blowup, max_nfev, joint_poles, timestep,
-                 registered=()):
+                 registered=(), delay=0.0, torque_response=1.0, torque_disturbance=None):
     """Every input of :func:`simulation.simulate_tracking` (its parameters), checked before any engine runs.
 
     ``registered``: the engines provided from above (``"mujoco"``).  The values come first (the
@@ -246,10 +252,11 @@ def check_inputs(arm, plan, q0, dq0, *, xi0, eta0, poles, plant, engine, control
     max_step = noise_max_step(measurement_noise, 2 * n, plan.T)
     rate = None if control_rate is None else check_control_rate(control_rate, plan.T)
     t_out = output_times(plan, t_eval, OUTPUT_POINTS)
-    _check_engine(arm, engine, method, control_rate, timestep, measurement_noise, registered)
+    effects = check_effects(delay, torque_response, torque_disturbance, plan.T, n - 1, rate)
+    _check_engine(arm, engine, method, control_rate, timestep, measurement_noise, registered, effects)
     arm.check_plan(plan)
     q0, dq0, sign0 = check_start_state(arm, plan, q0, dq0, xi0, rho_min)
     return Checked(engine=engine, plant=plant, q0=q0, dq0=dq0, xi0=xi0, eta0=eta0, gains=gains, joint_gains=(kd, kp),
                    limit=limit, noise=measurement_noise, max_step=max_step, rate=rate, t_out=t_out, sign0=sign0,
                    method=method, rtol=rtol, atol=atol, rho_min=rho_min, blowup=blowup, max_nfev=max_nfev,
-                   timestep=timestep)
+                   timestep=timestep, effects=effects)

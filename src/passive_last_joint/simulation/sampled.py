@@ -3,7 +3,9 @@
 At the instants ``t_k = k / control_rate`` the controller reads the plant's joint state (plus the
 measurement noise), evaluates :mod:`.controller` (for an :class:`robots.Arm3R` the one generated
 function) with its own compensator state ``(xi, eta)``, and holds the torques until the next
-sample (zero-order hold) while the plant moves.  The compensator (17)-(18), ``xi' = eta``,
+sample (zero-order hold) while the plant moves.  With the effects of :mod:`.effects` the
+controller reads the measurement of ``delay * control_rate`` periods ago, and the plant gets
+``k`` times the clipped torques plus the disturbance's mean over the period.  The compensator (17)-(18), ``xi' = eta``,
 ``eta' = sigma1``, is integrated exactly over the period with ``sigma1`` held as well:
 ``xi += h eta + h^2 sigma1 / 2``, ``eta += h sigma1``.
 
@@ -155,14 +157,20 @@ def run_sampled(arm, plan, c):
     rows = []
     status, message = Status.COMPLETED.value, "reached the final time"
     stop_time = float(plan.T)
+    fx = c.effects
+    lag = int(round(fx.delay * rate))           # the delay in whole periods (checks.check_effects)
+    readings = []                               # the measurements, for a delayed controller
     for k, t in enumerate(times):
         state = plant_kind.state()
         measured = state if noise is None else (np.asarray(state) + noise(t)).tolist()
+        if lag:                                 # the reading of lag periods ago (the start's before t = 0)
+            readings.append(measured)
+            measured = readings[max(0, k - lag)]
         terms = None
         try:
             if not arm3r:      # the model once per step, at the plant's state: the controller's terms without noise
                 terms = arm.dynamics_terms(state[:n], state[n:])
-            tau, sigma1 = ctrl(t, measured[:n], measured[n:], xi, eta, terms if noise is None else None)
+            tau, sigma1 = ctrl(t, measured[:n], measured[n:], xi, eta, terms if noise is None and not lag else None)
             tau = [float(v) for v in tau]
         except (ZeroDivisionError, OverflowError, ValueError, np.linalg.LinAlgError):
             tau, sigma1 = [math.nan] * (n - 1), math.nan
@@ -199,6 +207,10 @@ def run_sampled(arm, plan, c):
         h = steps[k]
         if limit_ is not None:
             tau = [min(max(v, -lv), lv) for v, lv in zip(tau, limit_)]
+        if fx.response != 1.0:
+            tau = [fx.response * v for v in tau]
+        if fx.disturbance is not None:          # the disturbance's mean over the period: its true impulse
+            tau = [v + float(w) for v, w in zip(tau, fx.disturbance.mean(t, t + h))]
         failed = plant_kind.advance(tau, h)
         if failed is not None:
             status, stop_time = failed[0].value, float(times[k + 1])

@@ -29,7 +29,8 @@ __all__ = ["ENGINES", "register_engine", "simulate_tracking", "simulate_tracking
 def simulate_tracking(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=D.POLES, plant=None, engine="scipy",
                       control_rate=None, torque_limit=None, measurement_noise=None, t_eval=None, rtol=D.RTOL,
                       atol=D.ATOL, method=None, rho_min=D.RHO_MIN, blowup=D.BLOWUP, max_nfev=D.MAX_NFEV,
-                      joint_poles=D.JOINT_POLES, timestep=None):
+                      joint_poles=D.JOINT_POLES, timestep=None, delay=0.0, torque_response=1.0,
+                      torque_disturbance=None):
     """Closed-loop tracking of a plan by the linearizing controller with the law (26).
 
     Parameters
@@ -77,6 +78,13 @@ def simulate_tracking(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=D.POLES, 
         Eigenvalues of each redundant joint's error (arms with more than 3 joints).
     timestep : float, optional
         MuJoCo's largest engine step (default :data:`engines.TIMESTEP`); other engines refuse it.
+    delay : float, optional
+        The controller reads the state ``delay`` s late (a whole number of periods on the sampled loop).
+    torque_response : float, optional
+        The actuators apply ``torque_response`` times the (clipped) commanded torques.
+    torque_disturbance : TorqueDisturbance, optional
+        Added to the applied torques (bias, held noise, pulses; :mod:`simulation.effects`).
+        The effects run on the sampled loop (scipy, MuJoCo) and on the numba kernel.
 
     Returns
     -------
@@ -86,7 +94,8 @@ def simulate_tracking(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=D.POLES, 
     c = check_inputs(arm, plan, q0, dq0, xi0=xi0, eta0=eta0, poles=poles, plant=plant, engine=engine,
                      control_rate=control_rate, torque_limit=torque_limit, measurement_noise=measurement_noise,
                      t_eval=t_eval, rtol=rtol, atol=atol, method=method, rho_min=rho_min, blowup=blowup,
-                     max_nfev=max_nfev, joint_poles=joint_poles, timestep=timestep, registered=tuple(REGISTERED))
+                     max_nfev=max_nfev, joint_poles=joint_poles, timestep=timestep, registered=tuple(REGISTERED),
+                     delay=delay, torque_response=torque_response, torque_disturbance=torque_disturbance)
     if engine == "numba":
         return run_kernel(arm, plan, c)
     if c.rate is not None:
