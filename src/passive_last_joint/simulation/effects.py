@@ -59,14 +59,16 @@ class TorqueDisturbance:
     ----------
     T : float
         Horizon (s); the disturbance is held at its last value after it.
-    sigma : float, optional
-        Standard deviation of the held noise (N m), >= 0.
+    sigma : float or n_active floats, optional
+        Standard deviation of the held noise (N m), >= 0, per joint.
     rate : float, optional
         Hold rate of the noise (Hz).
     pulses : int, optional
         Number of pulses.
-    pulse_magnitude, pulse_width : float, optional
-        Height (N m, >= 0) and width (s, > 0 when there are pulses) of each pulse.
+    pulse_magnitude : float or n_active floats, optional
+        Height of a pulse on each joint (N m, >= 0).
+    pulse_width : float, optional
+        Width of each pulse (s, > 0 when there are pulses).
     bias : float or n_active floats, optional
         A constant torque (N m).
     seed : int, optional
@@ -79,31 +81,27 @@ class TorqueDisturbance:
                  seed=0, n_active=2):
         T, rate = positive("T", T, "s"), positive("rate", rate, "Hz")
         n_active = count("n_active", n_active)
-        for name, v in (("sigma", sigma), ("pulse_magnitude", pulse_magnitude), ("pulse_width", pulse_width)):
-            v = number(name, v)
-            if not (math.isfinite(v) and v >= 0):
-                raise ValueError(f"{name} must be finite and >= 0, got {v}")
+        sigma, magnitude, b = (_per_joint(name, v, n_active) for name, v in
+                               (("sigma", sigma), ("pulse_magnitude", pulse_magnitude), ("bias", bias)))
+        for name, v in (("sigma", sigma), ("pulse_magnitude", magnitude)):
+            if not np.all(v >= 0):
+                raise ValueError(f"{name} must be finite and >= 0, got {v.tolist()}")
+        pulse_width = number("pulse_width", pulse_width)
         pulses = count("pulses", pulses, minimum=0)
         if pulses and not 0 < pulse_width <= T:
             raise ValueError(f"pulse_width must be > 0 and at most T = {T:g} s when pulses > 0, got {pulse_width!r}")
-        try:
-            b = np.broadcast_to(np.asarray(bias, dtype=float), (n_active,)).copy()
-        except (TypeError, ValueError):
-            raise ValueError(f"bias must be a number or {n_active} numbers, got {bias!r}") from None
-        if not np.all(np.isfinite(b)):
-            raise ValueError(f"bias must be finite, got {bias!r}")
-        self.T, self.sigma, self.rate, self.pulses = T, float(sigma), rate, pulses
-        self.pulse_magnitude, self.pulse_width, self.bias, self.seed = float(pulse_magnitude), float(pulse_width), b, seed
+        self.T, self.sigma, self.rate, self.pulses = T, sigma, rate, pulses
+        self.pulse_magnitude, self.pulse_width, self.bias, self.seed = magnitude, float(pulse_width), b, seed
         self.n_active = n_active
         rng = np.random.default_rng(seed)
         n = int(math.ceil(T * rate)) + 1
         #: bias plus the held noise, one row per hold interval
-        self.held = b + (rng.standard_normal((n, n_active)) * self.sigma if self.sigma > 0 else np.zeros((n, n_active)))
+        self.held = b + rng.standard_normal((n, n_active)) * sigma
         starts = rng.uniform(0.0, T - self.pulse_width, pulses) if pulses else np.zeros(0)
         joints = rng.integers(0, n_active, pulses)
         signs = rng.choice((-1.0, 1.0), pulses)
         #: each pulse as (start, end, joint, signed height)
-        self.pulse_table = np.array([(s, s + self.pulse_width, j, g * self.pulse_magnitude)
+        self.pulse_table = np.array([(s, s + self.pulse_width, j, g * magnitude[j])
                                      for s, j, g in zip(starts, joints, signs)], dtype=float).reshape(-1, 4)
 
     def __call__(self, t):
@@ -137,9 +135,22 @@ class TorqueDisturbance:
         return self.held, 1.0 / self.rate, self.pulse_table
 
     def __repr__(self):
-        return (f"TorqueDisturbance(T={self.T:g}, sigma={self.sigma:g}, rate={self.rate:g}, pulses={self.pulses}, "
-                f"pulse_magnitude={self.pulse_magnitude:g}, pulse_width={self.pulse_width:g}, "
+        return (f"TorqueDisturbance(T={self.T:g}, sigma={self.sigma.tolist()}, rate={self.rate:g}, "
+                f"pulses={self.pulses}, pulse_magnitude={self.pulse_magnitude.tolist()}, pulse_width={self.pulse_width:g}, "
                 f"bias={self.bias.tolist()}, seed={self.seed!r})")
+
+
+def _per_joint(name, value, n):
+    """``value`` (a number or ``n`` numbers) as a finite array (n,), or a one-line ValueError."""
+    if isinstance(value, (str, bytes, bool)) or value is None:
+        raise ValueError(f"{name} must be a number or {n} numbers, got {value!r}")
+    try:
+        v = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy()
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number or {n} numbers, got {value!r}") from None
+    if not np.all(np.isfinite(v)):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return v
 
 
 def check_effects(delay, torque_response, torque_disturbance, T, n_active, rate=None):
