@@ -7,6 +7,7 @@ from functools import lru_cache
 from ..util.cache import disk_cached
 from . import engine, figures, flatness, free_parameters, gravity, linearization, regularity, robots, robustness, zero_gravity
 from . import conclusions, figure_statements, gravity_planning, minimum_time, printed_parts, structure, transfers
+from . import scorecard
 from .registry import ClaimResult
 
 __all__ = ["SECTIONS", "all_claims", "evaluate", "result"]
@@ -14,7 +15,7 @@ __all__ = ["SECTIONS", "all_claims", "evaluate", "result"]
 #: The section modules, in the order of the report: each defines a tuple ``CLAIMS``.
 SECTIONS = (linearization, figures, regularity, printed_parts, zero_gravity, gravity, flatness, free_parameters,
             robustness, robots, engine, structure, figure_statements, gravity_planning, conclusions, minimum_time,
-            transfers)
+            transfers, scorecard)
 
 
 @lru_cache(maxsize=None)

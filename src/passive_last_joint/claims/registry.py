@@ -38,6 +38,7 @@ OWN_FINDINGS = frozenset({
     "robust-mismatch-zero-g", "robust-mismatch-inverted", "robust-noise", "robust-map-zero-g", "robust-map-inverted",
     "robust-saturation-scale", "opt-zero-gravity", "opt-inverted", "via-straight-line", "sec6-swing-cost",
     "mt-feasible", "mt-mujoco", "mt-richer", "mt-ocp-rho", "mt-ocp-time",
+    "scorecard-overall", "scorecard-delay", "scorecard-mujoco",
 })
 
 

@@ -37,7 +37,7 @@ from .monte_carlo import wilson
 from .perturbation import perturbed_arm
 
 __all__ = ["CASES", "AXES", "LEVELS", "SEEDS", "SUCCESS", "STRICT", "RTOL", "MAX_NFEV", "MUJOCO_RATE", "Case",
-           "Scorecard", "case", "levels", "scorecard", "limits_table", "mujoco_check", "MujocoCheck"]
+           "Scorecard", "case", "levels", "scorecard", "limits_table", "mujoco_check", "MujocoCheck", "disagreement_rates"]
 
 #: The cases: name -> what it is.
 CASES = {"zero-path": "zero gravity, from the path", "zero-off": "zero gravity, from the off-path start",
@@ -261,3 +261,33 @@ def mujoco_check(cases=CHECK_CASES, stride=CHECK_STRIDE, seeds=CHECK_SEEDS, rate
             mj[key], mj_err[key] = np.array(ok_m), np.array(e_m)
             runs += len(plants)
     return MujocoCheck(tuple(batch), batch, mj, mj_err, b_err, runs)
+
+
+@disk_cached
+def disagreement_rates(rates=(MUJOCO_RATE, 4 * MUJOCO_RATE)):
+    """Why runs of :func:`mujoco_check` are judged differently: each such run again on scipy's sampled loop.
+
+    Returns ``{"case|axis": [(run, batch error, MuJoCo error, {rate: scipy sampled error})]}`` (m; ``inf`` for a
+    run that stopped): the same digital controller on another plant integrator, at MuJoCo's rate and faster.
+    """
+    from ..simulation import simulate_tracking
+    m = mujoco_check()
+    out = {}
+    for key in m.keys:
+        runs = np.flatnonzero(m.batch[key] != m.mujoco[key])
+        if not runs.size:
+            continue
+        name, axis = key.split("|")
+        c = case(name)
+        plants, opts = run_plan(name, axis, levels(axis)[::CHECK_STRIDE], CHECK_SEEDS if AXES[axis][3] else 1)
+        rows = []
+        for k in runs:
+            one = {o: v[k] for o, v in opts.items()}
+            errs = {}
+            for rate in rates:
+                r = simulate_tracking(c.arm, c.plan, c.q0, c.dq0, xi0=c.xi0, eta0=c.eta0, plant=plants[k],
+                                      control_rate=rate, rtol=1e-8, atol=1e-8, **one)
+                errs[float(rate)] = float(np.linalg.norm(r.cp_error[-1])) if r.status == "completed" else np.inf
+            rows.append((int(k), float(m.batch_error[key][k]), float(m.mujoco_error[key][k]), errs))
+        out[key] = rows
+    return out
