@@ -13,6 +13,7 @@ chapters:
   - file: book/09_free_parameters
   - file: book/09b_minimum_time
   - file: book/10_robustness
+  - file: book/10b_scorecard
   - file: book/11_other_robots
   - file: book/12_engine
   - file: book/13_conclusions

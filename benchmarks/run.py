@@ -88,6 +88,7 @@ TARGETS = {
     "pdf": 120.0,             # make pdf after make book (TeX installed)
     "test": 150.0,            # make test right after make book, set-up done
     "minimum_time": 1.0,
+    "scorecard": 30.0,        # issue 24: the whole robustness scorecard on the numba batch, 2 cores
 }
 #: The chapter whose prose the benchmark edits (a sentence appended after its last cell).
 PROSE_CHAPTER = "04_zero_gravity"
@@ -661,6 +662,22 @@ def bench_numba_single(repeat):
     return out
 
 
+def bench_scorecard():
+    """``studies.scorecard.scorecard`` computed afresh (its disk cache bypassed), once: wall time, batch time, load."""
+    from passive_last_joint.simulation.batch import compiled_kernel
+    try:
+        from passive_last_joint.studies import scorecard as sc
+    except ImportError:                     # --baseline on a commit before issue 24
+        return None
+    compiled_kernel()                       # the kernel's compile or load, not timed
+    load = os.getloadavg()[0]
+    t0 = time.perf_counter()
+    card = sc.scorecard.__wrapped__()
+    wall = time.perf_counter() - t0
+    return {"wall_s": wall, "batch_s": card.seconds, "runs": card.runs, "load": load,
+            "load_after": os.getloadavg()[0], "stopped": card.stopped()}
+
+
 def bench_import(repeat):
     cmd = [sys.executable, "-c", "import passive_last_joint"]
     base = [sys.executable, "-c", "pass"]
@@ -979,6 +996,13 @@ def build_report(r):
         ratios.append({"id": "dop853_over_numba_single",
                        "label": f"simulate_tracking DOP853 / engine='numba' (rtol 1e-9), target >= "
                                 f"{NUMBA_SPEEDUP_TARGET:g}", "value": speedup})
+    scd = r.get("scorecard")
+    if scd:
+        rows.append(_row("scorecard", f"studies.scorecard.scorecard ({scd['runs']} runs, numba batch)",
+                         {"median_s": scd["wall_s"], "number": 1}, target_key="scorecard",
+                         notes=f"one run, disk cache bypassed: {scd['batch_s']:.1f} s in the batches; load average "
+                               f"{scd['load']:.1f} before, {scd['load_after']:.1f} after on {os.cpu_count()} cores "
+                               f"(target <= {TARGETS['scorecard']:g} s)"))
     b = r.get("batch")
     if b:
         one = {"median_s": b["per_run_s"], "number": b["runs"], "peak_rss_mb": b["peak_rss_mb"]}
@@ -1117,12 +1141,13 @@ def _fast_steps(repeat, first_call_repeat, flatsys=True):
     steps.append(("batch", bench_batch))
     if flatsys:
         steps.append(("minimum_time", lambda: bench_minimum_time(repeat)))
+        steps.append(("scorecard", bench_scorecard))
     return steps
 
 
 #: The fast benchmarks by name (``--only``).
 FAST_STEPS = ("planning", "flatsys", "sampling", "tracking", "import", "engine", "numba_single", "batch",
-              "minimum_time")
+              "minimum_time", "scorecard")
 
 
 def _run_steps(steps, prefix=""):
