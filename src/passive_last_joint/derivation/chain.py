@@ -3,6 +3,13 @@
 The kinematics as in :mod:`.arm3r` (reference frames, points and rigid bodies of
 :mod:`sympy.physics.mechanics`) for any joint string ending with ``R``, then
 Lagrange's equations in closed form.  :class:`robots.PlanarChain` lambdifies them.
+
+Two models per joint string: the thin uniform rods of the conventions (``general=False``: centre of
+mass at ``l_i / 2``, ``I_i = m_i l_i^2 / 12``), and general links (``general=True``): each link's
+centre of mass at ``(a_i, b_i)`` in its own frame (along and across the link; for a prismatic
+carriage from the slider's end, in the frame turned by ``alpha_i``) and its barycentral inertia
+``I_i`` about z, as symbols.  The rods stay a model of their own, so that their generated code,
+and every number computed from it, is what it was.
 """
 
 from __future__ import annotations
@@ -26,6 +33,8 @@ class ChainModel:
     q, dq : tuple of Symbol
     lengths, masses, alphas : tuple of Symbol
         ``l_i``, ``m_i`` and the prismatic directions ``alpha_i`` (unused for ``R``).
+    along, across, inertias : tuple of Symbol
+        ``a_i``, ``b_i``, ``I_i`` of general links; empty for the rods.
     g0 : Symbol
     M, c, g : Matrix
     kinetic, potential : Expr
@@ -57,11 +66,14 @@ class ChainModel:
     task_jacobian: object
     task_jdot_dq: object
     points: object
+    along: tuple = ()
+    across: tuple = ()
+    inertias: tuple = ()
 
     @property
     def params(self):
-        """``(l_1..l_n, m_1..m_n, alpha_1..alpha_n, g_0)``, the order of the numeric arguments."""
-        return (*self.lengths, *self.masses, *self.alphas, self.g0)
+        """``(l, m, alpha, [a, b, I,] g_0)`` (each ``1..n``), the order of the numeric arguments."""
+        return (*self.lengths, *self.masses, *self.alphas, *self.along, *self.across, *self.inertias, self.g0)
 
 
 def check_joint_types(types):
@@ -73,8 +85,8 @@ def check_joint_types(types):
 
 
 @lru_cache(maxsize=None)
-def derive_chain_model(types) -> ChainModel:
-    """Derive a chain's equations of motion with Lagrange's method, once per joint string and process.
+def derive_chain_model(types, general=False) -> ChainModel:
+    """Derive a chain's equations of motion with Lagrange's method, once per joint string, model and process.
 
     The kinematics as in :func:`derivation.arm3r.derive_arm_model` (reference frames,
     points, rigid bodies of :mod:`sympy.physics.mechanics`), for any string of
@@ -90,6 +102,9 @@ def derive_chain_model(types) -> ChainModel:
     Parameters
     ----------
     types : str
+    general : bool
+        False: thin uniform rods; True: each link's centre of mass ``(a_i, b_i)`` and barycentral
+        inertia ``I_i`` as symbols (see the module docstring).
 
     Returns
     -------
@@ -107,6 +122,12 @@ def derive_chain_model(types) -> ChainModel:
     masses = sp.symbols(f"m_1:{n + 1}", positive=True)
     alphas = sp.symbols(f"alpha_1:{n + 1}", real=True)
     g0 = sp.Symbol("g_0", real=True)
+    if general:
+        along = sp.symbols(f"a_1:{n + 1}", real=True)
+        across = sp.symbols(f"b_1:{n + 1}", real=True)
+        inertias = sp.symbols(f"I_1:{n + 1}", nonnegative=True)
+    else:
+        along = across = inertias = ()
 
     N = me.ReferenceFrame("N")
     O = me.Point("O")
@@ -117,16 +138,16 @@ def derive_chain_model(types) -> ChainModel:
         A = me.ReferenceFrame(f"L{i + 1}")
         if kind == "R":
             A.orient_axis(parent, parent.z, q_t[i])
-            G = joint.locatenew(f"G{i + 1}", lengths[i] / 2 * A.x)
+            G = joint.locatenew(f"G{i + 1}", (along[i] * A.x + across[i] * A.y) if general else lengths[i] / 2 * A.x)
             nxt = joint.locatenew(f"P{i + 2}", lengths[i] * A.x)
         else:
             # the carriage slides along its axis alpha_i in the parent frame, which it does not rotate
             A.orient_axis(parent, parent.z, alphas[i])
             nxt = joint.locatenew(f"P{i + 2}", q_t[i] * A.x)
-            G = nxt
+            G = nxt.locatenew(f"G{i + 1}", along[i] * A.x + across[i] * A.y) if general else nxt
         for P in {G, nxt}:
             P.set_vel(N, P.pos_from(O).dt(N))
-        inertia = me.inertia(A, 0, 0, masses[i] * lengths[i] ** 2 / 12)
+        inertia = me.inertia(A, 0, 0, inertias[i] if general else masses[i] * lengths[i] ** 2 / 12)
         bodies.append(me.RigidBody(f"link{i + 1}", G, A, masses[i], (inertia, G)))
         centres.append(G)
         joints.append(nxt)
@@ -165,4 +186,5 @@ def derive_chain_model(types) -> ChainModel:
     tjdot = ((tjac * sp.Matrix(dq)).jacobian(q) * sp.Matrix(dq)).applyfunc(sp.factor_terms)
     return ChainModel(types=types, q=q, dq=dq, lengths=lengths, masses=masses, alphas=alphas, g0=g0, M=M, c=c,
                       g=g, kinetic=kinetic, potential=potential, fk=fk, jacobian=jac, task=task,
-                      task_jacobian=tjac, task_jdot_dq=tjdot, points=pts)
+                      task_jacobian=tjac, task_jdot_dq=tjdot, points=pts, along=along, across=across,
+                      inertias=inertias)

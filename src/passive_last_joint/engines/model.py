@@ -25,6 +25,12 @@ body's own (``body_sameframe``): a rod shorter than 2 um would get its centre of
 positions, rates and accelerations above ``mjMAXVAL`` (1e10) are beyond the engine: it zeroes such a control
 and resets such a state (:func:`unstable`).
 
+General links (a :class:`robots.PlanarChain` with ``centres`` or ``inertias``, issue 26): the centre of mass at
+``(a_i, b_i)`` of the link's frame (a carriage's turned by ``alpha_i``), ``I_zz = I_i``, and ``I_i`` (or
+:data:`SPARE_INERTIA` where it is below ``mjMINVAL``) on the two axes that do not enter; an inertial frame within
+:data:`SAMEFRAME_MARGIN` of the body's is turned by pi about an axis in the plane, as the rods'.  A rod chain gets
+the text it got before.
+
 No damping, armature or friction, contacts disabled, no geoms; one motor (``gear = 1``, no control range) on
 each active joint (a torque on a hinge, a force on a slide) and none on the passive joint.
 
@@ -86,16 +92,19 @@ def links(arm):
     return arm.types, arm.lengths, arm.masses, arm.directions
 
 
-def _inertias(i, l, m, turned):
-    """The ``diaginertia`` of link ``i`` (see the module docstring), or a one-line ValueError."""
-    inertia = m * l * l / 12
+def _inertias(i, l, m, turned, izz=None):
+    """The ``diaginertia`` of link ``i`` (see the module docstring), or a one-line ValueError.
+
+    ``izz``: a general link's barycentral inertia about z (``None``: the rod's ``m l^2 / 12``)."""
+    inertia = m * l * l / 12 if izz is None else izz
     if m < mujoco.mjMINVAL:
         raise ValueError(f"masses: link {i} has {m!r} kg, below MuJoCo's smallest moving mass mjMINVAL = "
                          f"{mujoco.mjMINVAL:g} kg")
+    what = "m l^2 / 12" if izz is None else "I (given)"
     if not math.isfinite(inertia):
-        raise ValueError(f"link {i}: its inertia m l^2 / 12 overflows ({m!r} kg, {l!r} m)")
+        raise ValueError(f"link {i}: its inertia {what} overflows ({m!r} kg, {l!r} m)")
     if turned and inertia < mujoco.mjMINVAL:
-        raise ValueError(f"link {i}: its inertia about the joint axis, m l^2 / 12 = {inertia:.3g} kg m^2 "
+        raise ValueError(f"link {i}: its inertia about the joint axis, {what} = {inertia:.3g} kg m^2 "
                          f"({m!r} kg, {l!r} m), is below MuJoCo's smallest mjMINVAL = {mujoco.mjMINVAL:g} kg m^2")
     # a component that does not enter the motion: the rod's, unless MuJoCo would refuse it; then I (or, when I
     # itself is too small and does not enter either, SPARE_INERTIA on all three): the triangle inequality holds
@@ -104,7 +113,26 @@ def _inertias(i, l, m, turned):
     def spare(v):
         return v if v >= mujoco.mjMINVAL else stand_in
 
+    if izz is not None:
+        return spare(inertia), spare(inertia), inertia if turned else spare(inertia)
     return spare(AXIAL * inertia), spare(inertia), inertia if turned else spare(inertia)
+
+
+def _general_inertial(kind, alpha, centre, m, diag):
+    """The ``<inertial>`` of a general link: its centre in the body frame (a carriage's turned by ``alpha``)."""
+    a, b = centre
+    if kind == "P":
+        a, b = a * math.cos(alpha) - b * math.sin(alpha), a * math.sin(alpha) + b * math.cos(alpha)
+    else:
+        alpha = 0.0
+    # MuJoCo takes a frame within 1e-6 m of the body's, with the same axes, for the body's own: such a frame gets
+    # turned by pi about an axis in the plane (z -> -z keeps I_zz); otherwise it keeps the link's axes
+    if 0.0 < math.hypot(a, b) < SAMEFRAME_MARGIN:
+        quat = f"0 {math.cos(alpha / 2)!r} {math.sin(alpha / 2)!r} 0"
+    else:
+        quat = f"{math.cos(alpha / 2)!r} 0 0 {math.sin(alpha / 2)!r}"
+    return (f'<inertial pos="{a!r} {b!r} 0" quat="{quat}" mass="{m!r}" '
+            f'diaginertia="{diag[0]!r} {diag[1]!r} {diag[2]!r}"/>')
 
 
 def mjcf(arm, timestep=TIMESTEP):
@@ -120,11 +148,16 @@ def mjcf(arm, timestep=TIMESTEP):
     timestep = positive_number("timestep", timestep, "s")
     bodies, close = [], []
     offset, turned = 0.0, False
+    general = isinstance(arm, PlanarChain) and arm.general
     for i, (kind, l, m, alpha) in enumerate(zip(types, lengths, masses, directions), start=1):
         turned = turned or kind == "R"
-        ixx, iyy, izz = _inertias(i, l, m, turned)
+        ixx, iyy, izz = _inertias(i, l, m, turned, arm.inertias[i - 1] if general else None)
         common = 'damping="0" armature="0" frictionloss="0" stiffness="0" limited="false"'
-        if kind == "R":
+        if general:
+            joint = (f'<joint name="q{i}" type="hinge" axis="0 0 1" {common}/>' if kind == "R" else
+                     f'<joint name="q{i}" type="slide" axis="{math.cos(alpha)!r} {math.sin(alpha)!r} 0" {common}/>')
+            inertial = _general_inertial(kind, alpha, arm.centres[i - 1], m, (ixx, iyy, izz))
+        elif kind == "R":
             joint = f'<joint name="q{i}" type="hinge" axis="0 0 1" {common}/>'
             turn = ' quat="0 1 0 0"' if l / 2 < SAMEFRAME_MARGIN else ""
             inertial = f'<inertial pos="{l / 2!r} 0 0"{turn} mass="{m!r}" diaginertia="{ixx!r} {iyy!r} {izz!r}"/>'

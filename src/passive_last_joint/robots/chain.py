@@ -15,6 +15,16 @@ Revolute links are thin uniform rods (centre of mass at ``l/2``, inertia
 ``m l^2 / 12``); a prismatic carriage is a rod of length ``l_i`` along its
 axis, centred on the slider's end (its length only matters when a revolute
 joint before it rotates it).  Gravity ``g0`` acts along ``-y``.
+
+General links (issue 26): ``centres`` (per link its centre of mass ``(along, across)`` in its own
+frame) and ``inertias`` (its barycentral inertia about z) replace the rods; either one given makes
+the chain general, the other then keeps the rod's values.  The rods keep their own generated model
+(:func:`derivation.chain.derive_chain_model`), so today's arms compute what they did.  K follows from
+the last link, ``K = (I_n + m_n d_n^2) / (m_n d_n)`` with ``d_n = |(a_n, b_n)|``.  A last link whose
+centre of mass lies off its axis (``b_n != 0``) keeps the paper's model with ``theta`` measured along the
+line from the passive joint to its centre of mass: ``theta = (sum of the revolute angles) + beta``,
+``beta = atan2(b_n, a_n)`` (:attr:`PlanarChain.theta_offset`), a constant offset that
+:meth:`PlanarChain.forward_kinematics` adds and :meth:`PlanarChain.inverse_kinematics` takes away.
 """
 
 from __future__ import annotations
@@ -89,11 +99,11 @@ class _Frozen:
 
 
 @lru_cache(maxsize=None)
-def _chain_numeric(types):
+def _chain_numeric(types, general=False):
     """Lambdified functions of a chain: vectorised (numpy) ones and one scalar function for the closed loop."""
     import sympy as sp
 
-    m = derive_chain_model(types)
+    m = derive_chain_model(types, general)
     args = (*m.q, *m.dq, *m.params)
 
     def make(matrix):
@@ -108,9 +118,9 @@ def _chain_numeric(types):
     return fns
 
 
-def _chain_eval(types, name, q, dq, params):
+def _chain_eval(types, general, name, q, dq, params):
     """Evaluate the lambdified matrix ``name`` of the chain ``types``, entries on trailing axes."""
-    return _evaluate_matrix(*_chain_numeric(types)[name], q, dq, params)
+    return _evaluate_matrix(*_chain_numeric(types, general)[name], q, dq, params)
 
 
 @dataclass(frozen=True)
@@ -141,6 +151,13 @@ class PlanarChain(PassiveLastJointArm):
         ``t -> (q, dq, ddq)`` of arrays ``(N, n - 3)`` such as
         :class:`RestToRest`, or ``n - 3`` constants (frozen joints).  Default:
         frozen at 0.
+    centres : n pairs of floats, optional
+        Each link's centre of mass ``(along, across)`` in its own frame, m: from the joint axis
+        along the link and across it for a revolute link; from the slider's end, in the frame
+        turned by ``alpha_i``, for a prismatic carriage.  Default: the rods' ``(l_i / 2, 0)``
+        (``(0, 0)`` for a carriage).
+    inertias : n floats >= 0, optional
+        Each link's barycentral inertia about z, kg m^2.  Default: the rods' ``m_i l_i^2 / 12``.
 
     Examples
     --------
@@ -156,6 +173,8 @@ class PlanarChain(PassiveLastJointArm):
     elbow: str = "up"
     directions: tuple = None
     independent: object = field(default=None, compare=False)
+    centres: tuple = None
+    inertias: tuple = None
 
     def __post_init__(self):
         types = check_joint_types(self.types)
@@ -212,6 +231,40 @@ class PlanarChain(PassiveLastJointArm):
         elif isinstance(ind, RestToRest) and len(ind.start) != n - 3:
             raise ValueError(f"independent has {len(ind.start)} joint(s) but {types!r} has {n - 3} redundant "
                              "joint(s)")
+        if self.general:
+            self._check_links()
+
+    def _check_links(self):
+        """Fill and check ``centres`` and ``inertias`` of a general chain (the rods' values where not given)."""
+        types, n = self.types, self.n_joints
+        if self.centres is None:
+            cs = tuple((l / 2 if k == "R" else 0.0, 0.0) for k, l in zip(types, self.lengths))
+        else:
+            try:
+                cs = tuple((float(a), float(b)) for a, b in self.centres)
+            except (TypeError, ValueError):
+                raise ValueError(f"centres must be {n} pairs (along, across) in m, got {self.centres!r}") from None
+            if len(cs) != n or not all(math.isfinite(v) for c in cs for v in c):
+                raise ValueError(f"centres must be {n} pairs of finite numbers (along, across) in m, "
+                                 f"got {self.centres!r}")
+        if self.inertias is None:
+            inert = tuple(m * l * l / 12 for m, l in zip(self.masses, self.lengths))
+        else:
+            try:
+                inert = tuple(float(v) for v in self.inertias)
+            except (TypeError, ValueError):
+                raise ValueError(f"inertias must be {n} numbers in kg m^2, got {self.inertias!r}") from None
+            if len(inert) != n or not all(math.isfinite(v) and v >= 0 for v in inert):
+                raise ValueError(f"inertias must be {n} finite numbers >= 0 in kg m^2 (barycentral, about z), "
+                                 f"got {self.inertias!r}")
+        object.__setattr__(self, "centres", cs)
+        object.__setattr__(self, "inertias", inert)
+        if math.hypot(*cs[-1]) == 0.0:
+            raise ValueError(f"centres: the last link's centre of mass {cs[-1]} lies on the passive joint's axis "
+                             "(d_n = 0): it has no centre of percussion, K = (I_n + m_n d_n^2) / (m_n d_n) is infinite")
+        if not (math.isfinite(self.K) and self.K > 0):
+            raise ValueError(f"centres, inertias: the last link's K = (I_n + m_n d_n^2) / (m_n d_n) = {self.K!r} "
+                             "is not a finite number > 0")
 
     # -- basic data -----------------------------------------------------------
 
@@ -225,12 +278,28 @@ class PlanarChain(PassiveLastJointArm):
         return len(self.types)
 
     @property
+    def general(self):
+        """True when the links are not the default thin rods (``centres`` or ``inertias`` given)."""
+        return self.centres is not None or self.inertias is not None
+
+    @property
     def K(self):
         """``(I_n + m_n d_n^2) / (m_n d_n)``, exactly ``2 l_n / 3`` for the rod (returned in that closed form)."""
-        return 2.0 * self.lengths[-1] / 3.0
+        if not self.general:
+            return 2.0 * self.lengths[-1] / 3.0
+        d, m = math.hypot(*self.centres[-1]), self.masses[-1]
+        return (self.inertias[-1] + m * d * d) / (m * d)
+
+    @property
+    def theta_offset(self):
+        """``beta = atan2(b_n, a_n)``: ``theta`` (the line to the last link's centre of mass) minus its frame's angle."""
+        return math.atan2(self.centres[-1][1], self.centres[-1][0]) if self.general else 0.0
 
     @property
     def _params(self):
+        if self.general:
+            return (*self.lengths, *self.masses, *self.directions, *(c[0] for c in self.centres),
+                    *(c[1] for c in self.centres), *self.inertias, self.g0)
         return (*self.lengths, *self.masses, *self.directions, self.g0)
 
     def _q(self, q):
@@ -238,7 +307,7 @@ class PlanarChain(PassiveLastJointArm):
 
     def _eval(self, name, q, dq=None):
         dq = np.zeros(self.n_joints) if dq is None else dq
-        return _chain_eval(self.types, name, q, dq, self._params)
+        return _chain_eval(self.types, self.general, name, q, dq, self._params)
 
     # -- joint-space model ----------------------------------------------------
 
@@ -263,7 +332,7 @@ class PlanarChain(PassiveLastJointArm):
     def forward_kinematics(self, q):
         """``(x, y, theta)``: the passive joint's axis and the last link's orientation, each ``(...)``."""
         out = self._eval("fk", self._q(q))
-        return out[..., 0], out[..., 1], out[..., 2]
+        return out[..., 0], out[..., 1], out[..., 2] + self.theta_offset
 
     def jacobian(self, q):
         """``d(x, y, theta)/dq``, shape ``(..., 3, n)``; its ``(x, y)`` rows are the ``J`` of eq. (8)."""
@@ -350,13 +419,13 @@ class PlanarChain(PassiveLastJointArm):
             qb = np.arccos(np.clip(c2, -1.0, 1.0)) * (-1.0 if self.elbow == "up" else 1.0)
             qa = np.arctan2(ly, lx) - np.arctan2(lb * np.sin(qb), la + lb * np.cos(qb))
             qa = (qa + np.pi) % (2 * np.pi) - np.pi
-            qn = theta - phi - qa - qb
+            qn = theta - self.theta_offset - phi - qa - qb
         else:
             a1, a2 = self.directions[n - 3], self.directions[n - 2]
             det = math.sin(a2 - a1)
             qa = (lx * math.sin(a2) - ly * math.cos(a2)) / det
             qb = (-lx * math.sin(a1) + ly * math.cos(a1)) / det
-            qn = theta - phi
+            qn = theta - self.theta_offset - phi
         return np.concatenate([qr, np.stack([qa, qb, qn], axis=-1)], axis=-1)
 
     def joint_motion(self, x, y, theta, dx=0.0, dy=0.0, dtheta=0.0, ddx=0.0, ddy=0.0, ddtheta=0.0,
@@ -434,12 +503,13 @@ class PlanarChain(PassiveLastJointArm):
         ``measure`` is :meth:`singularity_measure` at ``q`` (its ``det Jt`` of this ``Jt``), a float.
         """
         n = self.n_joints
-        out = _chain_numeric(self.types)["all"](*q, *dq, *self._params)
+        out = _chain_numeric(self.types, self.general)["all"](*q, *dq, *self._params)
         k = 0
         M = np.array(out[k:k + n * n]).reshape(n, n); k += n * n
         c = np.array(out[k:k + n]); k += n
         g = np.array(out[k:k + n]); k += n
         fk = np.array(out[k:k + 3]); k += 3
+        fk[2] += self.theta_offset
         Jt = np.array(out[k:k + n * n], dtype=float).reshape(n, n); k += n * n
         h = np.array(out[k:k + n], dtype=float)
         measure = np.sin(float(q[-2])) if self.types[-3:-1] == "RR" else np.linalg.det(Jt)
