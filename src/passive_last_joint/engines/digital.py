@@ -5,7 +5,9 @@ its torques held); this module gives it MuJoCo's plant, :class:`MujocoPlant`, an
 under ``engine="mujoco"`` when :mod:`engines` is imported.  Over each control period MuJoCo
 steps the arm with the held torques, ``mj_step(model, data, nstep)`` in one call, each engine
 step no longer than ``timestep``.  The plant is built by :func:`engines.mujoco_model` from the
-arm it is given, so any arm that function builds runs here.
+arm it is given, so any arm that function builds runs here; an arm read from a file (its ``source``,
+:func:`robots.from_mjcf`) runs on the file's own model (:func:`engines.model.file_model`), its joint coordinates
+and torques mapped through ``source`` (the file's actuators when it has them, else ``qfrc_applied``).
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ import mujoco
 from ..simulation import Status, simulate_tracking
 from ..simulation.defaults import MIN_CONTROL_PERIODS, POLES
 from ..simulation.tracking import register_engine
-from .model import TIMESTEP, engine_warnings, mujoco_model, substeps, unstable
+from .model import TIMESTEP, engine_warnings, file_model, mujoco_model, substeps, unstable
 
 __all__ = ["MIN_PERIODS", "MujocoPlant", "simulate_tracking_mujoco"]
 
@@ -29,20 +31,46 @@ class MujocoPlant:
     def __init__(self, plant, period, timestep=TIMESTEP):
         self.period, self.timestep = period, timestep
         self.nstep, self.dt = substeps(period, timestep)
-        self.model = mujoco_model(plant, self.dt)
+        self.source = getattr(plant, "source", None)
+        self.model = mujoco_model(plant, self.dt) if self.source is None else file_model(plant, self.dt)
         self.data = mujoco.MjData(self.model)
-        self.n = self.model.nq
+        self.n = plant.n_joints
         self.info = {"engine_timestep": self.dt, "substeps": self.nstep}
+        if self.source is not None:
+            self.info["model"] = "file"
+            dofs = list(self.source.dofs)
+            self.dofs = dofs
+            self.qadr = [int(self.model.jnt_qposadr[self.model.dof_jntid[d]]) for d in dofs]
 
     def reset(self, q0, dq0):
-        self.data.qpos[:] = q0
-        self.data.qvel[:] = dq0
+        if self.source is None:
+            self.data.qpos[:] = q0
+            self.data.qvel[:] = dq0
+            return
+        self.data.qpos[:] = self.model.qpos0
+        self.data.qvel[:] = 0.0
+        self.data.qpos[self.qadr] = self.source.qpos(q0)
+        self.data.qvel[self.dofs] = self.source.rates(dq0)
 
     def state(self):
-        return [*self.data.qpos.tolist(), *self.data.qvel.tolist()]
+        if self.source is None:
+            return [*self.data.qpos.tolist(), *self.data.qvel.tolist()]
+        return [*self.source.q(self.data.qpos[self.qadr]).tolist(),
+                *self.source.rates(self.data.qvel[self.dofs]).tolist()]
+
+    def _apply(self, tau):
+        if self.source is None:
+            self.data.ctrl[:] = tau
+            return
+        force = self.source.rates([*tau, 0.0])[:-1]          # the file's generalized forces on the active dofs
+        if self.source.actuators is None:
+            self.data.qfrc_applied[self.dofs[:-1]] = force
+        else:
+            for (a, gear), f in zip(self.source.actuators, force):
+                self.data.ctrl[a] = f / gear
 
     def advance(self, tau, h):
-        self.data.ctrl[:] = tau
+        self._apply(tau)
         with engine_warnings():   # no MUJOCO_LOG.TXT in the working folder
             if h == self.period:
                 mujoco.mj_step(self.model, self.data, self.nstep)

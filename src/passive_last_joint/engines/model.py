@@ -43,16 +43,16 @@ against :data:`util.checks.MAX_STEPS` with :func:`util.checks.steps_for` before 
 
 from __future__ import annotations
 
-import contextlib
 import math
 
 import mujoco
 
 from ..robots import Arm3R, PlanarChain
 from ..util.checks import positive_number, steps_for
+from ..util.mujoco_log import engine_warnings
 
 __all__ = ["AXIAL", "SAMEFRAME_MARGIN", "SPARE_INERTIA", "TIMESTEP", "STEP_TOLERANCE", "mjcf", "mujoco_model",
-           "check_arm3r", "check_mujoco_arm", "links", "substeps", "unstable", "engine_warnings"]
+           "check_arm3r", "check_mujoco_arm", "file_model", "links", "substeps", "unstable", "engine_warnings"]
 
 #: Inertia of a rod about its own axis, as a fraction of ``m l^2 / 12`` (MuJoCo needs > 0).
 AXIAL = 1e-9
@@ -216,6 +216,21 @@ def mujoco_model(arm, timestep=TIMESTEP):
     return model
 
 
+def file_model(arm, timestep=TIMESTEP):
+    """The ``mujoco.MjModel`` of the file a :class:`robots.PlanarChain` was read from (:func:`robots.from_mjcf`).
+
+    The user's own model, compiled again, with the engine settings of :func:`mujoco_model`: RK4 at ``timestep``
+    and contacts disabled (a planar chain's links pass over one another); joint coordinates map through
+    ``arm.source`` (:class:`robots.files.ModelFile`).
+    """
+    timestep = positive_number("timestep", timestep, "s")
+    model = arm.source.compile()
+    model.opt.timestep = timestep
+    model.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
+    model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+    return model
+
+
 def substeps(duration, timestep):
     """Engine steps for ``duration``: ``n = ceil(duration / timestep)`` (at least 1), each ``duration / n``.
 
@@ -233,19 +248,3 @@ UNSTABLE = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL, 
 def unstable(data):
     """True when MuJoCo has flagged a NaN, Inf or huge value in ``data`` (a diverged motion)."""
     return any(data.warning[int(w)].number > 0 for w in UNSTABLE)
-
-
-@contextlib.contextmanager
-def engine_warnings():
-    """Collect MuJoCo's warning texts in a list instead of its default ``MUJOCO_LOG.TXT`` in the working folder.
-
-    The simulations read the warnings from ``data.warning`` (:func:`unstable`); the texts are kept only
-    so that nothing is written to disk.
-    """
-    texts = []
-    previous = mujoco.get_mju_user_warning()
-    mujoco.set_mju_user_warning(texts.append)
-    try:
-        yield texts
-    finally:
-        mujoco.set_mju_user_warning(previous)

@@ -158,6 +158,9 @@ class PlanarChain(PassiveLastJointArm):
         (``(0, 0)`` for a carriage).
     inertias : n floats >= 0, optional
         Each link's barycentral inertia about z, kg m^2.  Default: the rods' ``m_i l_i^2 / 12``.
+    source : robots.files.ModelFile, optional
+        The MJCF / URDF file the chain was read from (:func:`robots.from_mjcf`): the MuJoCo plant of the
+        closed loop then runs the file's own model.
 
     Examples
     --------
@@ -175,6 +178,7 @@ class PlanarChain(PassiveLastJointArm):
     independent: object = field(default=None, compare=False)
     centres: tuple = None
     inertias: tuple = None
+    source: object = field(default=None, compare=False, repr=False)
 
     def __post_init__(self):
         types = check_joint_types(self.types)
