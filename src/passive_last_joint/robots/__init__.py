@@ -6,7 +6,7 @@
   :func:`derivation.arm3r.derive_arm_model`, with the printed forms of (7) and (10);
 - :class:`PlanarChain`, :func:`gantry`, :func:`arm_4r`, :class:`RestToRest` (:mod:`.chain`): any chain
   of R / P joints (section 3, footnote 2);
-- :func:`from_mjcf`, :func:`from_urdf` (:mod:`.files`): a general :class:`PlanarChain` read from an MJCF or
+- :func:`from_mjcf`, :func:`from_urdf`, :func:`example_arm` (:mod:`.files`): a general :class:`PlanarChain` read from an MJCF or
   URDF file by MuJoCo's parser, with the file kept for the engine;
 - :func:`g0_tilted` (:mod:`.gravity`): gravity ``9.81 cos(psi)`` of a tilted plane.
 
@@ -17,7 +17,7 @@ Robots know nothing of planning: a plan reaches them as an object with ``K``, ``
 from .arm3r import Arm3R
 from .base import PassiveLastJointArm
 from .chain import PlanarChain, RestToRest, arm_4r, gantry
-from .files import from_mjcf, from_urdf
+from .files import example_arm, from_mjcf, from_urdf
 from .gravity import G, g0_tilted
 
-__all__ = ["Arm3R", "G", "PassiveLastJointArm", "PlanarChain", "RestToRest", "arm_4r", "from_mjcf", "from_urdf", "g0_tilted", "gantry"]
+__all__ = ["Arm3R", "G", "PassiveLastJointArm", "PlanarChain", "RestToRest", "arm_4r", "example_arm", "from_mjcf", "from_urdf", "g0_tilted", "gantry"]

@@ -42,7 +42,10 @@ import numpy as np
 from ..util.mujoco_log import engine_warnings
 from .chain import PlanarChain
 
-__all__ = ["ModelFile", "from_mjcf", "from_urdf"]
+__all__ = ["ModelFile", "example_arm", "from_mjcf", "from_urdf"]
+
+#: The example arm's files (package data, so that an installed wheel has them): ``arms/payload_arm.xml``, ``.urdf``.
+ARMS = os.path.join(os.path.dirname(__file__), "arms")
 
 #: Axes within this angle (rad) of parallel (or perpendicular) count as such.
 AXIS_TOL = 1e-9
@@ -99,6 +102,17 @@ class ModelFile:
     def rates(self, v):
         """Joint rates (or generalized forces) from one side to the other: ``s v`` (``s = +-1``)."""
         return np.asarray(self.signs) * np.asarray(v, dtype=float)
+
+
+def example_arm(kind="mjcf"):
+    """The path of the example arm's file: the paper's 3R arm with a 1 kg payload at the tip of its last link.
+
+    ``kind``: ``"mjcf"`` (``payload_arm.xml``) or ``"urdf"`` (``payload_arm.urdf``, the same arm).
+    """
+    names = {"mjcf": "payload_arm.xml", "urdf": "payload_arm.urdf"}
+    if kind not in names:
+        raise ValueError(f'kind must be "mjcf" or "urdf", got {kind!r}')
+    return os.path.join(ARMS, names[kind])
 
 
 def _compile(xml, path):
@@ -241,9 +255,11 @@ def _read(xml, path, passive, elbow):
             raise ValueError("passive: the file has no actuators to tell which joint is passive; name it "
                              "(passive='...')")
         free = [j for j in joints if j not in actuated]
-    if len(free) != 1:
-        raise ValueError(f"joints {', '.join(repr(jname[j]) for j in free) or 'none'} have no actuator: "
-                         "exactly one passive joint is modelled")
+    if not free:
+        raise ValueError("every joint has an actuator: the arm has no passive joint")
+    if len(free) > 1:
+        raise ValueError(f"joints {', '.join(repr(jname[j]) for j in free)} have no actuator: more than one "
+                         "passive joint (the library models exactly one, the last)")
     p = free[0]
     if p != joints[-1]:
         raise ValueError(f"joint {jname[p]!r}: the passive joint must be the last of the chain "
