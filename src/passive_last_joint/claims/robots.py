@@ -1,4 +1,5 @@
-"""Claims of section 3 for other robots: a PPR gantry, a 4R arm, a tilted plane (chapter "Other robots").
+"""Claims of section 3 for other robots: a PPR gantry, a 4R arm, a tilted plane, an arm read from a file with a
+payload on its last link (chapter "Other robots"; the payload: :mod:`studies.payload`, issue 26).
 
 The paper states its model and method for any ``(n-1) X_a - R_u`` planar robot
 (section 3, "active joints of any type"; section 3.1 and footnote 2 for
@@ -16,6 +17,7 @@ import numpy as np
 
 from .. import paper, robots
 from ..studies import other_robots as orb
+from ..studies import payload as pay
 from ..derivation import tilted_plane
 from ..util.cache import lambdify
 from .registry import Claim, REPRODUCED, NOT_REPRODUCED, past
@@ -191,6 +193,57 @@ def _judge_tilted_g0(value):
         f"g0(90 deg) = {g90!r} (exact)")
 
 
+#: Agreement of the three K of the payload arm (relative), and the least shift from the rod's 2 l / 3 (m).
+K_TOL = 1e-9
+K_SHIFT = 0.1
+#: Largest final CP error of the payload arm's closed loop on MuJoCo (m).
+PAYLOAD_FINAL_TOL = 1e-3
+
+
+def _payload_K():
+    st = pay.study()
+    k = st.K_closed
+    return (abs(st.arm.K - k) / k, abs(st.urdf_arm.K - k) / k, float(np.abs(st.K_mujoco - k).max() / k), k, st.rod.K)
+
+
+def _judge_payload_K(value):
+    lib, urdf, mj, k, rod = value
+    ok = max(lib, urdf, mj) <= K_TOL and k - rod > K_SHIFT
+    return (REPRODUCED if ok else NOT_REPRODUCED), (
+        f"K = (I + m d^2) / (m d) = {k:.6f} m for the last link with its 1 kg payload (closed form of the file's "
+        f"parts), against 2 l / 3 = {rod:.6f} m of the rod; read from the MJCF {lib:.0e}, from the URDF {urdf:.0e}, "
+        f"measured by MuJoCo on the file's own model from (11) {mj:.0e} (relative)")
+
+
+def _payload_plan():
+    st = pay.study()
+    p = st.passive
+    return (p["payload"], p["equal-K rod"], p["rod"], *st.min_rho)
+
+
+def _judge_payload_plan(value):
+    payload, equal, rod, rho_p, rho_r = value
+    ok = payload <= PASSIVE_TOL and equal <= PASSIVE_TOL and rod > 1e3 * PASSIVE_TOL and rho_p > 0 and rho_r > 0
+    return (REPRODUCED if ok else NOT_REPRODUCED), (
+        f"along the payload arm's plan the passive torque is {payload:.0e} N m for the payload arm and {equal:.0e} "
+        f"N m for a rod arm of the same K (other last link and masses), {rod:.2f} N m for the rod arm of the same "
+        f"lengths (K = 2 l / 3); both plans regular, min |rho| {rho_p:.4f} and {rho_r:.4f} m/s^2")
+
+
+def _payload_tracking():
+    st = pay.study()
+    r, m = st.tracking, st.mismatch
+    return (r.status, float(np.hypot(*r.cp_error[0])), float(np.hypot(*r.cp_error[-1])), m.status)
+
+
+def _judge_payload_tracking(value):
+    status, e0, e_end, mismatch = value
+    ok = status == "completed" and e_end < PAYLOAD_FINAL_TOL and e_end < 0.2 * e0
+    return (REPRODUCED if ok else NOT_REPRODUCED), (
+        f"on MuJoCo from the file at {pay.CONTROL_RATE:.0f} Hz: {status}, CP error {e0:.3f} m at t = 0, {e_end:.1e} m "
+        f"at T (tolerance {PAYLOAD_FINAL_TOL:g}); the rod arm's model driving the same plant: {mismatch}")
+
+
 CLAIMS = (
     Claim("robots-eq7", "In q' = (q_1..q_{n-3}, x, y, theta) the dynamics of any (n-1)X_a-R_u robot take the "
           "partitioned form (7): a PPR gantry and a 4R arm", "sec. 3, eq. (7)", structure_of_eq7,
@@ -220,4 +273,14 @@ CLAIMS = (
     Claim("robots-tilted-tracking", "Tracking on the tilted plane: the CP error decays as (s+2)^4 predicts",
           "sec. 5, eq. (26)", _tracking("tilted"), _judge_tracking, REPRODUCED, evidence="simulation",
           mutate=past(PREDICTION_TOL, 3)),
+    Claim("robots-payload-K", "With a payload at the tip of the last link the centre of percussion moves from "
+          "2 l / 3 to K = (I_n + m_n d_n^2) / (m_n d_n) of the general link", "sec. 3, eq. (11)", _payload_K,
+          _judge_payload_K, REPRODUCED, evidence="independent computation", mutate=past(K_TOL, 2)),
+    Claim("robots-payload-plan", "The plan depends on the last link only through K: its link motion needs no "
+          "passive torque on any arm of the same K, and does on the rod arm of the same lengths",
+          "sec. 3.1, eq. (11)", _payload_plan, _judge_payload_plan, REPRODUCED, evidence="independent computation",
+          mutate=past(PASSIVE_TOL, 1)),
+    Claim("robots-payload-tracking", "Tracking the payload arm read from its MJCF file, on MuJoCo with the file's "
+          "own model: the CP error converges", "sec. 5, eq. (26)", _payload_tracking, _judge_payload_tracking,
+          REPRODUCED, evidence="simulation", mutate=past(PAYLOAD_FINAL_TOL, 2)),
 )
