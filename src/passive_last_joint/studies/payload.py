@@ -1,4 +1,4 @@
-"""Chapter 11, "Your own robot from a file": the example arm with a payload, read from MJCF and URDF (issue 26).
+"""Chapter 11, "Your own robot, from a file": the example arm with a payload, read from MJCF and URDF (issue 26).
 
 The paper's 3R arm (1.5, 1.5, 1.0 m; 10, 5, 1 kg rods) with 1 kg at the tip of its passive last link
 (:func:`robots.example_arm`), in the horizontal plane.  What is computed here:
@@ -38,7 +38,6 @@ _ZG = paper.ZERO_GRAVITY
 
 def closed_form_K(parts=PARTS):
     """``K = (I + m d^2) / (m d)`` of a link made of ``parts`` on its axis: ``I_O / (m d)`` about the joint."""
-    m = sum(p[0] for p in parts)
     md = sum(p[0] * p[1] for p in parts)
     i_o = sum(p[2] + p[0] * p[1] ** 2 for p in parts)
     return i_o / md
