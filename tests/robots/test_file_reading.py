@@ -101,3 +101,18 @@ def test_a_path_and_the_text_give_the_same_arm(xml, tmp_path):
         robots.from_mjcf(tmp_path / "missing.xml")
     with pytest.raises(ValueError, match=r"^MuJoCo cannot read the file: .*\S$"):
         robots.from_mjcf("<mujoco><worldbody><body></mujoco>")
+
+
+@pytest.mark.parametrize("call, message", [
+    (lambda: robots.from_mjcf(12), r"^path_or_xml must be a file's path \(str or os.PathLike\), got int$"),
+    (lambda: robots.from_urdf(None, passive="j3"), r"^path must be a file's path"),
+    (lambda: robots.from_urdf("missing.urdf"), r"^path: no file 'missing.urdf'$"),
+])
+def test_bad_arguments_are_refused_in_one_line(call, message):
+    with pytest.raises(ValueError, match=message):
+        call()
+
+
+def test_a_passive_name_that_is_not_text_is_refused(xml):
+    with pytest.raises(ValueError, match=r"^passive: no joint 3 in the file"):
+        robots.from_mjcf(xml(), passive=3)

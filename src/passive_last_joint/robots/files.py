@@ -115,6 +115,17 @@ def example_arm(kind="mjcf"):
     return os.path.join(ARMS, names[kind])
 
 
+def _path(name, value):
+    """``os.fspath(value)`` as a str, or a one-line ValueError naming the argument."""
+    try:
+        path = os.fspath(value)
+    except TypeError:
+        raise ValueError(f"{name} must be a file's path (str or os.PathLike), got {type(value).__name__}") from None
+    if not isinstance(path, str):
+        raise ValueError(f"{name} must be a file's path as text, got bytes")
+    return path
+
+
 def _compile(xml, path):
     import mujoco
 
@@ -147,7 +158,7 @@ def from_mjcf(path_or_xml, passive=None, *, elbow="up"):
     if isinstance(path_or_xml, str) and path_or_xml.lstrip().startswith("<"):
         xml, path = path_or_xml, None
     else:
-        path = os.fspath(path_or_xml)
+        path = _path("path_or_xml", path_or_xml)
         if not os.path.isfile(path):
             raise ValueError(f"path_or_xml: no file {path!r} (give a path or the MJCF text)")
         with open(path, encoding="utf-8") as f:
@@ -160,7 +171,7 @@ def from_urdf(path, passive=None, *, elbow="up"):
 
     A URDF holds no actuators: without ``passive`` the file cannot tell which joint is passive.
     """
-    path = os.fspath(path)
+    path = _path("path", path)
     if not os.path.isfile(path):
         raise ValueError(f"path: no file {path!r}")
     if passive is None:
@@ -244,7 +255,7 @@ def _read(xml, path, passive, elbow):
             raise ValueError(f"joint {jname[j]!r}: more than one actuator")
         actuated[j] = (a, float(model.actuator_gear[a][0]))
     if passive is not None:
-        if passive not in jname:
+        if not isinstance(passive, str) or passive not in jname:
             raise ValueError(f"passive: no joint {passive!r} in the file (joints: {', '.join(jname)})")
         p = jname.index(passive)
         if p in actuated:
