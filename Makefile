@@ -6,6 +6,7 @@
 #                then the built book in headless Chromium (tests/book/test_browser.py)
 #   make pdf     the whole book as one PDF ($(BUILD)/html/book.pdf), from the executions of `make book`
 #   make check-reproducible   build the book twice, compare every page
+#   make test-reproducible    the report with and without the results cache, byte for byte (.ci/run runs it)
 #   make lab     JupyterLab on book/, the MyST .md chapters open as notebooks
 #   make mutation  the case data of paper.py under mutation (make mutation-cases), then mutmut over planning/
 #                and maps/ (hours on a shared machine); each with its dated report in benchmarks/
@@ -55,13 +56,14 @@ export PASSIVE_LAST_JOINT_CACHE ?= $(CURDIR)/$(BUILD)/results-cache
 # debugger's frozen-modules notice in kernels.
 export PYDEVD_DISABLE_FILE_VALIDATION := 1
 
-.PHONY: help venv book pdf test test-unit test-notebooks test-browser test-pdf check-reproducible lab clean
+.PHONY: help venv book pdf test test-unit test-notebooks test-browser test-pdf test-reproducible check-reproducible lab clean
 
 help:
 	@echo "make book   build the book into $(BUILD)/html (sets up $(VENV) first)"
 	@echo "make test   unit + property tests, every chapter under nbmake, -W book build, browser test"
 	@echo "make pdf    the book as one PDF, $(BUILD)/html/book.pdf (TeX from tools/setup-system.sh tex)"
 	@echo "make check-reproducible   two clean builds of the book, every page compared"
+	@echo "make test-reproducible    the report recomputed without the cache, compared byte for byte (CI runs it)"
 	@echo "make lab    JupyterLab on book/ (chapters open as notebooks)"
 	@echo "make bench  timing benchmarks -> benchmarks/results.json (BENCH_ARGS=\"--book --test\" adds the slow ones)"
 	@echo "make mutation  the case data of paper.py, then mutmut over planning/ and maps/ -> benchmarks/"
@@ -145,7 +147,7 @@ test:
 test-unit: $(STAMP) $(NPM_STAMP)
 	@mkdir -p $(REPORTS)
 	$(VENV)/bin/lint-imports --no-cache
-	@$(call run_pytest,$(VENV)/bin/pytest tests -m "not browser and not pdf" $(XDIST) --junitxml=$(REPORTS)/unit.xml $(PYTEST_ARGS),tests/)
+	@$(call run_pytest,$(VENV)/bin/pytest tests -m "not browser and not pdf and not reproducible" $(XDIST) --junitxml=$(REPORTS)/unit.xml $(PYTEST_ARGS),tests/)
 
 # nbmake collects only .ipynb: convert each chapter that is a jupytext notebook and has no
 # execution for these inputs in the cache into $(NBDIR), keeping its place relative to the root
@@ -169,6 +171,14 @@ test-pdf: pdf
 test-browser: pdf
 	@mkdir -p $(REPORTS)
 	@$(call run_pytest,BROWSER_TESTS_REQUIRED=1 $(VENV)/bin/pytest tests/book/test_browser.py -m browser -p no:xdist --junitxml=$(REPORTS)/browser.xml $(PYTEST_ARGS),tests/book/test_browser.py)
+
+# The report twice in fresh processes, the second without the results cache (every study
+# recomputed: minutes), byte for byte (tests/book/test_reproducible.py, marker reproducible).
+# Not part of `make test` (issue 21: make test right after make book stays short); .ci/run runs it
+# after make test, from the cache that make test filled.
+test-reproducible: $(STAMP)
+	@mkdir -p $(REPORTS)
+	@$(call run_pytest,$(VENV)/bin/pytest tests/book/test_reproducible.py -m reproducible -p no:xdist --junitxml=$(REPORTS)/reproducible.xml $(PYTEST_ARGS),tests/book/test_reproducible.py)
 
 # Two clean builds of a snapshot of the sources, side by side, into
 # $(BUILD)/repro/{1,2}; every page compared after stripping what may change

@@ -13,6 +13,9 @@ def pytest_configure(config):
     )
     # tests/book/test_pdf.py: run after `make pdf` (`make test`), deselected with -m "not pdf".
     config.addinivalue_line("markers", "pdf: reads the book's PDF (_build/html/book.pdf)")
+    # tests/book/test_reproducible.py: the whole report recomputed without the cache; its own
+    # target, `make test-reproducible` (run by .ci/run), deselected from make test with -m "not reproducible".
+    config.addinivalue_line("markers", "reproducible: recomputes the whole report (make test-reproducible)")
 
 
 # ----------------------------------------------------------------- the paper's cases

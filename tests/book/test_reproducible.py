@@ -9,6 +9,10 @@ process ignores the results cache (``PASSIVE_LAST_JOINT_CACHE``) and computes
 every study itself, so that a study whose result differs between processes
 shows up too.
 
+The second process recomputes the whole report (minutes on two cores), so this test is marked
+``reproducible`` and runs in its own target, ``make test-reproducible``, which ``.ci/run`` runs after
+``make test`` (issue 21: ``make test`` right after ``make book`` stays short).
+
 (Whole builds of the book are compared page by page by
 ``make check-reproducible``, see tools/compare_builds.py.)
 """
@@ -20,6 +24,8 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+
+import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 TIMEOUT = 900  # seconds for one report
@@ -35,6 +41,7 @@ def _start(hash_seed: str, use_cache: bool = True) -> subprocess.Popen:
     )
 
 
+@pytest.mark.reproducible
 def test_report_json_is_identical_in_two_fresh_processes():
     runs = [_start("1"), _start("2", use_cache=False)]  # side by side: the machine has two cores
     outputs = []
