@@ -1,13 +1,28 @@
-"""The command line: results on good input; one line on stderr and status 2 on bad input."""
+"""The command line: results on good input; one line on stderr and status 2 on bad input.
+
+The cases of bad input run ``main(argv)`` in this process (tests/cli/in_process.py: no interpreter
+start-up per case, about a second of imports each); the runs that produce files, a fresh process's
+stderr on bad input (``test_bad_input_in_a_fresh_process``), the file-size limit and Ctrl-C run
+``python -m passive_last_joint`` in a subprocess.
+"""
 
 import subprocess
 import sys
+from types import SimpleNamespace
 
 import pytest
+from in_process import run_in_process   # tests/cli/in_process.py
 
 
 def run(*args):
     return subprocess.run([sys.executable, "-m", "passive_last_joint", *args], capture_output=True, text=True)
+
+
+def run_main(*args):
+    """``main(args)`` in this process, as ``run``'s result (``returncode``, ``stdout``, ``stderr``); no warning."""
+    status, out, err, caught = run_in_process(list(args))
+    assert not caught, caught
+    return SimpleNamespace(returncode=status, stdout=out, stderr=err)
 
 
 def test_plan_paper_case():
@@ -28,9 +43,20 @@ def test_plan_paper_case():
     [],
 ])
 def test_bad_input_one_line_status_2(args):
-    r = run(*args)
+    r = run_main(*args)
     assert r.returncode == 2
     assert "Traceback" not in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1, r.stderr
+
+
+@pytest.mark.parametrize("args", [
+    ["nonsense"],                                                                        # argparse
+    ["plan", "--start", "0,0,0", "--goal", "1,0,0", "--T", "2", "--xi", "-0.1,-0.1"],   # the planner's ValueError
+])
+def test_bad_input_in_a_fresh_process(args):
+    r = run(*args)
+    assert r.returncode == 2 and r.stdout == ""
+    assert "Traceback" not in r.stderr and "Warning" not in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1, r.stderr
 
 
@@ -63,7 +89,7 @@ def test_plan_csv_export(tmp_path):
 ])
 def test_plan_csv_bad_arguments(extra, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    r = run("plan", "--start", "0.5,1,0", "--goal", "1.5,2,45", "--T", "10", "--xi", "-0.1,-0.1", *extra)
+    r = run_main("plan", "--start", "0.5,1,0", "--goal", "1.5,2,45", "--T", "10", "--xi", "-0.1,-0.1", *extra)
     assert r.returncode == 2
     assert "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
 
@@ -91,7 +117,7 @@ def _one_line(r, status=2):
 ])
 def test_every_option_is_checked_before_anything_is_printed(extra, says, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    r = run(*PLAN, *extra)
+    r = run_main(*PLAN, *extra)
     assert says in _one_line(r)
     assert r.stdout == ""
     assert list(tmp_path.iterdir()) == []
@@ -115,7 +141,7 @@ def test_huge_values_are_echoed_as_a_short_prefix(where, tmp_path, monkeypatch):
             "--rate": [*PLAN, "--csv", "x.csv", "--rate", huge],
             "--csv-folder": [*PLAN, "--csv", "d" * 100_000 + "/x.csv", "--rate", "10"],
             "unknown": [*PLAN, huge]}[where]
-    line = _one_line(run(*args))
+    line = _one_line(run_main(*args))
     assert len(line) < 400, len(line)
     assert "7777777" in line or "ddddddd" in line          # a prefix of the value is still shown
 

@@ -7,19 +7,18 @@ refused (the rule of ``__main__``'s docstring).
 
 from __future__ import annotations
 
-import contextlib
-import io
 import math
 import subprocess
 import sys
-import warnings
 
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from passive_last_joint.__main__ import MAX_ANGLE_DEG, main
+from in_process import run_in_process   # tests/cli/in_process.py
+
+from passive_last_joint.__main__ import MAX_ANGLE_DEG
 
 ANY = st.floats(allow_nan=False, allow_infinity=False)
 MODERATE = st.floats(-5.0, 5.0)
@@ -30,18 +29,6 @@ ANGLE = st.one_of(ANY, st.floats(-720.0, 720.0), st.floats(-720.0, 720.0))
 
 def _triple(a, b, c):
     return ",".join(repr(v) for v in (a, b, c))
-
-
-def run_in_process(argv):
-    out, err = io.StringIO(), io.StringIO()
-    with warnings.catch_warnings(record=True) as caught, contextlib.redirect_stdout(out), \
-            contextlib.redirect_stderr(err):
-        warnings.simplefilter("always")
-        try:
-            status = main(argv)
-        except SystemExit as exc:          # argparse's own errors (our parser: one line, status 2)
-            status = exc.code
-    return status, out.getvalue(), err.getvalue(), [str(w.message) for w in caught]
 
 
 def check(argv, csv=None):
