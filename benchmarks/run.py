@@ -241,7 +241,10 @@ def run_child(cmd, *, cwd=ROOT, env=None, log=None, tree=False):
             out.close()
     res = {"wall_s": wall, "returncode": p.returncode, "peak_rss_mb": maxrss_kb / 1024,
            "memory_method": "/usr/bin/time -v (largest single process)" if use_time
-           else "os.wait4 ru_maxrss (largest single process)"}
+           else "os.wait4 ru_maxrss (largest single process)",
+           # user + system CPU of the child and of every process it waited for (make, pytest, its
+           # workers and subprocesses): on a shared machine less inflated by the load than the wall time
+           "cpu_s": usage.ru_utime + usage.ru_stime}
     if sampler:
         res["peak_tree_rss_mb"] = sampler.peak_kb / 1024
     return res
@@ -836,7 +839,9 @@ def bench_book_and_test(log_dir, book=True, test=True):
         if test:
             out["test"] = run("test", "test")
             unit = _junit_times(repo, "unit.xml")
-            out["test"].update(unit_tests=len(unit), unit_test_s=sum(unit.values()), slowest_unit=_slowest(unit))
+            out["test"].update(unit_tests=len(unit), unit_test_s=sum(unit.values()), slowest_unit=_slowest(unit),
+                               not_included="make test-reproducible (the report recomputed without the cache; "
+                                            ".ci/run runs it after make test)")
             keep()
     finally:
         shutil.rmtree(repo.parent, ignore_errors=True)
@@ -1031,6 +1036,10 @@ def build_report(r):
             target = b["chapter_execution_s"] + TARGETS["book_prose"]
             note += (f"; target = the chapter's execution under nbmake ({b['chapter_execution_s']:.0f} s) + "
                      f"{TARGETS['book_prose']:.0f} s; nothing executed, the page read again")
+        if b.get("cpu_s") is not None:
+            note += f"; {b['cpu_s']:.0f} s of CPU (user + system, every process it waited for)"
+        if b.get("not_included"):
+            note += f"; not part of this row: {b['not_included']}"
         if b.get("pytest"):
             note += "; pytest runs: " + ", ".join(f"{summary} in {t:.0f} s" for summary, t in b["pytest"])
         if b.get("slowest_unit"):
