@@ -1,5 +1,8 @@
 """Shared pytest set-up, and fixtures of the paper's cases (passive_last_joint.paper.CASES)."""
 
+import os
+import sys
+
 import pytest
 
 from passive_last_joint import paper
@@ -13,6 +16,28 @@ def pytest_configure(config):
     )
     # tests/book/test_pdf.py: run after `make pdf` (`make test`), deselected with -m "not pdf".
     config.addinivalue_line("markers", "pdf: reads the book's PDF (_build/html/book.pdf)")
+    _forget_what_the_parent_computed()
+
+
+def _forget_what_the_parent_computed():
+    """Under mutmut (``make mutation``), empty the in-memory caches of the mutated layers first.
+
+    mutmut 3 runs the suite once in its own process (the stats and the clean run), then forks one
+    child per mutant and runs the tests there with ``MUTANT_UNDER_TEST`` naming the mutant.  The
+    child inherits every ``lru_cache`` the parent filled: ``maps.flat.compiled_maps()`` holds the
+    functions that the unmutated ``_lambdify`` built, so a mutant of ``_lambdify`` (or of any function
+    that only a cached builder of ``planning/`` or ``maps/`` calls) would never run and would
+    "survive" whatever the tests check.  Emptying the caches of those modules makes the child build
+    them again, through the mutant.  Outside a mutant's run this does nothing.
+    """
+    if "__mutmut_" not in os.environ.get("MUTANT_UNDER_TEST", ""):
+        return
+    for name, module in list(sys.modules.items()):
+        if module is None or not name.startswith(("passive_last_joint.planning", "passive_last_joint.maps")):
+            continue
+        for obj in list(vars(module).values()):
+            if callable(getattr(obj, "cache_clear", None)) and getattr(obj, "__module__", None) == name:
+                obj.cache_clear()
 
 
 # ----------------------------------------------------------------- the paper's cases

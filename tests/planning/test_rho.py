@@ -141,9 +141,11 @@ def test_certainly_regular_uses_the_floor_and_the_tolerance():
 
 def test_batch_rows_of_very_different_sizes_are_each_exact():
     # min |w| is homogeneous: a row scaled by 1e-15 next to one of size 1 has its minimum scaled by 1e-15
-    # (round-off trimming is relative to each row, not to the batch)
+    # (round-off trimming is relative to each row, not to the batch: a threshold 1e-13 / size instead of
+    # 1e-13 * size would drop every coefficient of the small row). abs=0: pytest.approx's default absolute
+    # tolerance of 1e-12 would accept any value of a row of size 1e-15.
     w1, w2 = _known_minimum(*CASES[0])
     for scale in (1e-15, 1e-30, 1e15):
         v, lam, top = min_abs_rho_batch(np.stack([w1, scale * w1]), np.stack([w2, scale * w2]))
-        assert v[1] == pytest.approx(scale * v[0], rel=1e-9) and lam[1] == pytest.approx(lam[0], abs=1e-9)
-        assert top[1] == pytest.approx(scale * top[0], rel=1e-12)
+        assert v[1] == pytest.approx(scale * v[0], rel=1e-9, abs=0) and lam[1] == pytest.approx(lam[0], abs=1e-9)
+        assert top[1] == pytest.approx(scale * top[0], rel=1e-12, abs=0)
