@@ -97,6 +97,9 @@ def test_bad_flat_shape():
     (lambda: F.flat_from_state(0, 0, 0, 0, 0, 0, 1.0, 0.0, K=-1.0, g0=0.0), "K must be > 0"),
     (lambda: F.flat_from_state(np.zeros(2), np.zeros(3), 0, 0, 0, 0, 1.0, 0.0, K=1.0, g0=0.0), "broadcast"),
     (lambda: F.state_from_flat(np.full((4, 2), np.nan), K=1.0, g0=0.0, sign=1), "flat must be finite"),
+    (lambda: F.linearizing_control(0.0, 0.0, 1.0, 0.0, [np.nan, 0.0], K=1.0, g0=0.0), "^v must be finite"),
+    (lambda: F.state_from_flat(np.ones((4, 3)), K=1.0, g0=0.0, sign=1), r"shape \(\.\.\., 4, 2\).*got \(4, 3\)"),
+    (lambda: F.state_from_flat(np.ones(2), K=1.0, g0=0.0, sign=1), r"got \(2,\)"),
 ])
 def test_every_map_validates_its_input(call, match):
     with pytest.raises(ValueError, match=match):
@@ -114,3 +117,39 @@ def test_decoupling_matrix_on_a_grid_is_the_printed_A():
     np.testing.assert_allclose(A[..., 0, 1], -g0 * np.cos(th) / K, rtol=1e-13)
     np.testing.assert_allclose(A[..., 1, 0], 0.0, atol=1e-15)
     np.testing.assert_allclose(A[..., 1, 1], -(xi + g0 * np.sin(th)) / K, rtol=1e-13)
+
+
+def _singular_flat():
+    """Flat coordinates where rho = 0: the CP in free fall (second derivative (0, -g0), so theta = xi = 0 and
+    rho = xi + g0 sin(theta) = 0 exactly) with a nonzero third derivative, so that dtheta is x / 0."""
+    return np.array([[0.3, -0.2], [0.1, 0.0], [0.0, -9.81], [1.0, 0.5]])
+
+
+def test_singular_points_give_the_documented_inf_or_nan_without_a_warning():
+    """At rho = 0 the maps divide by zero (x / 0, and 0 * inf or 0 / 0 after it): the documented result is
+    inf / nan, quietly (np.errstate inside each map), where numpy by default would warn.  Warnings are errors
+    here (without the errstate, each call below warns: checked by removing it)."""
+    import warnings
+
+    flat = _singular_flat()
+    b = F.drift(0.0, 0.5, 0.0, 0.2, K=0.7, g0=9.81)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        s = F.state_from_flat(flat, K=0.7, g0=9.81, sign=1)
+        assert s.rho == 0.0 and s.theta == 0.0 and s.dtheta == np.inf
+        assert np.isnan(F.state_from_flat(np.concatenate([flat[:3], [[0.0, 0.0]]]), K=0.7, g0=9.81, sign=1).dtheta)
+        assert F.theta_from_flat(flat[None], np.array([1.0]), 9.81).shape == (1,)
+        sigma = F.linearizing_control(0.0, 0.5, 0.0, 0.2, [1.0, 2.0], K=0.7, g0=9.81)          # x / 0
+        assert not np.all(np.isfinite(sigma))
+        sigma = F.linearizing_control(0.0, 0.5, 0.0, 0.2, [1.0, float(b[1])], K=0.7, g0=9.81)  # 0 / 0
+        assert np.all(np.isnan(sigma))
+
+
+def test_motion_from_flat_at_a_singular_point_is_quiet():
+    import warnings
+
+    flat = np.concatenate([_singular_flat(), np.zeros((1, 2))])[None]     # (1, 5, 2), fourth derivative 0
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        out = F.motion_from_flat(np.array([0.0]), flat, 0.7, 9.81)
+    assert len(out) == 13 and not all(np.all(np.isfinite(a)) for a in out)
