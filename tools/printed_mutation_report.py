@@ -1,8 +1,8 @@
 """Run the case-data mutants of paper.py (`make mutation`) and keep the run: JSON for the book, Markdown to read.
 
 ``claims.printed_mutation.all_results("cases")``: every number of the cases of section 5 mutated, the
-claims that read it run against each mutant (a budget of seconds of claim evaluation per mutant,
-``CASE_BUDGET``: the readers not started within it are listed).  Writes
+claims that read it run against each mutant (a budget of CPU seconds of claim evaluation per mutant,
+``CASE_BUDGET``, the same at any load: the readers not started within it are listed).  Writes
 ``benchmarks/printed-mutation-cases.json`` (read by the Verification and Report pages and by
 ``tests/claims/test_printed_mutation.py``, which holds every survivor to a reviewed reason) and
 ``benchmarks/printed-mutation-cases-<date>.md``.
@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import datetime as dt
+import os
 import subprocess
 import time
 from collections import Counter
@@ -37,8 +38,10 @@ def markdown(results, head):
     s = pm.summary(results)[head["part"]]
     lines = [f"# The {head['part']} of paper.py under mutation ({head['date']})", "",
              f"Command: `make mutation` (`tools/printed_mutation_report.py --part {head['part']}`), commit "
-             f"{head['commit']}, {head['minutes']:.0f} min wall on the shared 2-core machine; at most "
-             f"{head['budget']:g} s of claim evaluation per mutant (`CASE_BUDGET`), cheapest claims first.", "",
+             f"{head['commit']}, {head['minutes']:.0f} min wall on the shared 2-core machine"
+             + (f" ({head['cpu_minutes']:.1f} min CPU, load average {head['load']} at the start)" if 'cpu_minutes' in head else "")
+             + f"; at most {head['budget']:g} s of CPU time of claim evaluation per mutant (`CASE_BUDGET`), "
+             "cheapest claims first (by their CPU time on earlier mutants).", "",
              f"**{s['killed']} of {s['killed'] + s['survived']} non-equivalent mutants killed "
              f"({100 * s['kill_rate']:.1f} %)**; {s['equivalent']} equivalent, {s['survived']} survive.", "",
              "| target | mutants | killed | survived |", "|---|---|---|---|"]
@@ -53,7 +56,7 @@ def markdown(results, head):
               "`tests/claims/test_printed_mutation.py`.", ""]
     for r in results:
         if r.status == "survived":
-            lines.append(f"- `{r.mutant.key}` (line {r.mutant.line}): ran {len(r.ran)} claims in {r.seconds:.0f} s, "
+            lines.append(f"- `{r.mutant.key}` (line {r.mutant.line}): ran {len(r.ran)} claims in {r.seconds:.0f} s CPU, "
                          f"left {len(r.left)}" + (f" ({', '.join(r.left)})" if r.left else ""))
     lines += ["", "## Killed", ""]
     for r in results:
@@ -67,12 +70,14 @@ def main(argv=None):
     p.add_argument("--part", choices=("cases", "forms"), default="cases")
     p.add_argument("--out-dir", type=Path, default=ROOT / "benchmarks")
     a = p.parse_args(argv)
-    t0 = time.monotonic()
+    t0, cpu0 = time.monotonic(), pm.cpu_seconds()
+    load = " ".join(f"{v:.1f}" for v in os.getloadavg())
     results = pm.all_results(a.part)
     today = dt.date.today().isoformat()
     head = {"part": a.part, "date": today, "commit": _commit(), "minutes": (time.monotonic() - t0) / 60,
             "budget": pm.CASE_BUDGET}
     store.write(a.out_dir / f"printed-mutation-{a.part}.json", results, **head)
+    head = {**head, "cpu_minutes": (pm.cpu_seconds() - cpu0) / 60, "load": load}
     (a.out_dir / f"printed-mutation-{a.part}-{today}.md").write_text(markdown(results, head), encoding="utf-8")
     s = pm.summary(results)[a.part]
     print(f"{a.part}: {s['killed']} of {s['killed'] + s['survived']} killed, {s['equivalent']} equivalent")

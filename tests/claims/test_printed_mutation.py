@@ -14,6 +14,7 @@ run (``benchmarks/printed-mutation-cases.json``); here the stored run must be of
 from __future__ import annotations
 
 import dataclasses
+import time
 from pathlib import Path
 
 import pytest
@@ -253,6 +254,46 @@ def test_a_stored_run_reads_back_as_it_was_written(tmp_path):
     path.write_text(path.read_text().replace("printed-mutation/1", "other/1"))
     with pytest.raises(ValueError, match="not a printed-mutation record"):
         store.load(path)
+
+
+def _budget_run(monkeypatch):
+    """run() on one case-data mutant whose readers are five claims that wait 0.25 s each (wall time, no CPU)
+    and then five that each use 0.4 s of CPU; with a budget of 1 s the ones that wait all run (waiting for a
+    core or for I/O costs no CPU), and the CPU users run until the budget is spent: three of them."""
+    from types import SimpleNamespace
+
+    from passive_last_joint.claims import evaluation
+
+    def waits():
+        time.sleep(0.25)
+
+    def spins():
+        t = pm.cpu_seconds()
+        while pm.cpu_seconds() - t < 0.4:
+            sum(range(1000))
+
+    claims_ = [SimpleNamespace(id=f"{kind}-{i}", measure=f, judge=lambda m: ("[Re]",))
+               for kind, f in (("wait", waits), ("spin", spins)) for i in range(5)]
+    monkeypatch.setattr(pm, "_claims_for", lambda mutant, changed: list(claims_))
+    monkeypatch.setattr(evaluation, "result", lambda claim_id: SimpleNamespace(verdict="[Re]"))
+    mutant = next(m for m in pm.mutants() if m.target == "TRACKING_GAINS")
+    return pm.run([mutant], budget=1.0)[0]
+
+
+def test_the_case_budget_counts_cpu_time_not_wall_time(monkeypatch):
+    r = _budget_run(monkeypatch)
+    assert r.status == "survived"
+    assert r.ran == tuple(f"wait-{i}" for i in range(5)) + ("spin-0", "spin-1", "spin-2")
+    assert r.left == ("spin-3", "spin-4") and 1.2 <= r.seconds < 2.0
+
+
+def test_a_wall_clock_budget_would_stop_at_the_waiting_claims(monkeypatch):
+    # the check above, broken: a budget counted in wall time (as before issue 20) is spent by the waiting
+    # claims (four of them fill 1 s), and no claim that computes runs at all
+    monkeypatch.setattr(pm, "cpu_seconds", time.perf_counter)
+    r = _budget_run(monkeypatch)
+    assert r.status == "survived" and set(r.ran) <= {f"wait-{i}" for i in range(5)}
+    assert "spin-0" in r.left
 
 
 @pytest.fixture(scope="module")

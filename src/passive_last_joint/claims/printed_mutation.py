@@ -50,7 +50,7 @@ from ..util.cache import ENV, disk_cached
 from .printed_values import differs, printed_value
 
 __all__ = ["FORMS", "CASE_DATA", "Mutant", "MutantResult", "mutants", "applied", "readers", "printed_keys",
-           "run", "all_results", "summary"]
+           "run", "all_results", "summary", "cpu_seconds"]
 
 #: The printed forms: functions of :mod:`paper` whose every expression is a transcription.
 FORMS = ("printed", "printed_septic", "printed_regularity", "printed_boundary_conditions")
@@ -573,9 +573,26 @@ def _claims_for(mutant, changed):
     return out
 
 
-#: Seconds of claim evaluation after which a case-data mutant stops (the claims not run are listed as such):
+#: CPU seconds of claim evaluation after which a case-data mutant stops (the claims not run are listed as such):
 #: its readers include the Monte Carlo studies and the MuJoCo runs, minutes each without the disk cache.
+#: CPU time, not wall-clock time: on a loaded machine a wall-clock budget gives a mutant a fraction of the
+#: work (2-8 s of CPU for 20 s of wall at a load of 8-15 on 2 cores), and what a run decides would depend on
+#: the load.
 CASE_BUDGET = 20.0
+
+
+def cpu_seconds():
+    """CPU seconds (user + system) used so far by this process and its finished children: what a budget counts.
+
+    Unlike ``time.perf_counter`` it does not grow while the process waits for a core, so a budget of CPU
+    seconds buys the same claim evaluation at any load (threads of this process count too).
+    """
+    try:
+        import resource
+    except ImportError:          # pragma: no cover - not POSIX: this process only
+        return time.process_time()
+    own, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
 
 
 def run(selection=None, *, budget=CASE_BUDGET):
@@ -586,15 +603,16 @@ def run(selection=None, *, budget=CASE_BUDGET):
     selection : iterable of Mutant, optional
         Default: every mutant (:func:`mutants`).
     budget : float or None
-        Seconds of claim evaluation per case-data mutant after which no further claim starts
+        CPU seconds (:func:`cpu_seconds`) of claim evaluation per case-data mutant after which no
+        further claim starts, nor one whose CPU time on an earlier mutant exceeds what is left of it
         (:data:`CASE_BUDGET`; ``None``: no limit).  The result lists the claims that ran and the
         readers left (``MutantResult.left``).  The printed forms are always run to the end.
 
     Returns
     -------
     tuple of MutantResult
-        The claims of one mutant run cheapest first (by the time each took on earlier mutants),
-        and stop at the first that kills it.
+        The claims of one mutant run cheapest first (by the CPU time each took on earlier mutants),
+        and stop at the first that kills it; ``seconds`` is the mutant's CPU time.
     """
     from .evaluation import result as transcribed
 
@@ -603,7 +621,6 @@ def run(selection=None, *, budget=CASE_BUDGET):
     originals = {}      # the value of each printed form as transcribed
     out = []
     for mutant in (mutants() if selection is None else selection):
-        t0 = time.perf_counter()
         changed = _changed_keys(mutant, originals) if mutant.target in FORMS else {"value"}
         if changed is not None and not changed:
             out.append(MutantResult(mutant, "equivalent", how="the mutated printed value equals the original "
@@ -612,13 +629,15 @@ def run(selection=None, *, budget=CASE_BUDGET):
         todo = sorted(_claims_for(mutant, changed), key=lambda c: cost.get(c.id, 0.0))
         for claim in todo:
             baseline.setdefault(claim.id, transcribed(claim.id).verdict)
-        t0 = time.perf_counter()
         ran, result = [], None
         with applied(mutant):
+            t0 = cpu_seconds()                   # claim evaluation only, not putting the mutant in place
             for claim in todo:
-                if budget is not None and mutant.target in CASE_DATA and time.perf_counter() - t0 > budget:
-                    break
-                t = time.perf_counter()
+                if budget is not None and mutant.target in CASE_DATA:
+                    left = budget - (cpu_seconds() - t0)
+                    if left <= 0 or cost.get(claim.id, 0.0) > left:      # sorted by cost: so are the rest
+                        break
+                t = cpu_seconds()
                 ran.append(claim.id)
                 try:
                     verdict = claim.judge(claim.measure())[0]
@@ -629,12 +648,12 @@ def run(selection=None, *, budget=CASE_BUDGET):
                     if verdict != baseline[claim.id]:
                         result = ("killed", claim.id, f"{baseline[claim.id]} -> {verdict}")
                 finally:
-                    cost[claim.id] = time.perf_counter() - t
+                    cost[claim.id] = cpu_seconds() - t
                 if result:
                     break
         status, by, how = result or ("survived", "", "")
         left = tuple(c.id for c in todo if c.id not in ran) if status == "survived" else ()
-        out.append(MutantResult(mutant, status, by, how, tuple(ran), time.perf_counter() - t0, left))
+        out.append(MutantResult(mutant, status, by, how, tuple(ran), cpu_seconds() - t0, left))
     return tuple(out)
 
 
