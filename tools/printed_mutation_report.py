@@ -7,7 +7,12 @@ claims that read it run against each mutant (a budget of CPU seconds of claim ev
 ``tests/claims/test_printed_mutation.py``, which holds every survivor to a reviewed reason) and
 ``benchmarks/printed-mutation-cases-<date>.md``.
 
-    python tools/printed_mutation_report.py [--part cases|forms] [--out-dir benchmarks]
+    python tools/printed_mutation_report.py [--part cases|forms] [--out-dir benchmarks] [--resume]
+
+``--resume``: only the undecided survivors of the stored run (readers left by the budget) run again, against
+the readers they have not met yet (a claim that kept its verdict against a mutant keeps it: the evaluation
+is deterministic), the fewest readers left first; the stored file is rewritten after every mutant, so a
+stopped resumption keeps what it decided.
 """
 
 from __future__ import annotations
@@ -65,18 +70,40 @@ def markdown(results, head):
     return "\n".join(lines) + "\n"
 
 
+def _resume(path, head, t0):
+    """Run the undecided survivors of the stored run ``path`` again (``--resume``), storing after each one."""
+    results = list(store.load(path))
+    minutes = store.header(path)["minutes"]
+    todo = sorted((i for i, r in enumerate(results) if r.status == "survived" and r.left),
+                  key=lambda i: len(results[i].left))
+    costs = {}
+    for n, i in enumerate(todo, 1):
+        r = results[i]
+        results[i] = pm.run([r.mutant], done={r.mutant.key: r.ran}, costs=costs)[0]
+        head["minutes"] = minutes + (time.monotonic() - t0) / 60
+        store.write(path, results, **head)
+        new = results[i]
+        print(f"[{n}/{len(todo)}] {r.mutant.key}: {new.status} {new.by} {new.how} (left {len(new.left)})", flush=True)
+    return tuple(results)
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--part", choices=("cases", "forms"), default="cases")
     p.add_argument("--out-dir", type=Path, default=ROOT / "benchmarks")
+    p.add_argument("--resume", action="store_true", help="run the stored run's undecided survivors again")
     a = p.parse_args(argv)
     t0, cpu0 = time.monotonic(), pm.cpu_seconds()
     load = " ".join(f"{v:.1f}" for v in os.getloadavg())
-    results = pm.all_results(a.part)
     today = dt.date.today().isoformat()
-    head = {"part": a.part, "date": today, "commit": _commit(), "minutes": (time.monotonic() - t0) / 60,
-            "budget": pm.CASE_BUDGET}
-    store.write(a.out_dir / f"printed-mutation-{a.part}.json", results, **head)
+    head = {"part": a.part, "date": today, "commit": _commit(), "minutes": 0.0, "budget": pm.CASE_BUDGET}
+    path = a.out_dir / f"printed-mutation-{a.part}.json"
+    if a.resume:
+        results = _resume(path, head, t0)
+    else:
+        results = pm.all_results(a.part)
+        head["minutes"] = (time.monotonic() - t0) / 60
+        store.write(path, results, **head)
     head = {**head, "cpu_minutes": (pm.cpu_seconds() - cpu0) / 60, "load": load}
     (a.out_dir / f"printed-mutation-{a.part}-{today}.md").write_text(markdown(results, head), encoding="utf-8")
     s = pm.summary(results)[a.part]

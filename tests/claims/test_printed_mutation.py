@@ -256,7 +256,7 @@ def test_a_stored_run_reads_back_as_it_was_written(tmp_path):
         store.load(path)
 
 
-def _budget_run(monkeypatch):
+def _budget_run(monkeypatch, done=None):
     """run() on one case-data mutant whose readers are five claims that wait 0.25 s each (wall time, no CPU)
     and then five that each use 0.4 s of CPU; with a budget of 1 s the ones that wait all run (waiting for a
     core or for I/O costs no CPU), and the CPU users run until the budget is spent: three of them."""
@@ -277,7 +277,7 @@ def _budget_run(monkeypatch):
     monkeypatch.setattr(pm, "_claims_for", lambda mutant, changed: list(claims_))
     monkeypatch.setattr(evaluation, "result", lambda claim_id: SimpleNamespace(verdict="[Re]"))
     mutant = next(m for m in pm.mutants() if m.target == "TRACKING_GAINS")
-    return pm.run([mutant], budget=1.0)[0]
+    return pm.run([mutant], budget=1.0, done=done and {mutant.key: done})[0]
 
 
 def test_the_case_budget_counts_cpu_time_not_wall_time(monkeypatch):
@@ -285,6 +285,15 @@ def test_the_case_budget_counts_cpu_time_not_wall_time(monkeypatch):
     assert r.status == "survived"
     assert r.ran == tuple(f"wait-{i}" for i in range(5)) + ("spin-0", "spin-1", "spin-2")
     assert r.left == ("spin-3", "spin-4") and 1.2 <= r.seconds < 2.0
+
+
+def test_a_resumed_mutant_skips_the_claims_it_has_met(monkeypatch):
+    # done: the claims that already kept their verdict (a stored run's ran) are listed, not run again, and the
+    # whole budget goes to the rest; had they run again, the waits alone would not change this, so the
+    # skipped ones are the CPU users
+    r = _budget_run(monkeypatch, done=("spin-0", "spin-1", "spin-2"))
+    assert r.ran == ("spin-0", "spin-1", "spin-2") + tuple(f"wait-{i}" for i in range(5)) + ("spin-3", "spin-4")
+    assert r.left == () and r.seconds < 1.0
 
 
 def test_a_wall_clock_budget_would_stop_at_the_waiting_claims(monkeypatch):

@@ -574,28 +574,23 @@ def _claims_for(mutant, changed):
 
 
 #: CPU seconds of claim evaluation after which a case-data mutant stops (the claims not run are listed as such):
-#: its readers include the Monte Carlo studies and the MuJoCo runs, minutes each without the disk cache.
-#: CPU time, not wall-clock time: on a loaded machine a wall-clock budget gives a mutant a fraction of the
-#: work (2-8 s of CPU for 20 s of wall at a load of 8-15 on 2 cores), and what a run decides would depend on
-#: the load.
+#: its readers include the Monte Carlo studies and the MuJoCo runs, minutes each without the disk cache.  CPU
+#: time, not wall time: at a load of 8-15 on 2 cores, 20 s of wall time gave a mutant 2-8 s of CPU.
 CASE_BUDGET = 20.0
 
 
 def cpu_seconds():
-    """CPU seconds (user + system) used so far by this process and its finished children: what a budget counts.
-
-    Unlike ``time.perf_counter`` it does not grow while the process waits for a core, so a budget of CPU
-    seconds buys the same claim evaluation at any load (threads of this process count too).
-    """
+    """CPU seconds (user + system, all threads) of this process and its finished children: what a budget counts;
+    unlike ``time.perf_counter`` it does not grow while the process waits for a core."""
     try:
         import resource
     except ImportError:          # pragma: no cover - not POSIX: this process only
         return time.process_time()
-    own, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
-    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+    use = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return sum(u.ru_utime + u.ru_stime for u in use)
 
 
-def run(selection=None, *, budget=CASE_BUDGET):
+def run(selection=None, *, budget=CASE_BUDGET, done=None, costs=None):
     """Run the claims that read each mutant against it.
 
     Parameters
@@ -607,17 +602,21 @@ def run(selection=None, *, budget=CASE_BUDGET):
         further claim starts, nor one whose CPU time on an earlier mutant exceeds what is left of it
         (:data:`CASE_BUDGET`; ``None``: no limit).  The result lists the claims that ran and the
         readers left (``MutantResult.left``).  The printed forms are always run to the end.
+    done : dict, optional
+        ``Mutant.key`` -> ids of claims that already ran against it and kept their verdict (the ``ran``
+        of a stored run): not run again, and listed first in ``ran`` (to resume undecided mutants).
+    costs : dict, optional
+        Claim id -> CPU seconds on an earlier mutant (cheapest first), updated in place: shared by calls.
 
     Returns
     -------
     tuple of MutantResult
-        The claims of one mutant run cheapest first (by the CPU time each took on earlier mutants),
-        and stop at the first that kills it; ``seconds`` is the mutant's CPU time.
+        Claims run cheapest first (CPU time on earlier mutants), up to the first that kills; ``seconds``: CPU.
     """
     from .evaluation import result as transcribed
 
     baseline = {}       # the verdicts on the paper as transcribed, of the claims run (disk-cached)
-    cost = {}
+    cost = {} if costs is None else costs
     originals = {}      # the value of each printed form as transcribed
     out = []
     for mutant in (mutants() if selection is None else selection):
@@ -626,10 +625,11 @@ def run(selection=None, *, budget=CASE_BUDGET):
             out.append(MutantResult(mutant, "equivalent", how="the mutated printed value equals the original "
                                                                "(SymPy, modulo the Pythagorean identity)"))
             continue
-        todo = sorted(_claims_for(mutant, changed), key=lambda c: cost.get(c.id, 0.0))
+        before = tuple((done or {}).get(mutant.key, ()))
+        todo = sorted((c for c in _claims_for(mutant, changed) if c.id not in before), key=lambda c: cost.get(c.id, 0))
         for claim in todo:
             baseline.setdefault(claim.id, transcribed(claim.id).verdict)
-        ran, result = [], None
+        ran, result = list(before), None
         with applied(mutant):
             t0 = cpu_seconds()                   # claim evaluation only, not putting the mutant in place
             for claim in todo:
