@@ -223,8 +223,9 @@ mutation: $(STAMP)
 	$(PY) tools/mutation_report.py --command "mutmut run $(MUTATION_ARGS) $(MUTANTS)" --load-start "$$load" \
 	  --minutes $$(( ($$($(PY) -c 'import time; print(int(time.time()))') - start) / 60 )); exit $$rc
 
+CASES_ARGS ?=
 mutation-cases: $(STAMP)
-	$(PY) tools/printed_mutation_report.py --part cases
+	$(PY) tools/printed_mutation_report.py --part cases $(CASES_ARGS)
 
 # ---------------------------------------------------------------- clean
 

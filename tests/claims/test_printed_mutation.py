@@ -31,107 +31,99 @@ CASES_RECORD = Path(__file__).resolve().parents[2] / "benchmarks" / "printed-mut
 REVIEWED: dict[str, str] = {}
 
 #: Surviving case-data mutants of the stored run (by ``Mutant.key``), each with the reason it survives.
-#: Of the stored run of 2026-12-18 (20 s wall budget at load 8-15): every survivor is *undecided* (readers
-#: left); a run with a larger budget is what decides them (not done yet).
+#: The run of 2026-12-18 had a 20 s wall-clock budget at load 8-15: every survivor was undecided.  Its
+#: undecided survivors were resumed with a 20 s CPU budget (``make mutation-cases CASES_ARGS=--resume``,
+#: fewest readers left first) until the deadline: 'decided' ones met every reader, with the reason no
+#: evidence of the paper can tell them apart (reviewed by field); the rest are still undecided.
 REVIEWED_CASES: dict[str, str] = {
     'LENGTHS number: 1.5 -> 1.65':
-        'undecided: 69 readers left by the 20 s budget (fig11-tilt, swingup-1phase, fig13-swing, ...)',
+        'undecided, not resumed yet: 69 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (fig11-tilt, swingup-1phase, fig13-swing, ...)',
     'LENGTHS number: 1.5 -> 1.65 #2':
-        'undecided: 45 readers left by the 20 s budget (flat-tracking, flat-local, time-scaling, ...)',
+        'undecided, not resumed yet: 45 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (flat-tracking, flat-local, time-scaling, ...)',
     'ZERO_GRAVITY number: 10.0 -> 11.0':
-        'undecided: 37 readers left by the 20 s budget (engine-step, engine-tracking-1khz, engine-tracking-50hz, ...)',
+        'undecided, not resumed yet: 37 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (engine-step, engine-tracking-1khz, engine-tracking-50hz, ...)',
     'ZERO_GRAVITY number: 0.0 -> 0.1 #3':
-        'undecided: 37 readers left by the 20 s budget (engine-tracking-1khz, engine-tracking-50hz, fig14-arm, ...)',
+        'undecided, not resumed yet: 37 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (engine-tracking-1khz, engine-tracking-50hz, fig14-arm, ...)',
     'ZERO_GRAVITY number: 0.0 -> 0.1 #4':
-        'undecided: 37 readers left by the 20 s budget (engine-tracking-50hz, fig14-arm, figs5-9-11-arm, ...)',
+        'undecided, not resumed yet: 37 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (engine-tracking-50hz, fig14-arm, figs5-9-11-arm, ...)',
     'ZERO_GRAVITY number: 10.0 -> 11.0 #2':
-        "undecided: 37 readers left by the 20 s budget (fig14-arm, figs5-9-11-arm, tracking-start, ...); expected equivalent: the plan is kinematic (no mass enters (12)-(25)), the torque claims compare two routes with the same masses, and the paper's torque figures are not available as data",
+        'undecided, not resumed yet: 37 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (fig14-arm, figs5-9-11-arm, tracking-start, ...)',
     'ZERO_GRAVITY number: 5.0 -> 5.5':
-        "undecided: 34 readers left by the 20 s budget (mt-mujoco, mt-richer, mt-ocp-rho, ...); expected equivalent: the plan is kinematic (no mass enters (12)-(25)), the torque claims compare two routes with the same masses, and the paper's torque figures are not available as data",
+        'undecided, not resumed yet: 34 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (mt-mujoco, mt-richer, mt-ocp-rho, ...)',
     'ZERO_GRAVITY number: 1.0 -> 1.1':
-        "undecided: 37 readers left by the 20 s budget (mt-richer, mt-ocp-rho, mt-ocp-time, ...); expected equivalent: the plan is kinematic (no mass enters (12)-(25)), the torque claims compare two routes with the same masses, and the paper's torque figures are not available as data",
+        'undecided, not resumed yet: 37 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (mt-richer, mt-ocp-rho, mt-ocp-time, ...)',
     'ZERO_GRAVITY number: 0.5 -> 0.55':
-        'undecided: 36 readers left by the 20 s budget (mt-ocp-time, transfer-moving, engine-open-loop, ...)',
+        'undecided, not resumed yet: 36 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (mt-ocp-time, transfer-moving, engine-open-loop, ...)',
     'ZERO_GRAVITY number: 1.0 -> 1.1 #2':
-        'undecided: 37 readers left by the 20 s budget (transfer-moving, engine-open-loop, robust-map-inverted, ...)',
+        'undecided, not resumed yet: 37 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (transfer-moving, engine-open-loop, robust-map-inverted, ...)',
     'ZERO_GRAVITY number: 0.1 -> 0.11 #2':
-        'undecided: 11 readers left by the 20 s budget (mt-richer, flat-local, flat-tracking, ...)',
+        'undecided, not resumed yet: 11 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (mt-richer, flat-local, flat-tracking, ...)',
     'TRACKING_START number: 15.0 -> 16.5':
-        'undecided: 4 readers left by the 20 s budget (engine-step, engine-closed-loop-limit, engine-tracking-50hz, ...)',
+        "decided: all 27 readers ran and kept their verdicts; the tracking from an off-path start converges (Figs. 7-8) from 16.5 deg as from 15 deg; the paper prints no convergence time or error value. No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
     'INVERTED_FAST number: G -> 1.1 * G':
-        'undecided: 8 readers left by the 20 s budget (fig9-cp, engine-closed-loop-limit, engine-tracking-50hz, ...)',
+        'undecided: 6 readers left by the 20 s CPU budget (mt-ocp-time, engine-closed-loop-limit, engine-tracking-50hz, ...)',
     'INVERTED_FAST number: 1.0 -> 1.1':
-        'undecided: 8 readers left by the 20 s budget (fig9-cp, engine-closed-loop-limit, engine-tracking-50hz, ...)',
-    'INVERTED_FAST number: 0.0 -> 0.1 #2':
-        'undecided: 8 readers left by the 20 s budget (fig9-cp, engine-closed-loop-limit, engine-tracking-50hz, ...)',
-    'INVERTED_FAST number: 0.0 -> 0.1 #3':
-        'undecided: 8 readers left by the 20 s budget (fig9-cp, engine-closed-loop-limit, engine-tracking-50hz, ...)',
-    'INVERTED_FAST number: 0.0 -> 0.1 #4':
-        'undecided: 8 readers left by the 20 s budget (fig9-cp, engine-closed-loop-limit, engine-tracking-50hz, ...)',
-    'INVERTED_FAST number: 0.0 -> 0.1 #5':
-        'undecided: 8 readers left by the 20 s budget (fig9-cp, engine-closed-loop-limit, engine-tracking-50hz, ...)',
+        'undecided: 7 readers left by the 20 s CPU budget (fig9-cp, engine-closed-loop-limit, engine-tracking-50hz, ...)',
     'INVERTED_FAST number: 10.0 -> 11.0':
-        "undecided: 8 readers left by the 20 s budget (fig9-cp, engine-closed-loop-limit, engine-tracking-50hz, ...); expected equivalent: the plan is kinematic (no mass enters (12)-(25)), the torque claims compare two routes with the same masses, and the paper's torque figures are not available as data",
+        'undecided: 4 readers left by the 20 s CPU budget (mt-feasible, mt-mujoco, mt-ocp-rho, ...)',
     'INVERTED_FAST number: 5.0 -> 5.5':
-        "undecided: 8 readers left by the 20 s budget (fig9-cp, engine-closed-loop-limit, engine-tracking-50hz, ...); expected equivalent: the plan is kinematic (no mass enters (12)-(25)), the torque claims compare two routes with the same masses, and the paper's torque figures are not available as data",
+        'undecided: 4 readers left by the 20 s CPU budget (mt-feasible, mt-mujoco, mt-ocp-rho, ...)',
     'INVERTED_FAST number: 1.0 -> 1.1 #2':
-        "undecided: 8 readers left by the 20 s budget (fig9-cp, engine-closed-loop-limit, engine-tracking-50hz, ...); expected equivalent: the plan is kinematic (no mass enters (12)-(25)), the torque claims compare two routes with the same masses, and the paper's torque figures are not available as data",
+        'undecided: 4 readers left by the 20 s CPU budget (mt-feasible, mt-mujoco, mt-ocp-rho, ...)',
     'INVERTED_FAST number: 0.75 -> 0.825':
-        'undecided: 6 readers left by the 20 s budget (engine-tracking-50hz, engine-tracking-1khz, mt-ocp-time, ...)',
+        'undecided: 5 readers left by the 20 s CPU budget (mt-mujoco, mt-ocp-rho, mt-ocp-time, ...)',
     'INVERTED_FAST number: 1.75 -> 1.925':
-        'undecided: 6 readers left by the 20 s budget (engine-tracking-50hz, engine-tracking-1khz, mt-ocp-time, ...)',
+        'undecided: 5 readers left by the 20 s CPU budget (mt-ocp-rho, mt-ocp-time, engine-tracking-50hz, ...)',
     'INVERTED_SLOW number: G -> 1.1 * G':
-        'undecided: 2 readers left by the 20 s budget (engine-tracking-50hz, engine-tracking-1khz)',
+        "decided: all 38 readers ran and kept their verdicts; rho = xi + g0 sin(theta) stays far from 0 at the knots for any g0 near 9.81, every statement of section 5.2 about this motion is qualitative, and the paper prints no number computed from g. No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
     'INVERTED_SLOW number: 5.0 -> 5.5':
-        'undecided: 2 readers left by the 20 s budget (engine-tracking-50hz, engine-tracking-1khz)',
+        "decided: all 38 readers ran and kept their verdicts; the paper prints the duration and plots against it; what it says of the motion (a regular plan, its shape, smaller torques for the slower transfer) holds for a 10 % longer one, and no printed number is computed from it. No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
     'INVERTED_SLOW number: 0.0 -> 0.1 #2':
-        'undecided: 2 readers left by the 20 s budget (engine-tracking-50hz, engine-tracking-1khz)',
+        "decided: all 38 readers ran and kept their verdicts; the compensator values at the knots are free parameters of the method (section 5.1: any choice that keeps (27)-(29)); the mutated value is another regular choice, and what the paper says of the resulting motion is qualitative. No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
     'INVERTED_SLOW number: 0.0 -> 0.1 #3':
-        'undecided: 2 readers left by the 20 s budget (engine-tracking-50hz, engine-tracking-1khz)',
+        "decided: all 38 readers ran and kept their verdicts; the compensator values at the knots are free parameters of the method (section 5.1: any choice that keeps (27)-(29)); the mutated value is another regular choice, and what the paper says of the resulting motion is qualitative. No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
     'INVERTED_SLOW number: 0.0 -> 0.1 #4':
-        'undecided: 2 readers left by the 20 s budget (engine-tracking-50hz, engine-tracking-1khz)',
+        "decided: all 38 readers ran and kept their verdicts; the compensator values at the knots are free parameters of the method (section 5.1); the mutated value is another regular choice, and what the paper says of the resulting motion is qualitative. No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
     'INVERTED_SLOW number: 0.0 -> 0.1 #5':
-        'undecided: 2 readers left by the 20 s budget (engine-tracking-50hz, engine-tracking-1khz)',
+        "decided: all 38 readers ran and kept their verdicts; the compensator values at the knots are free parameters of the method (section 5.1); the mutated value is another regular choice, and what the paper says of the resulting motion is qualitative. No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
     'INVERTED_SLOW number: 10.0 -> 11.0':
-        "undecided: 3 readers left by the 20 s budget (engine-closed-loop-limit, engine-tracking-50hz, engine-tracking-1khz); expected equivalent: the plan is kinematic (no mass enters (12)-(25)), the torque claims compare two routes with the same masses, and the paper's torque figures are not available as data",
+        "decided: all 38 readers ran and kept their verdicts; no mass enters the plan (12)-(25), which is kinematic; the torque, engine and closed-loop claims compute both sides of each comparison with the mutated masses, and the paper prints no torque or force value (its torque figures are plots). No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
     'INVERTED_SLOW number: 5.0 -> 5.5 #2':
-        "undecided: 3 readers left by the 20 s budget (engine-closed-loop-limit, engine-tracking-50hz, engine-tracking-1khz); expected equivalent: the plan is kinematic (no mass enters (12)-(25)), the torque claims compare two routes with the same masses, and the paper's torque figures are not available as data",
+        "decided: all 38 readers ran and kept their verdicts; no mass enters the plan (12)-(25), which is kinematic; the torque, engine and closed-loop claims compute both sides of each comparison with the mutated masses, and the paper prints no torque or force value (its torque figures are plots). No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
     'INVERTED_SLOW number: 1.0 -> 1.1':
-        "undecided: 3 readers left by the 20 s budget (engine-closed-loop-limit, engine-tracking-50hz, engine-tracking-1khz); expected equivalent: the plan is kinematic (no mass enters (12)-(25)), the torque claims compare two routes with the same masses, and the paper's torque figures are not available as data",
+        "decided: all 38 readers ran and kept their verdicts; no mass enters the plan (12)-(25), which is kinematic; the torque, engine and closed-loop claims compute both sides of each comparison with the mutated masses, and the paper prints no torque or force value (its torque figures are plots). No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
     'INVERTED_SLOW number: 0.75 -> 0.825':
-        'undecided: 3 readers left by the 20 s budget (engine-closed-loop-limit, engine-tracking-50hz, engine-tracking-1khz)',
+        "decided: all 38 readers ran and kept their verdicts; the moved end point keeps every statement the paper makes about this transfer (its figures are plots; the CP height is stated constant only for Fig. 9, INVERTED_FAST). No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
     'INVERTED_SLOW number: 1.0 -> 1.1 #2':
-        'undecided: 3 readers left by the 20 s budget (engine-closed-loop-limit, engine-tracking-50hz, engine-tracking-1khz)',
+        "decided: all 38 readers ran and kept their verdicts; the moved end point keeps every statement the paper makes about this transfer (its figures are plots; the CP height is stated constant only for Fig. 9, INVERTED_FAST). No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
     'INVERTED_SLOW number: 1.75 -> 1.925':
-        'undecided: 3 readers left by the 20 s budget (engine-closed-loop-limit, engine-tracking-50hz, engine-tracking-1khz)',
+        "decided: all 38 readers ran and kept their verdicts; the moved end point keeps every statement the paper makes about this transfer (its figures are plots; the CP height is stated constant only for Fig. 9, INVERTED_FAST). No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
     'INVERTED_SLOW number: 1.0 -> 1.1 #3':
-        'undecided: 3 readers left by the 20 s budget (engine-closed-loop-limit, engine-tracking-50hz, engine-tracking-1khz)',
+        "decided: all 38 readers ran and kept their verdicts; the moved end point keeps every statement the paper makes about this transfer (its figures are plots; the CP height is stated constant only for Fig. 9, INVERTED_FAST). No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
     'SWING_UP number: G -> 1.1 * G':
-        'undecided: 8 readers left by the 20 s budget (mt-richer, engine-closed-loop-limit, engine-tracking-50hz, ...)',
-    'SWING_UP number: 1.6 -> 1.76':
-        'undecided: 8 readers left by the 20 s budget (engine-open-loop, engine-closed-loop-limit, engine-tracking-50hz, ...)',
+        'undecided: 4 readers left by the 20 s CPU budget (mt-feasible, mt-mujoco, mt-ocp-rho, ...)',
     'SWING_UP number: 0.0 -> 0.1 #2':
-        'undecided: 8 readers left by the 20 s budget (mt-richer, engine-closed-loop-limit, engine-tracking-50hz, ...)',
+        'undecided: 4 readers left by the 20 s CPU budget (mt-feasible, mt-mujoco, mt-ocp-rho, ...)',
     'SWING_UP number: 0.0 -> 0.1 #3':
-        'undecided: 8 readers left by the 20 s budget (mt-richer, engine-closed-loop-limit, engine-tracking-50hz, ...)',
+        'undecided: 4 readers left by the 20 s CPU budget (mt-feasible, mt-mujoco, mt-ocp-rho, ...)',
     'SWING_UP number: 0.0 -> 0.1 #4':
-        'undecided: 8 readers left by the 20 s budget (mt-richer, engine-closed-loop-limit, engine-tracking-50hz, ...)',
+        'undecided: 4 readers left by the 20 s CPU budget (mt-feasible, mt-mujoco, mt-ocp-rho, ...)',
     'SWING_UP number: 0.0 -> 0.1 #5':
-        'undecided: 8 readers left by the 20 s budget (engine-closed-loop-limit, engine-open-loop, engine-tracking-50hz, ...)',
+        'undecided: 4 readers left by the 20 s CPU budget (mt-feasible, mt-mujoco, mt-ocp-rho, ...)',
     'SWING_UP number: 1.0 -> 1.1 #2':
-        "undecided: 9 readers left by the 20 s budget (mt-richer, engine-closed-loop-limit, engine-open-loop, ...); expected equivalent: the plan is kinematic (no mass enters (12)-(25)), the torque claims compare two routes with the same masses, and the paper's torque figures are not available as data",
+        'undecided, not resumed yet: 9 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (mt-richer, engine-closed-loop-limit, engine-open-loop, ...)',
     'SWING_UP number: 1.0 -> 1.1 #3':
-        "undecided: 9 readers left by the 20 s budget (mt-richer, engine-closed-loop-limit, engine-open-loop, ...); expected equivalent: the plan is kinematic (no mass enters (12)-(25)), the torque claims compare two routes with the same masses, and the paper's torque figures are not available as data",
+        'undecided, not resumed yet: 9 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (mt-richer, engine-closed-loop-limit, engine-open-loop, ...)',
     'SWING_UP number: 0.5 -> 0.55':
-        "undecided: 9 readers left by the 20 s budget (mt-richer, engine-closed-loop-limit, engine-open-loop, ...); expected equivalent: the plan is kinematic (no mass enters (12)-(25)), the torque claims compare two routes with the same masses, and the paper's torque figures are not available as data",
+        'undecided, not resumed yet: 9 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (mt-richer, engine-closed-loop-limit, engine-open-loop, ...)',
     'SWING_UP number: 0.75 -> 0.825 #2':
-        'undecided: 9 readers left by the 20 s budget (mt-richer, engine-closed-loop-limit, engine-open-loop, ...)',
+        'undecided, not resumed yet: 9 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (mt-richer, engine-closed-loop-limit, engine-open-loop, ...)',
     'SWING_UP number: 1.0 -> 1.1 #5':
-        'undecided: 9 readers left by the 20 s budget (engine-closed-loop-limit, sec6-swing-two-phase, engine-open-loop, ...)',
+        'undecided, not resumed yet: 9 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (engine-closed-loop-limit, sec6-swing-two-phase, engine-open-loop, ...)',
     'SWING_UP number: 10.0 -> 11.0':
-        'undecided: 8 readers left by the 20 s budget (engine-open-loop, mt-richer, engine-tracking-50hz, ...)',
+        'undecided: 4 readers left by the 20 s CPU budget (mt-feasible, mt-mujoco, mt-ocp-rho, ...)',
     'SWING_UP number: 20.0 -> 22.0':
-        'undecided: 8 readers left by the 20 s budget (engine-open-loop, mt-richer, engine-tracking-50hz, ...)',
+        'undecided: 4 readers left by the 20 s CPU budget (mt-feasible, mt-mujoco, mt-ocp-rho, ...)',
 }
 
 
