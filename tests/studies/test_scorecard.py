@@ -20,12 +20,12 @@ def test_every_axis_has_21_levels_over_the_protocols_range():
 
 
 def test_the_runs_carry_the_axis_effect_at_its_level():
-    c = sc.case("inverted-fast")
+    c, peak = sc.case("inverted-fast"), sc.peak_torques("inverted-fast")
     lv = np.array([0.0, 0.1, 0.2])
     plants, opts = sc.run_plan("inverted-fast", "torque noise", lv, 2)
     w = opts["torque_disturbance"]
     assert len(plants) == len(w) == 6
-    assert np.allclose(w[5].sigma, 0.2 * c.peak)
+    assert np.allclose(w[5].sigma, 0.2 * peak)
     assert np.allclose(w[3].held, 0.5 * w[5].held)          # the same seed at every level: common random numbers
     assert not np.allclose(w[4].held, w[5].held)            # two seeds differ
     plants, _ = sc.run_plan("inverted-fast", "model", np.array([0.8]), 1)
@@ -34,7 +34,7 @@ def test_the_runs_carry_the_axis_effect_at_its_level():
     _, opts = sc.run_plan("inverted-fast", "torque pulses", np.array([0.5]), 1)
     table = opts["torque_disturbance"][0].pulse_table
     assert table.shape == (sc.PULSES, 4)
-    assert np.allclose(np.abs(table[:, 3]), 0.5 * c.peak[table[:, 2].astype(int)])
+    assert np.allclose(np.abs(table[:, 3]), 0.5 * peak[table[:, 2].astype(int)])
     assert np.allclose(table[:, 1] - table[:, 0], sc.PULSE_WIDTH)
 
 

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
-from math import radians
 
 import numpy as np
 
@@ -19,9 +18,10 @@ from .. import paper
 from ..engines import (TIMESTEP, convergence_order, mujoco_model, simulate_open_loop_mujoco,
                        simulate_tracking_mujoco, step_convergence)
 from ..robots import Arm3R
-from ..simulation import initial_state_on_plan, simulate_open_loop, simulate_tracking
+from ..simulation import simulate_open_loop, simulate_tracking
 from ..util.cache import disk_cached
 from ..util.checks import one_of
+from .cases import tracking_case
 
 __all__ = ["CASES", "RATES", "REFERENCE_RATE", "TIMESTEP", "case", "comparison", "rate_study", "lowest_rate",
            "dynamics_agreement", "open_loop_orders", "closed_loop_orders", "step_check", "hold_scales"]
@@ -36,30 +36,14 @@ REFERENCE_RATE = 1000.0
 RTOL = 1e-11
 
 
-@dataclass(frozen=True)
-class EngineCase:
-    """A plan, its arm, and the initial state ``(q0, dq0, xi0, eta0)`` of the runs."""
-
-    plan: object
-    arm: Arm3R
-    q0: np.ndarray
-    dq0: np.ndarray
-    xi0: float
-    eta0: float
+#: This study's case names -> the shared cases of :mod:`.cases`.
+_SHARED = {"zero": "zero-path", "tracking": "zero-off", "fast": "inverted-fast", "slow": "inverted-slow",
+           "swing": "swing-up"}
 
 
-@lru_cache(maxsize=None)
 def case(name):
-    """The :class:`EngineCase` ``name`` (one of :data:`CASES`)."""
-    one_of("case", name, tuple(CASES))
-    source = {"zero": paper.ZERO_GRAVITY, "tracking": paper.ZERO_GRAVITY, "fast": paper.INVERTED_FAST,
-              "slow": paper.INVERTED_SLOW, "swing": paper.SWING_UP}[name]
-    plan, arm = paper.case_plan(source), paper.case_arm(source)
-    q0, dq0, xi0, eta0 = initial_state_on_plan(arm, plan)
-    if name == "tracking":
-        x, y, th = paper.TRACKING_START
-        q0, dq0, eta0 = arm.inverse_kinematics(x, y, radians(th)), np.zeros(3), 0.0
-    return EngineCase(plan, arm, np.asarray(q0, dtype=float), np.asarray(dq0, dtype=float), float(xi0), float(eta0))
+    """The :class:`.cases.TrackingCase` of ``name`` (one of :data:`CASES`)."""
+    return tracking_case(_SHARED[one_of("case", name, tuple(CASES))])
 
 
 @dataclass(frozen=True)

@@ -15,10 +15,8 @@ from functools import lru_cache
 import numpy as np
 
 from ..robots import Arm3R
-from ..simulation import initial_state_on_plan
 from ..util.checks import one_of
-from . import gravity as gc
-from . import zero_gravity as zg
+from .cases import tracking_case
 
 __all__ = ["CASES", "PARAMETERS", "NOISE_LEVELS", "DQ_RATIO", "SENSOR_RATE", "NOISE_RTOL", "Setup", "setup",
            "perturbed_arm", "mismatch_factors"]
@@ -58,15 +56,9 @@ class Setup:
 def setup(name):
     """The case ``"zero-gravity"`` (chapter 5's tracking test) or ``"inverted-slow"`` (cached)."""
     one_of("case", name, CASES)
-    if name == "zero-gravity":
-        plan, arm = zg.case()
-        q0, dq0, xi0, eta0 = zg.tracking_start(arm), np.zeros(3), -0.1, 0.0
-    else:
-        plan, arm = gc.case("slow")
-        q0, dq0, xi0, eta0 = initial_state_on_plan(arm, plan)
-    t = np.linspace(0.0, plan.T, _POINTS[name])
-    return Setup(name, plan, arm, np.asarray(q0, float), np.asarray(dq0, float), float(xi0), float(eta0), t,
-                 _LATE[name])
+    c = tracking_case({"zero-gravity": "zero-off", "inverted-slow": "inverted-slow"}[name])
+    t = np.linspace(0.0, c.plan.T, _POINTS[name])
+    return Setup(name, c.plan, c.arm, c.q0, c.dq0, c.xi0, c.eta0, t, _LATE[name])
 
 
 def perturbed_arm(arm, factors):

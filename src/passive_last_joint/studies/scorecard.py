@@ -28,15 +28,14 @@ from functools import lru_cache
 
 import numpy as np
 
-from .. import paper
-from ..simulation import SensorNoise, TorqueDisturbance, initial_state_on_plan, simulate_tracking_batch
+from ..simulation import SensorNoise, TorqueDisturbance, simulate_tracking_batch
 from ..util.cache import disk_cached
 from ..util.checks import one_of
-from . import zero_gravity as zg
+from .cases import tracking_case
 from .monte_carlo import wilson
 from .perturbation import perturbed_arm
 
-__all__ = ["CASES", "AXES", "LEVELS", "SEEDS", "SUCCESS", "STRICT", "RTOL", "MAX_NFEV", "MUJOCO_RATE", "Case",
+__all__ = ["CASES", "AXES", "LEVELS", "SEEDS", "SUCCESS", "STRICT", "RTOL", "MAX_NFEV", "MUJOCO_RATE", "peak_torques",
            "Scorecard", "case", "levels", "scorecard", "limits_table", "mujoco_check", "MujocoCheck", "disagreement_rates"]
 
 #: The cases: name -> what it is.
@@ -59,34 +58,18 @@ SENSOR_RATE, TORQUE_RATE, PULSES, PULSE_WIDTH = 100.0, 100.0, 2, 0.05
 POINTS, SEED, MUJOCO_RATE = 51, 20241224, 1000.0
 
 
-@dataclass(frozen=True)
-class Case:
-    """A case of the scorecard: plan, model, start, and the peak of its nominal torques (per joint, N m)."""
-
-    name: str
-    plan: object
-    arm: object
-    q0: np.ndarray
-    dq0: np.ndarray
-    xi0: float
-    eta0: float
-    peak: np.ndarray
+def case(name):
+    """The :class:`.cases.TrackingCase` ``name`` (one of :data:`CASES`)."""
+    return tracking_case(one_of("case", name, tuple(CASES)))
 
 
 @lru_cache(maxsize=None)
-def case(name):
-    """The :class:`Case` ``name`` (one of :data:`CASES`)."""
-    one_of("case", name, tuple(CASES))
-    data = {"zero-path": paper.ZERO_GRAVITY, "zero-off": paper.ZERO_GRAVITY, "inverted-fast": paper.INVERTED_FAST,
-            "inverted-slow": paper.INVERTED_SLOW, "swing-up": paper.SWING_UP}[name]
-    plan, arm = paper.case_plan(data), paper.case_arm(data)
-    if name == "zero-off":
-        q0, dq0, xi0, eta0 = zg.tracking_start(arm), np.zeros(3), -0.1, 0.0
-    else:
-        q0, dq0, xi0, eta0 = initial_state_on_plan(arm, plan)
-    t = np.linspace(0.0, plan.T, 2001)
-    peak = np.abs(arm.nominal_torques(plan, t)).max(axis=0)
-    return Case(name, plan, arm, np.asarray(q0, float), np.asarray(dq0, float), float(xi0), float(eta0), peak)
+def peak_torques(name):
+    """The peak of case ``name``'s nominal torques per active joint (N m): the scale of the torque
+    noise and of the pulses."""
+    c = case(name)
+    t = np.linspace(0.0, c.plan.T, 2001)
+    return np.abs(c.arm.nominal_torques(c.plan, t)).max(axis=0)
 
 
 def levels(axis):
@@ -117,7 +100,7 @@ def run_plan(name, axis, lv, seeds):
         opts["measurement_noise"] = [SensorNoise(0.0, v, SENSOR_RATE, T, [*base, s])
                                      for v, s in zip(level, seed)]
     elif axis == "torque noise":
-        opts["torque_disturbance"] = [TorqueDisturbance(T, sigma=v * c.peak, rate=TORQUE_RATE, seed=[*base, s])
+        opts["torque_disturbance"] = [TorqueDisturbance(T, sigma=v * peak_torques(name), rate=TORQUE_RATE, seed=[*base, s])
                                       for v, s in zip(level, seed)]
     elif axis == "torque response":
         opts["torque_response"] = level
@@ -125,7 +108,7 @@ def run_plan(name, axis, lv, seeds):
         opts["delay"] = level
     else:
         opts["torque_disturbance"] = [TorqueDisturbance(T, rate=1.0 / T, pulses=PULSES, pulse_width=PULSE_WIDTH,
-                                                        pulse_magnitude=v * c.peak, seed=[*base, s])
+                                                        pulse_magnitude=v * peak_torques(name), seed=[*base, s])
                                       for v, s in zip(level, seed)]
     return plants, opts
 
