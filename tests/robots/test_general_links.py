@@ -3,7 +3,7 @@
 Second computations: the rods' own model and the Arm3R (derived with ``LagrangesMethod``) for rod parameters
 given explicitly; the parallel-axis theorem for K of a rod with a payload; the same link described with its
 centre on its axis and the passive angle shifted, for an off-axis centre; the passive joint's torque along a
-plan (zero only when theta is the line to the centre of mass).  MuJoCo's dynamics: tests/engines/test_general_links.py.
+plan (zero only when theta is the line to the centre of mass).  MuJoCo's dynamics: tests/engines/test_general_links_on_mujoco.py.
 """
 
 import math
