@@ -8,7 +8,9 @@
   the runs spread over the cores by ``numba.prange``.  Each run is integrated exactly as
   ``simulate_tracking(method="RK45")`` integrates it (same tableau, error norm, step control,
   initial step, events, knots), so ``rtol`` and ``atol`` mean the same; only the order of
-  floating-point sums differs;
+  floating-point sums differs.  With ``control_rate`` the same kernel runs the sampled clock of
+  ``simulate_tracking(control_rate=...)`` (:mod:`.sampled`: the controller at each ``k / rate``, its
+  torques held over the period; the steps end at the samples);
 - ``"numpy"``: the reference, :mod:`.batch_numpy`, the same pair over numpy arrays of all runs
   with one step for the runs still active (the largest error of them controls it).
 
@@ -30,11 +32,13 @@ from ..robots import Arm3R, PassiveLastJointArm
 from ..tracking.law import tracking_gains
 from ..util.checks import one_of
 from . import defaults as D
-from .checks import SPLINE_NOISE_ONLY, check_inputs, check_plant, check_settings, check_start_state, output_times
+from .checks import (SPLINE_NOISE_ONLY, check_control_rate, check_inputs, check_plant, check_settings, check_start_state,
+                     output_times)
 from .continuous import run_continuous
 from .effects import check_effects
 from .reference import plan_arrays
 from .result import STATUSES, SimulationResult, stop_message
+from .sampled import sample_times
 from .truth import outputs_per_run, planned_outputs
 
 __all__ = ["BatchResult", "STATUSES", "simulate_tracking_batch", "run_kernel", "batch_memory", "compiled_kernel"]
@@ -124,7 +128,8 @@ def _noise_arrays(noise, n, T):
 def simulate_tracking_batch(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=D.POLES, plants,
                             t_eval=None, rtol=D.BATCH_RTOL, atol=D.BATCH_ATOL, torque_limit=None, rho_min=D.RHO_MIN,
                             blowup=D.BLOWUP, max_nfev=D.MAX_NFEV, measurement_noise=None, engine=None,
-                            joint_poles=D.JOINT_POLES, delay=0.0, torque_response=1.0, torque_disturbance=None):
+                            joint_poles=D.JOINT_POLES, delay=0.0, torque_response=1.0, torque_disturbance=None,
+                            control_rate=None):
     """N closed loops of :func:`simulate_tracking` at once: the controller built on ``arm``, the plants ``plants``.
 
     Parameters
@@ -162,6 +167,10 @@ def simulate_tracking_batch(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=D.P
         Per run, as for :func:`simulate_tracking` (:mod:`simulation.effects`; the numba engine only).
     torque_disturbance : sequence of N TorqueDisturbance (or None entries), optional
         Per run, added to the applied torques (one hold rate and horizon for all).
+    control_rate : float, optional
+        The sampled clock of ``simulate_tracking(control_rate=...)`` (Hz, the numba engine only): the
+        controller at each ``k / control_rate`` from the (delayed, noisy) reading, its torques held over
+        the period; a delay must be a whole number of periods.  Default: the continuous clock.
 
     Returns
     -------
@@ -186,6 +195,9 @@ def simulate_tracking_batch(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=D.P
         raise ValueError(f"engine={engine!r} runs the generated loop of an Arm3R, got {type(arm).__name__}: "
                          "use engine='scipy'")
     rtol, atol, rho_min, blowup, max_nfev = check_settings(rtol, atol, rho_min, blowup, max_nfev)
+    rate = None if control_rate is None else check_control_rate(control_rate, plan.T)
+    if rate is not None and engine != "numba":
+        raise ValueError(f"control_rate: engine={engine!r} runs the continuous loop only; use engine='numba'")
     arm.check_plan(plan)
     plants = _check_plants(arm, plants)
     n, nj = len(plants), arm.n_joints
@@ -217,7 +229,7 @@ def simulate_tracking_batch(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=D.P
     signs = np.array([check_start_state(arm, plan, q0[k], dq0[k], xi0[k], rho_min, run=k if n > 1 else None)[2]
                       for k in range(n)])
     gains = tracking_gains(poles)
-    effects = _effect_arrays(delay, torque_response, torque_disturbance, n, plan.T, nj - 1, engine)
+    effects = _effect_arrays(delay, torque_response, torque_disturbance, n, plan.T, nj - 1, engine, rate)
     if engine == "scipy":
         runs = [run_continuous(arm, plan, check_inputs(
             arm, plan, q0[k], dq0[k], xi0=xi0[k], eta0=eta0[k], poles=poles, plant=plants[k], engine="scipy",
@@ -228,30 +240,32 @@ def simulate_tracking_batch(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=D.P
         return _stack_runs(t_out, runs, gains)
     z0 = np.ascontiguousarray(np.concatenate([q0, dq0, xi0[:, None], eta0[:, None]], axis=1))
     return _run_compiled(arm, plan, plants, z0, t_out, limits, noise_c, noise_h, gains, rtol, atol, rho_min, blowup,
-                         max_nfev, signs, engine, effects)
+                         max_nfev, signs, engine, effects, rate)
 
 
 def run_kernel(arm, plan, c):
-    """One run of ``simulate_tracking(engine="numba")`` on the compiled kernel, from the checked inputs ``c``."""
+    """One run of ``simulate_tracking(engine="numba")`` on the compiled kernel, from the checked inputs ``c``;
+    with ``c.rate`` the sampled clock, reported at its sampling instants (as :func:`.sampled.run_sampled`)."""
     noise_c, noise_h = _noise_arrays(None if c.noise is None else [c.noise], 1, plan.T)
     limits = np.full((1, 2), np.inf) if c.limit is None else np.asarray(c.limit, dtype=float)[None, :]
     z0 = np.concatenate([c.q0, c.dq0, [c.xi0, c.eta0]])[None, :]
     fx = c.effects
-    effects = _effect_arrays(fx.delay, fx.response, [fx.disturbance], 1, plan.T, 2, "numba")
-    return _run_compiled(arm, plan, [c.plant], z0, c.t_out, limits, noise_c, noise_h, c.gains, c.rtol, c.atol,
-                         c.rho_min, c.blowup, c.max_nfev, np.array([c.sign0]), "numba", effects).run(0)
+    effects = _effect_arrays(fx.delay, fx.response, [fx.disturbance], 1, plan.T, 2, "numba", c.rate)
+    t_out = c.t_out if c.rate is None else sample_times(plan.T, c.rate)
+    return _run_compiled(arm, plan, [c.plant], z0, t_out, limits, noise_c, noise_h, c.gains, c.rtol, c.atol,
+                         c.rho_min, c.blowup, c.max_nfev, np.array([c.sign0]), "numba", effects, c.rate).run(0)
 
 
-def _effect_arrays(delay, torque_response, torque_disturbance, n, T, n_active, engine):
+def _effect_arrays(delay, torque_response, torque_disturbance, n, T, n_active, engine, rate=None):
     """The kernel's per-run effects ``(effects (n, 6), held (n, m, n_active), pulses (n, P, 4))``, checked
-    (:func:`effects.check_effects` per run); ``None`` when no run has any."""
+    (:func:`effects.check_effects` per run, at the control ``rate`` of a sampled clock); ``None`` when no run has any."""
     delays = _per_run("delay", delay, n, 1)[:, 0]
     ks = _per_run("torque_response", torque_response, n, 1)[:, 0]
     if torque_disturbance is None:
         torque_disturbance = [None] * n
     elif not hasattr(torque_disturbance, "__len__") or len(torque_disturbance) != n:
         raise ValueError(f"torque_disturbance must be a sequence of {n} TorqueDisturbance (one per plant)")
-    checked = [check_effects(d, k, w, T, n_active) for d, k, w in zip(delays, ks, torque_disturbance)]
+    checked = [check_effects(d, k, w, T, n_active, rate) for d, k, w in zip(delays, ks, torque_disturbance)]
     if all(e.none for e in checked):
         return None
     if engine != "numba":
@@ -293,9 +307,9 @@ def _stack_runs(t_out, runs, gains):
 
 
 def _run_compiled(arm, plan, plants, z0, t_out, limits, noise_c, noise_h, gains, rtol, atol, rho_min, blowup,
-                  max_nfev, signs, engine, effects=None):
+                  max_nfev, signs, engine, effects=None, rate=None):
     """The generated loop of an :class:`robots.Arm3R` on N plants, compiled (``"numba"``) or over numpy arrays;
-    ``effects``: :func:`_effect_arrays` (numba only)."""
+    ``effects``: :func:`_effect_arrays`, ``rate``: the sampled clock's control rate (numba only)."""
     n = len(plants)
     if effects is None:
         effects = (np.ascontiguousarray(np.tile([1.0, 0.0, 0.0, 0.0, 0.0, 0.0], (n, 1))), np.zeros((n, 1, 2)),
@@ -314,7 +328,8 @@ def _run_compiled(arm, plan, plants, z0, t_out, limits, noise_c, noise_h, gains,
     if engine == "numba":
         kernel = compiled_kernel()
         with _KERNEL_LOCK:
-            kernel.run_batch(*args[:12], *effects, *args[12:], zs, taus, rhos, code, stop, nfev)
+            kernel.run_batch(*args[:12], *effects, *args[12:], 0.0 if rate is None else float(rate), zs, taus, rhos,
+                             code, stop, nfev)
     else:
         from .batch_numpy import run_batch
 
@@ -338,7 +353,7 @@ def _run_compiled(arm, plan, plants, z0, t_out, limits, noise_c, noise_h, gains,
     result = SimulationResult(t=t_out, status=status, q=q, dq=zs[:, :, 3:6], xi=zs[:, :, 6], eta=zs[:, :, 7],
                               rho=rhos, tau=taus, min_abs_rho=np.abs(rhos).min(axis=1), stop_time=stop,
                               message=np.array([stop_message(s_, ts) for s_, ts in zip(status, stop)]), nfev=nfev,
-                              extra={"gains": gains}, **out)
+                              extra={"gains": gains} if rate is None else {"gains": gains, "control_rate": rate}, **out)
     for name in ("q", "dq", "xi", "eta", "rho", "tau", "cp", "cp_error", "pose_error"):
         if not np.all(np.isfinite(getattr(result, name))):       # never NaN: a failure of ours, say so
             raise RuntimeError(f"simulate_tracking_batch produced a non-finite {name}")

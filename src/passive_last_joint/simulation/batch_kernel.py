@@ -113,7 +113,7 @@ def set_interval(t, fx, dp):
 
 
 @kernel
-def rhs(t, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f, tau):
+def rhs(t, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f, tau, u):
     """The closed loop's state derivative into ``f``, the commanded (clipped) torques into ``tau``; returns rho.
 
     ``nh = (T_noise, hold)``: with ``hold > 0`` the controller reads the joint state plus the
@@ -123,7 +123,16 @@ def rhs(t, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn
     ``delay > 0`` the controller reads the state ``delay`` back on the dense output ``hist``
     (rows ``t_old, h, y_old (8), Q (8 x 4)``; ``zr`` before the first step); the plant gets
     ``k`` times the clipped torques plus the held disturbance ``dv`` and the pulses ``dp``.
+    On the sampled clock (``u[0] > 0``) the plant moves under the torques ``u[1], u[2]`` held since the last
+    sample and the compensator under its held ``sigma1 = u[3]`` (:func:`control`).
     """
+    if u[0] > 0:                 # the sampled clock: the plant under the held torques, the controller idle
+        dd = forward_dynamics(z[0], z[1], z[2], z[3], z[4], z[5], u[1], u[2], p[0], p[1], p[2], p[3], p[4], p[5], p[6])
+        f[0], f[1], f[2] = z[3], z[4], z[5]
+        f[3], f[4], f[5] = dd[0], dd[1], dd[2]
+        f[6], f[7] = z[7], u[3]
+        tau[0], tau[1] = u[4], u[5]
+        return z[6] + c[11] * math.sin(z[0] + z[1] + z[2])     # rho of the true state
     desired(t, D, starts, durations, T, yd)
     m0, m1, m2, m3, m4, m5 = z[0], z[1], z[2], z[3], z[4], z[5]
     delayed = fx[1] > 0
@@ -240,9 +249,9 @@ def event_root(e, t_old, t_new, h, y_old, Q, sign0, rho_min, g0, blowup, y, g):
 
 
 @kernel
-def store(j, tt, y, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f, tau, zs, taus, rhos):
+def store(j, tt, y, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f, tau, u, zs, taus, rhos):
     """Output row ``j``: the state, the applied torques and rho at ``tt``."""
-    rho = rhs(tt, y, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f, tau)
+    rho = rhs(tt, y, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f, tau, u)
     for i in range(8):
         zs[j, i] = y[i]
     taus[j, 0], taus[j, 1] = tau[0], tau[1]
@@ -258,16 +267,112 @@ def finite_vector(v):
 
 
 @kernel
-def freeze(j, t, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f, tau, zs, taus, rhos):
+def freeze(j, t, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f, tau, u, zs, taus, rhos):
     """Every output row from ``j`` on holds the state ``z`` at the stop ``t``."""
     for jj in range(j, zs.shape[0]):
-        store(jj, t, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f, tau, zs, taus, rhos)
+        store(jj, t, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f, tau, u, zs, taus, rhos)
+
+
+@kernel
+def disturbance_mean(t0, t1, fx, dv, dp, w):
+    """The disturbance's exact mean over ``[t0, t1]`` into ``w`` (:meth:`simulation.TorqueDisturbance.mean`):
+    the held values (``dv``, hold ``fx[2]``) weighted by their overlap, then the pulses ``dp``."""
+    hold = fx[2]
+    last = dv.shape[0] - 1
+    w[0], w[1] = 0.0, 0.0
+    for k in range(max(0, int(t0 / hold) - 1), int(t1 / hold) + 2):
+        lo, hi = max(t0, k * hold), min(t1, (k + 1) * hold)
+        if hi > lo:
+            w[0] += (hi - lo) * dv[min(k, last), 0]
+            w[1] += (hi - lo) * dv[min(k, last), 1]
+    for q in range(int(fx[3])):
+        overlap = min(t1, dp[q, 1]) - max(t0, dp[q, 0])
+        if overlap > 0:
+            w[int(dp[q, 2])] += overlap * dp[q, 3]
+    w[0] /= t1 - t0
+    w[1] /= t1 - t0
+
+
+@kernel
+def next_sample(k, rate, T):
+    """Sampling instant ``k`` of the sampled clock: ``k / rate`` below ``T``, else ``T``
+    (:func:`simulation.sampled.sample_times`)."""
+    tk = k / rate
+    return tk if tk < T * (1 - 1e-12) else T
+
+
+@kernel
+def control(k, t, t_next, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, rate, sign0, rho_min, g0,
+            blowup, readings, yd, w, u):
+    """The digital controller at sample ``k`` (time ``t``, the next sample ``t_next``), in the order of
+    :func:`simulation.sampled.run_sampled`: the plant's state ``z`` plus the noise at ``t`` is the reading; a
+    delayed controller takes the reading of ``lag`` samples ago (the ring ``readings``, ``lag + 1`` rows); the
+    generated controller of that reading and the compensator's ``(xi, eta)`` gives ``sigma1`` and the torques;
+    the stops at the sample (diverged, singular, elbow); then the torques clipped, times ``k``, plus the
+    disturbance's mean over the period, held in ``u`` with ``sigma1`` and the period's start ``(xi, eta, h)``.
+
+    Returns -1 to go on, else the status of a stop at ``t``: 1 singular, 2 elbow singular, 3 diverged.
+    """
+    desired(t, D, starts, durations, T, yd)
+    size = readings.shape[0]
+    noisy = nh[1] > 0
+    s = 0.0
+    i = 0
+    if noisy:
+        s = min(max(t, 0.0), nh[0]) / nh[1]
+        i = min(int(s), nc.shape[1] - 1)
+        s -= i
+    row = k % size
+    for r in range(6):
+        v = z[r]
+        if noisy:
+            v += nc[0, i, r] + s * (nc[1, i, r] + s * (nc[2, i, r] + s * nc[3, i, r]))
+        readings[row, r] = v
+    m = readings[max(0, k - (size - 1)) % size]
+    out = closed_loop(m[0], m[1], m[2], m[3], m[4], m[5], z[6], z[7],
+                      yd[0], yd[1], yd[2], yd[3], yd[4], yd[5], yd[6], yd[7], yd[8], yd[9],
+                      c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10], c[11],
+                      p[0], p[1], p[2], p[3], p[4], p[5], p[6])
+    sigma1 = out[7]
+    t1 = min(max(out[8], -limit[0]), limit[0])
+    t2 = min(max(out[9], -limit[1]), limit[1])
+    u[4], u[5] = t1, t2
+    ok = math.isfinite(sigma1) and math.isfinite(out[8]) and math.isfinite(out[9])
+    for r in range(8):
+        ok = ok and abs(z[r]) <= blowup
+    if not ok:
+        return 3
+    if not sign0 * (z[6] + g0 * math.sin(z[0] + z[1] + z[2])) >= rho_min:
+        return 1
+    if abs(math.sin(z[1])) < ELBOW:
+        return 2
+    if not t_next > t:           # the last sample: nothing to hold
+        return 0
+    period = 1.0 / rate
+    h = t_next - t
+    if abs(h - period) <= 1e-9 * period:
+        h = period
+    a1, a2 = t1, t2
+    if fx[0] != 1.0:
+        a1, a2 = fx[0] * t1, fx[0] * t2
+    if fx[2] > 0:                # the disturbance's mean over the period: its true impulse
+        disturbance_mean(t, t + h, fx, dv, dp, w)
+        a1 += w[0]
+        a2 += w[1]
+    u[1], u[2], u[3] = a1, a2, sigma1
+    u[6], u[7], u[8] = z[6], z[7], h
+    return -1
 
 
 @kernel
 def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, rtol, atol, rho_min, g0, blowup,
-            max_nfev, sign0, zs, taus, rhos):
-    """One closed loop from ``z0``; fills the output rows; returns ``(status, stop time, evaluations)``."""
+            max_nfev, sign0, rate, zs, taus, rhos):
+    """One closed loop from ``z0``; fills the output rows; returns ``(status, stop time, evaluations)``.
+
+    ``rate > 0``: the sampled clock (:func:`control` at each ``k / rate``, the torques held between, one
+    phase over ``[0, T]``, the stops checked at the samples, a divergence inside a period reported at its end,
+    ``max_nfev`` per period); ``rate = 0``: the continuous clock.
+    """
     n = z0.shape[0]
     nt = t_out.shape[0]
     z = z0.copy()
@@ -284,21 +389,37 @@ def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, nc, nh, fx, 
     g_new = np.empty(3)
     g = np.empty(3)
     zr = z0.copy()
-    hist = np.empty((HISTORY if fx[1] > 0 else 1, 2 + 5 * n))
+    sampled = rate > 0
+    hist = np.empty((HISTORY if fx[1] > 0 and not sampled else 1, 2 + 5 * n))
     hn = np.zeros(1, dtype=np.int64)
+    u = np.zeros(9)              # the sampled clock's held values (:func:`control`); u[0] = 0: continuous
+    readings = np.empty((int(fx[1] * rate + 0.5) + 1 if sampled else 1, 6))
+    w = np.empty(2)
+    ks = 0                       # the next sample
+    budget = max_nfev
     nfev = 0
     j = 0
-    n_phases = knots.shape[0] - 1
+    n_phases = 1 if sampled else knots.shape[0] - 1
     edge = math.inf
     for ph in range(n_phases):
         a, b = knots[ph], knots[ph + 1]
         last = ph == n_phases - 1
-        if fx[2] > 0:
+        if fx[2] > 0 and not sampled:
             edge = set_interval(a, fx, dp)
-        rhs(a, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f, tau)
+        if sampled:              # sample 0; then edge is the next sample, where a step ends
+            u[0] = 1.0
+            b = T
+            edge = next_sample(1, rate, T)
+            code = control(0, a, edge, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, rate, sign0,
+                           rho_min, g0, blowup, readings, yd, w, u)
+            ks = 1
+            if code >= 0:
+                freeze(j, a, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, y, tau, u, zs, taus, rhos)
+                return code, a, nfev
+        rhs(a, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f, tau, u)
         nfev += 1
         if not finite_vector(f):          # a slope that is not finite at the start: nothing to integrate
-            freeze(j, a, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, y, tau, zs, taus, rhos)
+            freeze(j, a, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, y, tau, u, zs, taus, rhos)
             return 3, a, nfev
         # initial step (scipy.integrate._ivp.common.select_initial_step, error order 4)
         interval = abs(b - a)
@@ -312,7 +433,7 @@ def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, nc, nh, fx, 
         h0 = min(h0, interval)
         for i in range(n):
             y[i] = z[i] + h0 * f[i]
-        rhs(a + h0, y, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f1, tau)
+        rhs(a + h0, y, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f1, tau, u)
         nfev += 1
         for i in range(n):
             y[i] = (f1[i] - f[i]) / (atol + abs(z[i]) * rtol)
@@ -330,27 +451,44 @@ def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, nc, nh, fx, 
         h = 0.0
         while t < b:
             min_step = 10 * abs(np.nextafter(t, np.inf) - t)
-            if fx[2] > 0 and t >= edge:   # a new interval of the disturbance: its slope, not the last step's
+            if sampled and t >= edge:     # a sampling instant: the compensator's exact step, the controller
+                z[6] = u[6] + u[8] * u[7] + 0.5 * u[8] * u[8] * u[3]
+                z[7] = u[7] + u[8] * u[3]
+                t_next = next_sample(ks + 1, rate, T)
+                code = control(ks, t, t_next, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, rate, sign0,
+                               rho_min, g0, blowup, readings, yd, w, u)
+                ks += 1
+                if code >= 0:
+                    freeze(j, t, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, y, tau, u, zs, taus, rhos)
+                    return code, t, nfev
+                edge = t_next
+                budget = nfev + max_nfev
+                rhs(t, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f, tau, u)
+                nfev += 1
+                event_values(z, sign0, rho_min, g0, blowup, g_old)
+            if fx[2] > 0 and not sampled and t >= edge:   # a new interval of the disturbance: its slope, not the last step's
                 edge = set_interval(t, fx, dp)
-                rhs(t, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f, tau)
+                rhs(t, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f, tau, u)
                 nfev += 1
             if h_abs < min_step:
                 h_abs = min_step
             rejected = False
             while True:
                 if not h_abs >= min_step:   # scipy's "step size too small" (or a NaN step): the integrator failed
-                    freeze(j, t, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, y, tau, zs, taus, rhos)
+                    freeze(j, t, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, y, tau, u, zs, taus, rhos)
                     return 3, t, nfev
-                if nfev > max_nfev:         # the budget, also while steps are rejected
-                    freeze(j, t, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, y, tau, zs, taus, rhos)
+                if nfev > budget:         # the budget, also while steps are rejected
+                    freeze(j, t, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, y, tau, u, zs, taus, rhos)
                     return 4, t, nfev
-                if fx[1] > 0 and h_abs > fx[1]:     # the method of steps: the delayed state is known
+                if fx[1] > 0 and not sampled and h_abs > fx[1]:     # the method of steps: the delayed state is known
                     h_abs = fx[1]
                 if t + h_abs > edge and edge - t >= min_step:   # end the step at the disturbance's next edge
                     h_abs = edge - t
                 t_new = t + h_abs
                 if t_new - b > 0:
                     t_new = b
+                if sampled and t_new > edge - min_step:    # the step ends at the sample
+                    t_new = edge
                 h = t_new - t
                 h_abs = abs(h)
                 for i in range(n):
@@ -361,13 +499,13 @@ def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, nc, nh, fx, 
                         for k in range(s):
                             acc += K[k, i] * RK_A[s, k]
                         y[i] = z[i] + acc * h
-                    rhs(t + RK_C[s] * h, y, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, K[s], tau)
+                    rhs(t + RK_C[s] * h, y, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, K[s], tau, u)
                 for i in range(n):
                     acc = 0.0
                     for k in range(6):
                         acc += K[k, i] * RK_B[k]
                     y_new[i] = z[i] + h * acc
-                rhs(t + h, y_new, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, K[6], tau)
+                rhs(t + h, y_new, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, K[6], tau, u)
                 nfev += 6
                 for i in range(n):
                     acc = 0.0
@@ -398,24 +536,24 @@ def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, nc, nh, fx, 
             event_values(y_new, sign0, rho_min, g0, blowup, g_new)
             which, t_end = -1, t_new
             for e in range(3):
-                if g_old[e] >= 0 and g_new[e] <= 0:
+                if (e == 2 or not sampled) and g_old[e] >= 0 and g_new[e] <= 0:
                     root = event_root(e, t, t_new, h, z, Q, sign0, rho_min, g0, blowup, y, g)
                     if which < 0 or root < t_end:
                         which, t_end = e, root
-            if nfev > max_nfev:           # the budget event of integrate_phases
+            if nfev > budget:           # the budget event of integrate_phases
                 root = t_new - 1e-12 * (1.0 + abs(t_new))
                 if which < 0 or root < t_end:
                     which, t_end = 3, root
-            while j < nt and t_out[j] <= t_end and (last or t_out[j] < b):
+            while j < nt and (t_out[j] < t_end if sampled else t_out[j] <= t_end and (last or t_out[j] < b)):
                 interpolate(t_out[j], t, h, z, Q, y)
-                store(j, t_out[j], y, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f1, tau, zs, taus, rhos)
+                store(j, t_out[j], y, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f1, tau, u, zs, taus, rhos)
                 j += 1
             if which >= 0:
                 interpolate(t_end, t, h, z, Q, y)
                 for jj in range(j, nt):
-                    store(jj, t_end, y, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f1, tau, zs, taus, rhos)
-                return which + 1, t_end, nfev
-            if fx[1] > 0:                 # the accepted step's dense output, for the delayed reading
+                    store(jj, t_end, y, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f1, tau, u, zs, taus, rhos)
+                return which + 1, edge if sampled else t_end, nfev
+            if fx[1] > 0 and not sampled:   # the accepted step's dense output, for the delayed reading
                 row = hn[0] % hist.shape[0]
                 hist[row, 0], hist[row, 1] = t, h
                 for i in range(n):
@@ -431,6 +569,13 @@ def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, nc, nh, fx, 
                 g_old[e] = g_new[e]
             t_prev = t
             t = t_new
+        if sampled:        # the last sample, at T
+            z[6] = u[6] + u[8] * u[7] + 0.5 * u[8] * u[8] * u[3]
+            z[7] = u[7] + u[8] * u[3]
+            code = control(ks, t, t, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, rate, sign0,
+                           rho_min, g0, blowup, readings, yd, w, u)
+            freeze(j, t, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, y, tau, u, zs, taus, rhos)
+            return max(code, 0), t, nfev
         if not last:       # the next phase starts from the dense output at the knot, as in integrate_phases
             interpolate(b, t_prev, h, y_old, Q, z)
     return 0, T, nfev
@@ -438,13 +583,13 @@ def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, nc, nh, fx, 
 
 @kernel_parallel
 def run_batch(z0, t_out, knots, D, starts, durations, T, c, plants, limits, noise_c, noise_h, effects, held, pulses,
-              rtol, atol, rho_min, g0, blowup, max_nfev, sign0, zs, taus, rhos, status, stop_time, nfev):
+              rtol, atol, rho_min, g0, blowup, max_nfev, sign0, rate, zs, taus, rhos, status, stop_time, nfev):
     """Every run of the batch (rows of ``z0``, ``plants``, ``limits``, ``noise_c``, ``noise_h``, ``effects``,
-    ``held``, ``pulses``, ``sign0``)."""
+    ``held``, ``pulses``, ``sign0``); ``rate``: the control rate of the sampled clock (Hz), 0 for the continuous one."""
     for i in prange(z0.shape[0]):
         s, ts, nf = run_one(z0[i], t_out, knots, D, starts, durations, T, c, plants[i], limits[i], noise_c[i],
                             noise_h[i], effects[i], held[i], pulses[i], rtol, atol, rho_min, g0, blowup, max_nfev,
-                            sign0[i], zs[i], taus[i], rhos[i])
+                            sign0[i], rate, zs[i], taus[i], rhos[i])
         status[i] = s
         stop_time[i] = ts
         nfev[i] = nf

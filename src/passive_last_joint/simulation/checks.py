@@ -216,9 +216,6 @@ def _check_engine(arm, engine, method, control_rate, timestep, noise, registered
                              "use engine='scipy'")
         if method not in (None, KERNEL_METHOD):
             raise ValueError(f"method: engine='numba' integrates the RK45 pair only, got {method!r}")
-        if control_rate is not None:
-            raise ValueError("control_rate: the numba kernel runs the continuous loop only; use engine='scipy' "
-                             "or 'mujoco' for a sampled controller")
         if noise is not None and not (isinstance(noise, SensorNoise) and noise.hold == "spline"):
             raise ValueError(SPLINE_NOISE_ONLY)
     if engine == "mujoco":
