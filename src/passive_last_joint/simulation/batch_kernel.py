@@ -224,6 +224,17 @@ def interpolate(tt, t_old, h, y_old, Q, out):
 
 
 @kernel
+def dense_output(K, Q):
+    """Shampine's dense-output coefficients ``Q`` (n, 4) of the step of stages ``K``."""
+    for i in range(Q.shape[0]):
+        for m in range(4):
+            acc = 0.0
+            for k in range(7):
+                acc += K[k, i] * RK_P[k, m]
+            Q[i, m] = acc
+
+
+@kernel
 def rms(v):
     s = 0.0
     for x in v:
@@ -527,13 +538,16 @@ def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, nc, nh, fx, 
                 shrink = SAFETY * error_norm ** -0.2
                 h_abs *= shrink if shrink > MIN_FACTOR else MIN_FACTOR       # NaN error: the smallest factor
                 rejected = True
-            for i in range(n):
-                for m in range(4):
-                    acc = 0.0
-                    for k in range(7):
-                        acc += K[k, i] * RK_P[k, m]
-                    Q[i, m] = acc
-            event_values(y_new, sign0, rho_min, g0, blowup, g_new)
+            if sampled:                   # the divergence event only; the dense output only where it is read
+                big = 0.0
+                for i in range(n):
+                    big = max(big, abs(y_new[i]))
+                g_new[2] = blowup - big
+                if (g_old[2] >= 0 and g_new[2] <= 0) or nfev > budget or (j < nt and t_out[j] < t_new):
+                    dense_output(K, Q)
+            else:
+                dense_output(K, Q)
+                event_values(y_new, sign0, rho_min, g0, blowup, g_new)
             which, t_end = -1, t_new
             for e in range(3):
                 if (e == 2 or not sampled) and g_old[e] >= 0 and g_new[e] <= 0:

@@ -117,7 +117,7 @@ def _batch(name, plants, opts):
     c = case(name)
     t = np.linspace(0.0, c.plan.T, POINTS)
     r = simulate_tracking_batch(c.arm, c.plan, c.q0, c.dq0, xi0=c.xi0, eta0=c.eta0, plants=plants, t_eval=t,
-                                rtol=RTOL, atol=RTOL, max_nfev=MAX_NFEV, **opts)
+                                rtol=RTOL, atol=RTOL, max_nfev=MAX_NFEV, control_rate=MUJOCO_RATE, **opts)
     return r.status, np.linalg.norm(r.cp_error[:, -1], axis=-1)
 
 
