@@ -5,9 +5,10 @@ Three plain parameters of :func:`simulation.simulate_tracking` and
 
 - ``delay`` (s, >= 0): the controller reads the plant's state ``delay`` seconds late (before
   ``t = 0`` it reads the start state).  The sampled loop delays by a whole number of control
-  periods (any other delay is refused: there is nothing to interpolate between samples); the
-  compiled kernel reads its dense output ``delay`` seconds back (its steps are capped at ``delay``,
-  the method of steps of a delay equation, so that state is always known);
+  periods (any other delay is refused: there is nothing to interpolate between samples), on the
+  compiled kernel's sampled clock too; the kernel's continuous clock reads its dense output ``delay``
+  seconds back (its steps are capped at ``delay``, the method of steps of a delay equation, so that
+  state is always known);
 - ``torque_response`` (k > 0): the actuators apply ``k`` times the commanded torque (after the
   torque limit clips the command);
 - ``torque_disturbance``: a :class:`TorqueDisturbance`, added to the applied torques: a constant
@@ -15,7 +16,8 @@ Three plain parameters of :func:`simulation.simulate_tracking` and
 
 Defaults ``0``, ``1`` and ``None`` leave every loop exactly as it was.  The record returned is
 :class:`Effects`.  The sampled loop applies each period's exact mean of the disturbance (its
-impulse over the period is the true one); the kernel applies the disturbance at each time.
+impulse over the period is the true one), on the kernel's sampled clock too; the kernel's continuous
+clock applies the disturbance at each time.
 """
 
 from __future__ import annotations

@@ -8,7 +8,8 @@ function), a plant and a clock:
   :mod:`.batch_kernel`, one run; ``Arm3R``), ``"mujoco"`` (MuJoCo, registered by
   :mod:`engines.digital`);
 - the clock: continuous (``control_rate=None``, :mod:`.continuous`) or sample-and-hold at
-  ``control_rate`` (:mod:`.sampled`; MuJoCo's only clock).
+  ``control_rate`` (:mod:`.sampled`; MuJoCo's only clock; the numba kernel runs it in the kernel,
+  in the same order of operations).
 
 Every input is checked first, at once (:func:`checks.check_inputs`), before an engine is chosen,
 so the same bad input gets the same one-line message on every engine; then one loop runs and
@@ -49,7 +50,7 @@ def simulate_tracking(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=D.POLES, 
         The arm actually driven, of the model's kind (model mismatch); defaults to ``arm``.
     engine : ``"scipy"``, ``"numba"`` or ``"mujoco"``
         The plant's integrator: ``solve_ivp`` (any arm), the compiled Dormand-Prince 5(4) kernel
-        (an ``Arm3R``; the RK45 pair, step for step as ``solve_ivp(method="RK45")``), or MuJoCo
+        (an ``Arm3R``; the RK45 pair, step for step as ``solve_ivp(method="RK45")``; either clock), or MuJoCo
         (needs ``control_rate``; ``import passive_last_joint.engines`` registers it).
     control_rate : float, optional
         Sample the controller at this rate (Hz) and hold its torques (a digital controller);
@@ -68,12 +69,13 @@ def simulate_tracking(arm, plan, q0, dq0=None, *, xi0, eta0=0.0, poles=D.POLES, 
         Output times of the continuous clock (default :data:`defaults.OUTPUT_POINTS` on [0, T]);
         the sampled clock reports at its sampling instants.
     rtol, atol : float
-        Integrator tolerances (scipy, numba; the sampled scipy plant per period).
+        Integrator tolerances (scipy, numba; the sampled plant per period, its steps ending at the samples).
     method : str, optional
         ``solve_ivp`` method (default :data:`defaults.METHOD`); the numba engine is ``"RK45"`` only.
     rho_min, blowup, max_nfev :
         Stop with ``"singular"`` when |rho| < ``rho_min``, ``"diverged"`` when a state component
-        exceeds ``blowup`` (or is not finite), ``"stalled"`` after ``max_nfev`` evaluations.
+        exceeds ``blowup`` (or is not finite), ``"stalled"`` after ``max_nfev`` evaluations (per
+        control period on the sampled clock).
     joint_poles : 2 numbers
         Eigenvalues of each redundant joint's error (arms with more than 3 joints).
     timestep : float, optional

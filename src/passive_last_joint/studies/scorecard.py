@@ -3,7 +3,8 @@
 One effect at a time, over :data:`LEVELS` levels per axis (:data:`AXES`), on the paper's cases
 (:data:`CASES`: zero gravity from the path and from the off-path start of section 5.1.1, the two
 inverted transfers, the swing-up), every run on the numba batch
-(:func:`simulation.simulate_tracking_batch`):
+(:func:`simulation.simulate_tracking_batch`) with the controller sampled at :data:`MUJOCO_RATE`
+(1 kHz, zero-order hold: the digital controller that MuJoCo runs too):
 
 - ``"model"``: the plant's masses (and with them the thin rods' inertias) times 0.75 ... 1.25;
 - ``"velocity noise"``: seeded spline noise on the measured joint rates, sigma 0 ... 0.5 rad/s;
@@ -17,7 +18,8 @@ The noise axes run :data:`SEEDS` seeded runs per level (a Wilson 95 % interval,
 :func:`monte_carlo.wilson`); the others one.  A run succeeds when it does not stop and the final
 error of the plant's true CP (:mod:`simulation.truth`) is at most :data:`SUCCESS` (5 cm); the strict
 criterion is :data:`STRICT` (1 cm).  An axis scores the mean success over its levels, a case the mean
-over its axes.  :func:`mujoco_check` runs a subsample again on MuJoCo at 1 kHz, run by run.
+over its axes.  :func:`mujoco_check` runs a subsample again on MuJoCo at 1 kHz, run by run: the same
+controller on another plant integrator.
 """
 
 from __future__ import annotations
