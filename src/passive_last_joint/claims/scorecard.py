@@ -3,8 +3,9 @@
 The paper promises "exponentially stable" tracking of the CP error (section 4, the law (26)) under
 the proviso that rho stays away from 0 "along the actual state trajectory" (section 5).  It scores
 no perturbation.  These claims read :func:`studies.scorecard.scorecard` (the RealAIGym
-"robustness v2" protocol on the numba batch) and :func:`studies.scorecard.mujoco_check` (its
-subsample on MuJoCo at 1 kHz); all are in :data:`registry.OWN_FINDINGS`.
+"robustness v2" protocol on the numba batch, the controller sampled at 1 kHz) and
+:func:`studies.scorecard.mujoco_check` (its subsample on MuJoCo, the same 1 kHz controller on another
+plant integrator); all are in :data:`registry.OWN_FINDINGS`.
 """
 
 from __future__ import annotations
@@ -70,6 +71,6 @@ CLAIMS = (
           mutate=lambda rows: tuple((n, 1.0) for n, _ in rows)),
     Claim("scorecard-mujoco",
           "The scorecard's success fractions hold on MuJoCo at 1 kHz (within 2 points or the intervals)",
-          "sec. 5", _mujoco, _judge_mujoco, PARTLY, evidence="simulation",
+          "sec. 5", _mujoco, _judge_mujoco, REPRODUCED, evidence="simulation",
           mutate=lambda v: (v[0], v[1] + 2, 0.5, v[3])),
 )

@@ -38,7 +38,7 @@ from .monte_carlo import wilson
 from .perturbation import perturbed_arm
 
 __all__ = ["CASES", "AXES", "LEVELS", "SEEDS", "SUCCESS", "STRICT", "RTOL", "MAX_NFEV", "MUJOCO_RATE", "peak_torques",
-           "Scorecard", "case", "levels", "scorecard", "limits_table", "mujoco_check", "MujocoCheck", "disagreement_rates"]
+           "Scorecard", "case", "levels", "scorecard", "limits_table", "mujoco_check", "MujocoCheck", "clock_check"]
 
 #: The cases: name -> what it is.
 CASES = {"zero-path": "zero gravity, from the path", "zero-off": "zero gravity, from the off-path start",
@@ -115,11 +115,12 @@ def run_plan(name, axis, lv, seeds):
     return plants, opts
 
 
-def _batch(name, plants, opts):
+def _batch(name, plants, opts, rate=MUJOCO_RATE):
+    """One batch of case ``name`` with the controller sampled at ``rate`` (``None``: the continuous clock)."""
     c = case(name)
     t = np.linspace(0.0, c.plan.T, POINTS)
     r = simulate_tracking_batch(c.arm, c.plan, c.q0, c.dq0, xi0=c.xi0, eta0=c.eta0, plants=plants, t_eval=t,
-                                rtol=RTOL, atol=RTOL, max_nfev=MAX_NFEV, control_rate=MUJOCO_RATE, **opts)
+                                rtol=RTOL, atol=RTOL, max_nfev=MAX_NFEV, control_rate=rate, **opts)
     return r.status, np.linalg.norm(r.cp_error[:, -1], axis=-1)
 
 
@@ -249,30 +250,14 @@ def mujoco_check(cases=CHECK_CASES, stride=CHECK_STRIDE, seeds=CHECK_SEEDS, rate
 
 
 @disk_cached
-def disagreement_rates(rates=(MUJOCO_RATE, 4 * MUJOCO_RATE)):
-    """Why runs of :func:`mujoco_check` are judged differently: each such run again on scipy's sampled loop.
-
-    Returns ``{"case|axis": [(run, batch error, MuJoCo error, {rate: scipy sampled error})]}`` (m; ``inf`` for a
-    run that stopped): the same digital controller on another plant integrator, at MuJoCo's rate and faster.
-    """
-    from ..simulation import simulate_tracking
-    m = mujoco_check()
+def clock_check(cases=CHECK_CASES, stride=CHECK_STRIDE, seeds=CHECK_SEEDS):
+    """The runs of :func:`mujoco_check` on the batch's continuous clock (the controller recomputed at every
+    integration stage, no hold): per ``"case|axis"`` the success of each run (cached on disk).  Against
+    :func:`mujoco_check`'s 1 kHz batch it shows what the zero-order hold changes."""
     out = {}
-    for key in m.keys:
-        runs = np.flatnonzero(m.batch[key] != m.mujoco[key])
-        if not runs.size:
-            continue
-        name, axis = key.split("|")
-        c = case(name)
-        plants, opts = run_plan(name, axis, levels(axis)[::CHECK_STRIDE], CHECK_SEEDS if AXES[axis][3] else 1)
-        rows = []
-        for k in runs:
-            one = {o: v[k] for o, v in opts.items()}
-            errs = {}
-            for rate in rates:
-                r = simulate_tracking(c.arm, c.plan, c.q0, c.dq0, xi0=c.xi0, eta0=c.eta0, plant=plants[k],
-                                      control_rate=rate, rtol=1e-8, atol=1e-8, **one)
-                errs[float(rate)] = float(np.linalg.norm(r.cp_error[-1])) if r.status == "completed" else np.inf
-            rows.append((int(k), float(m.batch_error[key][k]), float(m.mujoco_error[key][k]), errs))
-        out[key] = rows
+    for name in cases:
+        for axis in AXES:
+            plants, opts = run_plan(name, axis, levels(axis)[::stride], seeds if AXES[axis][3] else 1)
+            st, err = _batch(name, plants, opts, rate=None)
+            out[f"{name}|{axis}"] = (st == "completed") & (err <= SUCCESS)
     return out
