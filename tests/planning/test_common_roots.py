@@ -64,6 +64,25 @@ def test_exact_roots_need_the_extension_when_only_one_coefficient_is_irrational(
     assert ex.roots == [S2 / 2] and ex.singular is True
 
 
+def test_exact_roots_with_nested_radicals_and_no_rational_coefficient():
+    # sqrt(2 + sqrt3) / 4 = (sqrt6 + sqrt2) / 8 (square both): one common root, written two ways; SymPy's
+    # default domain (EX) cannot see it (NotInvertible), the algebraic extension can
+    a, b = sp.sqrt(2 + sp.sqrt(3)) / 4, (sp.sqrt(6) + sp.sqrt(2)) / 8
+    for f, g in ((sp.expand((LAM - a) * (LAM + 5)), sp.expand((LAM - b) * (LAM - 7))),
+                 (sp.expand(S2 * (LAM - a) * (LAM + 5)), sp.expand(sp.sqrt(3) * (LAM - b) * (LAM - 7)))):
+        ex = RES.exact_common_roots(f, g)
+        assert ex.n_in_interval == 1 and ex.singular is True
+        assert abs(sp.N(ex.roots[0] - b, 50)) < 1e-45
+
+
+def test_exact_roots_tell_a_root_from_a_conjugate_1e_20_away():
+    # gcd lambda - (1/2 + sqrt2 1e-20): its conjugate, 2.8e-20 away, is no root of f or g
+    r0 = R(1, 2) + S2 / 10**20
+    ex = RES.exact_common_roots(sp.expand((LAM - r0) * (LAM + 1)), sp.expand((LAM - r0) * (LAM + 3)))
+    assert ex.n_in_interval == 1 and len(ex.roots) == 1
+    assert abs(sp.N(ex.roots[0] - r0, 60)) < 1e-50
+
+
 def test_exact_roots_when_one_polynomial_is_zero():
     g = (LAM - R(1, 2)) * (LAM + 1)                   # the roots of g in [0, 1]: 1/2
     for f, h in ((sp.Integer(0), g), (g, sp.Integer(0))):
@@ -97,11 +116,13 @@ def test_real_roots_at_and_next_to_the_ends():
     assert roots(_from_roots(1.0005)).tolist() == []                      # beyond the edge
     assert roots(_from_roots(-0.0005)).tolist() == []
     assert roots(np.array([3.0, 0.0, 0.0])).tolist() == []                # a constant
+    assert roots(_from_roots(-1e-9)).tolist() == [0.0]                    # exactly at the edges: kept
+    assert roots(_from_roots(1 + 1e-9)).tolist() == [1.0]
 
 
 def test_real_roots_are_polished_when_the_leading_coefficient_is_tiny():
     # (lambda - 0.3)(1 + 1e-13 lambda^5): the other roots 400 away; polyroots alone misses 0.3 by 6e-15
-    c = P.polymul(_from_roots(0.3), [1.0, 0, 0, 0, 0, 1e-13])
+    c = P.polymul(_from_roots(0.3, scale=100.0), [1.0, 0, 0, 0, 0, 1e-13])     # slope 100 at the root
     r = RES._real_roots_in(c)
     assert r.size == 1 and abs(r[0] - 0.3) <= 1e-15
 
@@ -149,6 +170,14 @@ def test_direct_roots_where_the_other_only_touches_zero():
     assert RES.direct_common_roots(w4, w2) == pytest.approx([0.5])
     # the threshold scales with max |w| (here 0.0056): 1e-9 is above 1e-9 * 0.0056
     assert RES.direct_common_roots(0.01 * w1, P.polyadd(0.01 * _from_roots(0.5, 0.5), [1e-9])).size == 0
+
+
+def test_direct_roots_scale_by_the_largest_value_on_the_interval():
+    # both vanish at lambda = 1 (a common root, found by nearness); at 1/2, |w2| = 5e-13 against
+    # max |(w1, w2)| = 0.56 at lambda = 0: a common root as well
+    w1 = _from_roots(0.5, 1.0)
+    w2 = P.polymul(P.polyadd(_from_roots(0.5, 0.5), [1e-12]), _from_roots(1.0))
+    assert RES.direct_common_roots(w1, w2) == pytest.approx([0.5, 1.0])
 
 
 def test_direct_roots_accept_exact_fractions():
@@ -220,6 +249,22 @@ def test_acceleration_polynomials_refuse_bad_arguments_in_one_line():
         RES.acceleration_polynomials(np.zeros((4, 3)), np.zeros((4, 3)), 2.0)
 
 
+def test_acceleration_polynomials_refuse_complex_boundary_values():
+    real = np.zeros((4, 2)).tolist()
+    cplx = np.zeros((4, 2)).tolist()
+    cplx[0][0] = 1j
+    for start, goal in ((cplx, real), (real, cplx)):
+        with pytest.raises(TypeError):
+            RES.acceleration_polynomials(start, goal, 2.0)
+
+
+def _orthonormal_resultant(w1, w2):
+    """|Res| of an orthonormal basis of span(w1, w2) (numpy QR, then SymPy's exact resultant)."""
+    q, _ = np.linalg.qr(np.stack([w1, w2]).T)
+    return abs(float(sp.resultant(*[sp.Poly([sp.nsimplify(c, rational=True) for c in q[::-1, k]], LAM)
+                                    for k in range(2)])))
+
+
 def test_resultant_condition_against_sympy_and_an_orthonormal_basis():
     plan = _two_phase_plan((-0.2, -0.3, -0.1))
     for phase in (0, 1):
@@ -228,10 +273,7 @@ def test_resultant_condition_against_sympy_and_an_orthonormal_basis():
         rc = RES.resultant_condition(plan, phase=phase)
         exact = sp.resultant(*[sp.Poly([sp.nsimplify(c, rational=True) for c in w[::-1]], LAM) for w in (w1, w2)])
         assert rc.value == pytest.approx(float(exact), rel=1e-5)
-        # the resultant of an orthonormal basis of span(w1, w2), by SymPy
-        q, _ = np.linalg.qr(np.stack([w1, w2]).T)
-        vq = sp.resultant(*[sp.Poly([sp.nsimplify(c, rational=True) for c in q[::-1, k]], LAM) for k in range(2)])
-        assert abs(rc.normalized) == pytest.approx(abs(float(vq)), rel=1e-4)
+        assert abs(rc.normalized) == pytest.approx(_orthonormal_resultant(w1, w2), rel=1e-4)
         assert 0 < abs(rc.normalized) <= 1 and type(rc.normalized) is float
         assert rc.vanishes is False
         assert rc.leading == pytest.approx((w1[5], w2[5]), rel=1e-6)
@@ -244,7 +286,15 @@ def test_resultant_condition_with_gravity_from_boundary_values():
     w2g = w2.copy()
     w2g[0] += 9.81
     exact = sp.resultant(*[sp.Poly([sp.nsimplify(c, rational=True) for c in w[::-1]], LAM) for w in (w1, w2g)])
-    assert RES.resultant_condition(bs, bg, 10.0, g0=9.81).value == pytest.approx(float(exact), rel=1e-6)
+    rc = RES.resultant_condition(bs, bg, 10.0, g0=9.81)
+    assert rc.value == pytest.approx(float(exact), rel=1e-6)
+    # small accelerations (det W W^T < 1): normalised all the same
+    bs = boundary_conditions(START, -0.01, 0.0, K=K, g0=0.0)
+    bg = boundary_conditions(GOAL, -0.02, 0.0, K=K, g0=0.0)
+    w1, w2 = RES.acceleration_polynomials(bs, bg, 30.0)
+    assert np.linalg.det(np.stack([w1, w2]) @ np.stack([w1, w2]).T) < 1
+    assert abs(RES.resultant_condition(bs, bg, 30.0).normalized) == pytest.approx(_orthonormal_resultant(w1, w2),
+                                                                                  rel=1e-4)
 
 
 def test_resultant_condition_of_a_vertical_motion_is_zero():
@@ -281,6 +331,19 @@ def test_singular_times_in_the_second_phase_and_at_the_first_knot():
     # rho = xi = 0 at t = 0 as well: two singular instants, 10 s apart on a 13 s plan
     plan = plj.plan_via([before, START, GOAL], [0.0, 3.0, 13.0], K=K, g0=0.0, xi=[0.0, xs, xg], check=False)
     assert RES.singular_times(plan) == pytest.approx([0.0, 10.0], abs=1e-6)
+
+
+def test_singular_times_finds_three_instants_on_one_phase():
+    # a vertical swing-up (y1 constant, w1 = 0): rho = 0 wherever ydd2 = -g0, three times here
+    s, g = plj.LinkState(0.75, 1.0, -math.pi / 2), plj.LinkState(0.75, 1.0, math.pi / 2)
+    T = 1.6
+    plan = plj.plan_transfer(s, g, T, K=K, g0=paper.G, xi=(-40.0, -40.0), check=False)
+    lam = np.linspace(0, 1, 41)
+    fit = P.polyfit(lam, plan.flat(lam * T, 2)[:, 2, 1] + paper.G, 5)     # ydd2 + g0 by numpy
+    r = np.roots(fit[::-1])
+    expected = np.sort(r[(abs(r.imag) < 1e-9) & (r.real > 0) & (r.real < 1)].real) * T
+    assert expected.size == 3
+    assert RES.singular_times(plan) == pytest.approx(expected, abs=1e-7)
 
 
 def test_plan_regularity_sees_a_sign_change_in_any_phase_and_a_zero_knot():

@@ -10,6 +10,7 @@ import warnings
 
 import numpy as np
 import pytest
+import sympy as sp
 
 import passive_last_joint as plj
 from passive_last_joint import paper
@@ -48,7 +49,7 @@ def _offset_line(delta, xs=0.01, xg=0.03, T=2.0):
     return ZG.zero_gravity_resultant(start, goal, T, (xs, xg), K=K), c, scale
 
 
-@pytest.mark.parametrize("ratio", [2.0, 5.0])
+@pytest.mark.parametrize("ratio", [1.3, 5.0])
 def test_a_small_pluecker_vector_above_round_off_is_measured(ratio):
     # |c| = ratio * 1e-12 * scale: not zero "relative to its terms", so its direction is measured
     delta = ratio * 1e-12 * (0.01 * 0.03 + 0.04 * 0.4 / 4) / (math.hypot(0.01, 0.03) / 4)
@@ -78,3 +79,27 @@ def test_singular_xi_curve_is_quiet_at_the_ends():
 def test_singular_xi_curve_refuses_complex_instants():
     with pytest.raises(TypeError):
         ZG.singular_xi_curve(START, GOAL, 10.0, [0.5j], K=K)
+
+
+def test_family_resultant_is_sympys_resultant_of_its_quintics():
+    # Res = -3528 F(c) in the task symbols, against SymPy's resultant of ydd1, ydd2 on an exact task
+    fam = ZG.zero_gravity_family()
+    s = fam.symbols
+    r = sp.Rational
+    task = {s["xs"]: r(1, 2), s["ys"]: 1, s["ths"]: 0, s["xg"]: r(3, 2), s["yg"]: 2, s["thg"]: sp.pi / 2,
+            s["xis"]: r(-1, 10), s["xig"]: r(-1, 5), s["T"]: 10, s["K"]: r(2, 3)}
+    exact = sp.resultant(*[sp.Poly(sp.expand(e.subs(task)), s["lam"]) for e in fam.ydd])
+    assert sp.nsimplify(sp.expand(fam.resultant().subs(task))) == exact and exact != 0
+
+
+def test_singular_xi_curve_is_inf_without_a_warning_where_q_s_is_zero():
+    # a double next to the root 0.1803 of q_s at which numpy's polyval gives exactly 0.0 (p = 5.87 there)
+    from passive_last_joint.planning.resultant import basis_coefficients
+    B = basis_coefficients()
+    near = 0.18029810798415577 + np.arange(-20000, 20000) * np.spacing(0.18029810798415577)
+    lam = near[np.polynomial.polynomial.polyval(near, B[1]) == 0.0]
+    assert lam.size
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        xs, xg = ZG.singular_xi_curve(START, GOAL, 10.0, lam[:1], K=K)
+    assert np.isinf(xs[0]) and np.isfinite(xg[0])
