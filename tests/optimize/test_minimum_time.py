@@ -14,6 +14,7 @@ import pytest
 import passive_last_joint as plj
 from passive_last_joint import optimize as O, paper
 from passive_last_joint.optimize import minimum_time as MT
+from passive_last_joint.optimize.feasibility import torques_from_flat
 
 ZG, FAST = paper.ZERO_GRAVITY, paper.INVERTED_FAST
 
@@ -177,3 +178,45 @@ def test_ocp_dynamics_agree_with_the_arm():
             assert np.allclose(mine, arm.forward_dynamics(q, dq, tau), rtol=1e-10, atol=1e-10)
             x, y, th = arm.forward_kinematics(q)
             assert np.allclose(np.asarray(cp(q)).ravel(), [x + arm.K * math.cos(th), y + arm.K * math.sin(th)])
+
+
+def _program(case, knots):
+    from passive_last_joint.optimize.flat_program import FlatProgram
+    plan, arm = paper.case_plan(case), paper.case_arm(case)
+    refined, new = MT._refine(plan, knots)
+    fixed = [k for k in range(len(refined.states)) if k not in new]
+    sign0 = math.copysign(1.0, plan.xi[0] + plan.g0 * math.sin(plan.states[0].theta))
+    m = O.plan_metrics(plan, arm)
+    return refined, FlatProgram(arm, refined, fixed, True, m.peak_tau, 0.5 * m.min_abs_rho[0], 0.01, sign0, 21)
+
+
+@pytest.mark.parametrize("case", [ZG, paper.SWING_UP])
+def test_flat_program_reproduces_the_plan_and_its_torques(case):
+    """The program's flat output on its grid is the plan's (Plan.phase_flat), its torques Arm3R.nominal_torques of the
+    plan it builds (the public route, theta unwrapped)."""
+    refined, prog = _program(case, 2)
+    z = prog.z0
+    flat, _ = prog.flat(z)
+    p = prog.plan(z)
+    tau, _ = torques_from_flat(paper.case_arm(case), flat, prog.sign0)
+    for i in range(prog.P):
+        sl = slice(prog.offsets[i], prog.offsets[i + 1])
+        t = np.clip(p.times[i] + prog.lams[i] * (p.times[i + 1] - p.times[i]), p.times[i], p.times[i + 1])
+        ref = p.phase_flat(i, t, 4)
+        assert np.allclose(flat[sl], ref, rtol=1e-9, atol=1e-9 * np.abs(ref).max())
+        inner = slice(1, -1)              # the knots themselves belong to the next phase in Plan.sample
+        tau_ref = paper.case_arm(case).nominal_torques(p, t[inner])
+        assert np.allclose(tau[sl][inner], tau_ref, rtol=1e-8, atol=1e-8 * np.abs(tau_ref).max())
+
+
+def test_flat_program_jacobian_agrees_with_central_differences():
+    _, prog = _program(paper.SWING_UP, 1)
+    z = prog.z0
+    g, J = prog.constraints(z, prog.L, jac=True)
+    for i in range(z.size):
+        h = 1e-6 * max(1.0, abs(z[i]))
+        up, dn = z.copy(), z.copy()
+        up[i] += h
+        dn[i] -= h
+        col = (prog.constraints(up, prog.L) - prog.constraints(dn, prog.L)) / (2 * h)
+        assert np.allclose(J[:, i], col, rtol=1e-3, atol=1e-3 * max(1.0, np.abs(col).max())), i

@@ -22,7 +22,7 @@ import numpy as np
 
 from ..maps import flat as F
 
-__all__ = ["GAP_SAFETY", "check_limits", "rest_rho_bound", "static_torques", "torque_bound", "verify"]
+__all__ = ["GAP_SAFETY", "check_limits", "rest_rho_bound", "static_torques", "torque_bound", "torques_from_flat", "verify"]
 
 #: Factor on the estimated ``max |tau''|`` in the gap bound between grid points.
 GAP_SAFETY = 2.0
@@ -100,25 +100,13 @@ def _grid_times(plan, n, extra=None):
     return np.concatenate(out)
 
 
-def _motion(plan, t):
-    """Flat output and last-link motion of ``plan`` at ``t`` (wrapped theta: the torques depend on sin and cos of
-    the angles only, so no unwrapping is needed)."""
-    t = np.asarray(t, dtype=float)
-    k = np.clip(np.searchsorted(np.asarray(plan.times[:-1]), t, side="right") - 1, 0, plan.n_phases - 1)
-    flat = plan.flat(t, 4)
-    theta = F.theta_from_flat(flat, np.array(plan.rho_signs)[k], plan.g0)
-    return (theta, *F.motion_from_flat(theta, flat, plan.K, plan.g0))
-
-
-def _torques_many(arm, plans, times):
-    """Active torques and ``sin^2 q2`` of several plans (same ``K``, ``g0``) at their times, in one evaluation.
-
-    Returns a list of ``(tau or None, sin2)``: ``None`` where the arm reaches its elbow singularity or leaves the
-    workspace.
-    """
-    parts = [_motion(p, t) for p, t in zip(plans, times)]
-    cols = [np.concatenate([m[i] for m in parts]) for i in range(14)]
-    theta, _, dtheta, _, x, y, dx, dy, _, _, ax, ay, ddtheta, _ = cols
+def torques_from_flat(arm, flat, sign):
+    """Active torques (N, 2) and ``sin^2 q2`` (N,) at flat outputs ``flat`` (N, 5, 2) with rho of sign ``sign``:
+    (23), (21), (15), then (7) and (8) by ``Arm3R.nominal_torques``; NaN torques where the arm reaches its elbow
+    singularity or leaves the workspace, or a value is not finite (wrapped theta: the torques depend on sin and cos
+    of the angles only)."""
+    theta = F.theta_from_flat(flat, sign, arm.g0)
+    _, dtheta, _, x, y, dx, dy, _, _, ax, ay, ddtheta, _ = F.motion_from_flat(theta, flat, arm.K, arm.g0)
     c2 = arm.cos_q2(x, y)
     sin2 = 1.0 - c2 * c2
     ok = np.isfinite(sin2) & (sin2 > 1e-12)
@@ -129,7 +117,23 @@ def _torques_many(arm, plans, times):
         t = np.flatnonzero(ok).astype(float)
         s = SimpleNamespace(t=t, x=x[ok], y=y[ok], theta=theta[ok], dx=dx[ok], dy=dy[ok], dtheta=dtheta[ok],
                             ddx=ax[ok], ddy=ay[ok], ddtheta=ddtheta[ok])
-        tau[ok] = arm.nominal_torques(plans[0], t, sample=s)
+        tau[ok] = arm.nominal_torques(SimpleNamespace(K=arm.K, g0=arm.g0), t, sample=s)
+    return tau, sin2
+
+
+def _torques_many(arm, plans, times):
+    """Active torques and ``sin^2 q2`` of several plans (same ``K``, ``g0``) at their times, in one evaluation.
+
+    Returns a list of ``(tau or None, sin2)``: ``None`` where the arm reaches its elbow singularity or leaves the
+    workspace.
+    """
+    flats, signs = [], []
+    for p, t in zip(plans, times):
+        t = np.asarray(t, dtype=float)
+        k = np.clip(np.searchsorted(np.asarray(p.times[:-1]), t, side="right") - 1, 0, p.n_phases - 1)
+        flats.append(p.flat(t, 4))
+        signs.append(np.array(p.rho_signs)[k])
+    tau, sin2 = torques_from_flat(arm, np.concatenate(flats), np.concatenate(signs))
     out, i = [], 0
     for t in times:
         n = len(t)

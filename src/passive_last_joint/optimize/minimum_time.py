@@ -28,12 +28,15 @@ How each constraint is checked:
   verified (:func:`feasibility.verify`: bound, exact ``min |rho|``, ``|sin q2| >= sin_q2_min``);
   a plan that fails is never returned.
 
-The optimiser is SLSQP on ``T`` (objective) and the shape parameters, with forward-difference
-gradients; the start is the fixed shape time-scaled to its own minimum time
-(:func:`time_scaled_minimum`: closed form in zero gravity, a scan and bisection over ``T`` under
-gravity), so the result is never slower than that baseline.  Under zero gravity the shape is
-parametrised by ``xi T^2``, ``eta T^3`` and ``T`` times the rates, which makes ``T`` and the
-shape independent (the structure of time scaling).
+The optimiser is SLSQP on ``T`` (objective) and the shape parameters, posed by
+:class:`flat_program.FlatProgram`: the flat output on the grid is linear in the knots' flat data, so
+its Jacobian is exact, and the torques' derivatives in the flat output come from one vectorised
+evaluation on the grid (11 torque maps per Jacobian, whatever the number of variables).  The start
+is the fixed shape time-scaled to its own minimum time (:func:`time_scaled_minimum`: closed form in
+zero gravity, a scan and bisection over ``T`` under gravity), so the result is never slower than
+that baseline; the spline starts from the septic's result with ``knots`` knots sampled on it.
+Under zero gravity the shape is parametrised by ``xi T^2``, ``eta T^3`` and the flat data times
+``T^j``, which makes ``T`` and the shape independent (the structure of time scaling).
 """
 
 from __future__ import annotations
@@ -42,12 +45,12 @@ import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-from scipy.optimize import minimize
 
 from ..planning import LinkState, Plan, plan_via
 from ..robots import Arm3R
 from ..util.checks import positive
-from .feasibility import (GAP_SAFETY, _check_task, _grid_times, _rest, _torques_many, check_limits, rest_rho_bound,
+from .flat_program import FlatProgram
+from .feasibility import (GAP_SAFETY, _check_task, check_limits, rest_rho_bound,
                           static_torques, torque_bound, verify)
 
 __all__ = ["GAP_SAFETY", "MinimumTimeResult", "minimum_time_transfer", "rescale", "rest_rho_bound", "static_torques",
@@ -55,8 +58,6 @@ __all__ = ["GAP_SAFETY", "MinimumTimeResult", "minimum_time_transfer", "rescale"
 
 #: The optimiser works against ``L (1 - SLACK)``: room for the gap bound of the verification.
 SLACK = 2e-3
-_FD = 1e-6
-_FAIL = -1e3
 
 
 @dataclass(frozen=True)
@@ -104,180 +105,8 @@ class MinimumTimeResult:
     parameters: dict = field(default_factory=dict)
 
 
-# ----------------------------------------------------------------------------- shapes
-
-class _Shape:
-    """The plan as a function of ``(T, p)``: knot times, states, ``xi``, ``eta`` at each knot.
-
-    ``p`` holds, in order: the phase fractions (``free_times``), then per knot ``xi``, ``eta`` and, for the
-    knots in ``free_states``, ``(x, y, theta, dx, dy, dtheta)``.  Under zero gravity ``xi``, ``eta`` and the
-    rates are stored as ``xi T^2``, ``eta T^3``, ``T rates``: the shape of the flat output then does not
-    depend on ``T``.
-    """
-
-    def __init__(self, plan, homogeneous, free_times, free_states, free_xi=True, free_eta=True):
-        self.K, self.g0 = plan.K, plan.g0
-        self.n = len(plan.states)
-        self.homog = homogeneous
-        self.free_times, self.free_states = free_times, tuple(free_states)
-        self.free_xi, self.free_eta = free_xi, free_eta
-        self.base = plan
-        T = plan.T
-        self.fixed_frac = np.diff(plan.times) / T
-        p = []
-        if free_times:
-            p += list(self.fixed_frac)
-        for k, s in enumerate(plan.states):
-            xi, eta = plan.xi[k], plan.eta[k]
-            if homogeneous:
-                xi, eta = xi * T**2, eta * T**3
-            if free_xi:
-                p.append(xi)
-            if free_eta:
-                p.append(eta)
-            if k in self.free_states:
-                c = T if homogeneous else 1.0
-                p += [s.x, s.y, s.theta, s.dx * c, s.dy * c, s.dtheta * c]
-        self.p0 = np.array(p, dtype=float)
-
-    def build(self, T, p, check=False):
-        i = 0
-        if self.free_times:
-            frac = np.asarray(p[: self.n - 1])
-            i = self.n - 1
-        else:
-            frac = self.fixed_frac
-        times = np.concatenate([[0.0], np.cumsum(frac) / np.sum(frac) * T])
-        times[-1] = T
-        states, xi, eta = [], [], []
-        c = T if self.homog else 1.0
-        for k, s in enumerate(self.base.states):
-            a, b = self.base.xi[k], self.base.eta[k]
-            if self.homog:
-                a, b = a * self.base.T**2, b * self.base.T**3
-            if self.free_xi:
-                a = p[i]
-                i += 1
-            if self.free_eta:
-                b = p[i]
-                i += 1
-            if k in self.free_states:
-                x, y, th, dx, dy, dth = p[i: i + 6]
-                i += 6
-                s = LinkState(x, y, th, dx / c, dy / c, dth / c)
-            elif self.homog and not _rest(s):
-                f = self.base.T / T
-                s = LinkState(s.x, s.y, s.theta, s.dx * f, s.dy * f, s.dtheta * f)
-            if self.homog:
-                a, b = a / T**2, b / T**3
-            states.append(s)
-            xi.append(a)
-            eta.append(b)
-        return plan_via(states, times, K=self.K, g0=self.g0, xi=xi, eta=eta, check=check)
-
-    def scale(self):
-        """Typical sizes of the parameters (for the optimiser's variables)."""
-        out = []
-        if self.free_times:
-            out += [0.1] * (self.n - 1)
-        xs = max(1.0, abs(self.g0), 0.1 * float(np.abs(self.p0).max())) if self.p0.size else 1.0
-        for k in range(self.n):
-            if self.free_xi:
-                out.append(xs)
-            if self.free_eta:
-                out.append(xs)
-            if k in self.free_states:
-                out += [0.05, 0.05, 0.1, 0.1, 0.1, 0.1]
-        return np.array(out)
-
-
-def _evaluate_many(arm, plans, L, margin, smin2, n_grid, sign0, extra):
-    """Constraint vectors (>= 0 when feasible) of plans (``None`` for one that could not be built): torques on the
-    grid, the knots' rho, the exact min |rho|, sin q2."""
-    good = [p for p in plans if p is not None]
-    grids = [_grid_times(p, n_grid, extra) for p in good]
-    results = iter(_torques_many(arm, good, grids) if good else [])
-    size = 3 * _grid_times(good[0], n_grid, extra).size + len(good[0].states) + 1 if good else 0
-    out = []
-    for p in plans:
-        if p is None:
-            out.append(None)
-            continue
-        tau, sin2 = next(results)
-        r = np.array([a + p.g0 * math.sin(s.theta) for s, a in zip(p.states, p.xi)])
-        rho = min(e[0] for e in p.rho_extrema())
-        head = np.concatenate([(sign0 * r - margin) / margin, [(rho - margin) / margin]])
-        sin = np.minimum((sin2 - smin2) / smin2, 1e3)
-        if tau is None:
-            g = np.concatenate([head, np.where(np.isfinite(sin), sin, _FAIL), np.full(2 * sin.size, _FAIL)])
-        else:
-            u = tau / (L * (1 - SLACK))
-            g = np.concatenate([head, sin, (1 - u * u).ravel()])
-        out.append(g if g.size == size else None)
-    return out
-
-
 #: Constraint violation (relative) the optimiser's end point may have: the verification's stretch removes it.
 NEAR = 1e-3
-
-
-def _optimize(arm, shape, T0, L, margin, sin_q2_min, n_grid, maxiter, sign0, extra=None):
-    """SLSQP on ``(T, p)``: minimise ``T`` under the constraints of :func:`_evaluate_many`.
-
-    Returns ``((T, x) or None, nfev, nit)``: the shortest evaluated point whose constraints hold to :data:`NEAR`
-    (SLSQP's iterates sit on the constraints, a little outside them).
-    """
-    scale = np.concatenate([[0.1 * T0], shape.scale()])
-    x0 = np.concatenate([[T0], shape.p0])
-    cache, count, best = {}, [0], [None]
-    smin2 = sin_q2_min**2 * (1 + 2 * NEAR)       # iterates up to NEAR outside still meet the true margins
-    margin = margin * (1 + 2 * NEAR)
-    m = 3 * _grid_times(shape.base, n_grid, extra).size + shape.n + 1
-
-    def build(z):
-        x = x0 + np.asarray(z) * scale
-        try:
-            return shape.build(x[0], x[1:]) if x[0] > 0 else None
-        except (ValueError, FloatingPointError, np.linalg.LinAlgError):
-            return None
-
-    def run(zs):
-        todo = [z for z in zs if np.asarray(z).tobytes() not in cache]
-        if todo:
-            plans = [build(z) for z in todo]
-            try:
-                gs = _evaluate_many(arm, plans, L, margin, smin2, n_grid, sign0, extra)
-            except (ValueError, FloatingPointError, np.linalg.LinAlgError):
-                gs = [None] * len(todo)
-            for z, g in zip(todo, gs):
-                count[0] += 1
-                g = np.full(m, _FAIL) if g is None else g
-                x = x0 + np.asarray(z) * scale
-                if np.all(g >= -NEAR) and (best[0] is None or x[0] < best[0][0]):
-                    best[0] = (x[0], x.copy())
-                cache[np.asarray(z).tobytes()] = g
-        return [cache[np.asarray(z).tobytes()] for z in zs]
-
-    def cons(z):
-        return run([z])[0]
-
-    def jac(z):
-        z = np.asarray(z, dtype=float)
-        steps = [z + _FD * e for e in np.eye(z.size)]
-        g = run([z, *steps])
-        return np.stack([(gi - g[0]) / _FD for gi in g[1:]], axis=1)
-
-    bounds = [(-(1 - 1e-3) * T0 / scale[0], None)]
-    if shape.free_times:
-        bounds += [((0.05 - f) / 0.1, None) for f in shape.p0[: shape.n - 1]]
-    bounds += [(None, None)] * (len(x0) - len(bounds))
-    cons(np.zeros(len(x0)))
-    res = minimize(lambda z: (x0[0] + z[0] * scale[0]) / T0, np.zeros(len(x0)),
-                   jac=lambda z: np.eye(len(z))[0] * scale[0] / T0, method="SLSQP", bounds=bounds,
-                   constraints=[{"type": "ineq", "fun": cons, "jac": jac}],
-                   options={"maxiter": int(maxiter), "ftol": 1e-6})
-    cons(res.x)
-    return best[0], count[0], int(res.nit)
 
 
 def _stretch(arm, plan, shape_build, L, margin, sin_q2_min, n_check, homogeneous):
@@ -404,7 +233,7 @@ def _refine(plan, knots):
 # ----------------------------------------------------------------------------- the solver
 
 def minimum_time_transfer(arm, start, goal, *, torque_limit, rho_margin, via=(), times=None, xi, eta=None,
-                          knots=0, free_times=None, T0=None, sin_q2_min=0.1, n_grid=41, n_check=2001, maxiter=60):
+                          knots=0, free_times=None, T0=None, sin_q2_min=0.1, n_grid=21, n_check=2001, maxiter=100):
     """The shortest transfer from ``start`` to ``goal`` with ``|tau_j| <= L_j`` and ``|rho| >= rho_margin`` throughout.
 
     Parameters
@@ -521,13 +350,18 @@ def _solve(arm, plan, free_times, free_states, *, L, margin, sin_q2_min, n_grid,
     extra, nfev, nit = None, 0, 0
     current, L_opt = plan, np.array(L, dtype=float)
     m_opt = margin * (1 + 2 * STRETCH) if homogeneous else margin
+    fixed = [k for k in range(len(plan.states)) if k not in free_states]
+    smin2 = (sin_q2_min * (1 + 2 * NEAR)) ** 2     # iterates up to NEAR outside still meet the true margins
     for _ in range(ROUNDS):
-        shape = _Shape(current, homogeneous, free_times, free_states)
-        best, nf, it = _optimize(arm, shape, current.T, L_opt, m_opt, sin_q2_min, n_grid, maxiter, sign0, extra)
-        nfev, nit = nfev + nf, nit + it
-        if best is None:
+        prog = FlatProgram(arm, current, fixed, free_times, L, m_opt * (1 + 2 * NEAR), smin2, sign0, n_grid, extra)
+        z, it = prog.solve(L_opt * (1 - SLACK), maxiter, NEAR)
+        nfev, nit = nfev + prog.nfev, nit + it
+        if z is None:
             break
-        current = shape.build(best[0], best[1][1:])
+        try:
+            current = prog.plan(z)
+        except (ValueError, FloatingPointError, np.linalg.LinAlgError):
+            break
         try:
             peak, bound, smin, where = torque_bound(arm, current, n_check, worst=L)
         except ValueError:
