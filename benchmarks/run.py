@@ -588,7 +588,6 @@ def bench_minimum_time(repeat):
     """Issue 22: ``optimize.minimum_time_transfer`` (septic, then spline) against the CasADi/IPOPT OCP (told about
     rho at its nodes), each case of the chapter in one run; the OCP once per case (it takes seconds)."""
     try:
-        from passive_last_joint import optimize as O
         from passive_last_joint.optimize.ocp import minimum_time_ocp
         from passive_last_joint.studies import minimum_time as mt
     except ImportError:      # --baseline on a commit before issue 22
@@ -597,29 +596,26 @@ def bench_minimum_time(repeat):
     for name in mt.CASES:
         c = mt.case(name)
         p = c.plan
-
-        def ours(knots, c=c, p=p):
-            return O.minimum_time_transfer(c.arm, p.states[0], p.states[-1], via=p.states[1:-1], times=p.times,
-                                           xi=p.xi, eta=p.eta, torque_limit=c.torque_limit, rho_margin=c.rho_margin,
-                                           knots=knots)
-
         t, x, tau = mt.ocp_guess(name)
         sign = math.copysign(1.0, p.xi[0] + c.arm.g0 * math.sin(p.states[0].theta))
         row, times = {}, {"septic": [], "spline": [], "ocp": []}
-        for _ in range(max(1, repeat // 2)):
+        for _ in range(max(1, repeat // 2)):            # the study's own call (mt._run), not its cache
             t0 = time.perf_counter()
-            row["septic_T"] = ours(0).T
+            row["septic_T"] = mt._run(c, "septic", 1.0).T
             times["septic"].append(time.perf_counter() - t0)
         t0 = time.perf_counter()
-        row["spline_T"] = ours(mt.KNOTS).T
+        row["spline_T"] = mt._run(c, "spline", 1.0).T
         times["spline"].append(time.perf_counter() - t0)
         t0 = time.perf_counter()
         r = minimum_time_ocp(c.arm, x[0], x[-1], c.torque_limit, guess_t=t, guess_x=x, guess_u=tau,
                              rho_margin=c.rho_margin, rho_sign=sign)
         times["ocp"].append(time.perf_counter() - t0)
-        row.update(ocp_T=r.T, ocp_status=r.status, **{k: _stats(v) for k, v in times.items()})
+        row.update(ocp_T=r.T, ocp_status=r.status, knots=mt.KNOTS, **{k: _stats(v) for k, v in times.items()})
         row["ratio_septic"] = row["ocp"]["median_s"] / row["septic"]["median_s"]
         row["ratio_spline"] = row["ocp"]["median_s"] / row["spline"]["median_s"]
+        print(f" {name}: T* {row['septic_T']:.4g} / {row['spline_T']:.4g} / OCP {r.T:.4g} s; times "
+              f"{times['septic'][0]:.2f} / {times['spline'][0]:.2f} / {times['ocp'][0]:.2f} s", end="", flush=True,
+              file=sys.stderr)
         out[name] = row
     return out
 
@@ -957,12 +953,16 @@ def build_report(r):
     for name, mtr in (r.get("minimum_time") or {}).items():
         for method in ("septic", "spline"):
             rows.append(_row(f"minimum_time_{method}_{name}", f"minimum_time_transfer, {method}, case {name}", mtr[method],
-                             "minimum_time", f"T* = {mtr[method + '_T']:.4g} s; the OCP (rho at its nodes) "
-                                             f"{mtr['ocp_T']:.4g} s in {mtr['ocp']['median_s']:.1f} s, "
-                                             f"{mtr['ratio_' + method]:.1f}x our time (target >= 10x)"))
+                             "minimum_time", f"T* = {mtr[method + '_T']:.4g} s ({mtr[method + '_T'] / mtr['ocp_T']:.3f} "
+                                             f"of the OCP's {mtr['ocp_T']:.4g} s, target <= 1.05); the OCP (rho at its "
+                                             f"nodes) took {mtr['ocp']['median_s']:.1f} s, {mtr['ratio_' + method]:.1f}x "
+                                             "our time (target >= 10x)"))
             ratios.append({"id": f"ocp_over_minimum_time_{method}_{name}",
                            "label": f"OCP (CasADi/IPOPT) / minimum_time_transfer ({method}), case {name}, target >= 10",
                            "value": mtr["ratio_" + method]})
+            ratios.append({"id": f"minimum_time_T_{method}_over_ocp_{name}",
+                           "label": f"T* of minimum_time_transfer ({method}) / T* of the OCP, case {name}, "
+                                    "target <= 1.05", "value": mtr[method + "_T"] / mtr["ocp_T"]})
         rows.append(_row(f"minimum_time_ocp_{name}", f"OCP, CasADi/IPOPT, rho at its nodes, case {name}", mtr["ocp"],
                          notes=f"T* = {mtr['ocp_T']:.4g} s, {mtr['ocp_status']}"))
     slow = r.get("slow", {})
@@ -1131,6 +1131,9 @@ def main(argv=None):
     ap.add_argument("--baseline", metavar="REF",
                     help="also run the fast set on git REF (say, the commit before a change) in this run, "
                          "and print before/after ratios")
+    ap.add_argument("--only", choices=("minimum_time",),
+                    help="run only this step of the default set and merge its rows into the results file (the other "
+                         "rows keep their own run and date)")
     ap.add_argument("--raw-json", type=Path, help=argparse.SUPPRESS)   # internal: the child of --baseline
     args = ap.parse_args(argv)
     if args.repeat < 3:
@@ -1149,12 +1152,22 @@ def main(argv=None):
             previous = json.loads(args.output.read_text())
         except ValueError:
             previous = {}
-    if args.no_default and not previous.get("raw"):
-        ap.error(f"--no-default needs an earlier {args.output} with the default set")
+    if (args.no_default or args.only) and not previous.get("raw"):
+        ap.error(f"--no-default and --only need an earlier {args.output} with the default set")
 
     load0 = os.getloadavg()
     t_start = time.perf_counter()
-    if args.no_default:
+    partial = dict(previous.get("partial", {}))
+    if args.only:
+        raw = dict(previous["raw"])
+        step = dict(_fast_steps(args.repeat, args.first_call_repeat))[args.only]
+        raw.update(_run_steps([(args.only, step)]))
+        partial[args.only] = {"measured_at": _now(), "loadavg_start": list(load0), "loadavg_end": list(os.getloadavg()),
+                              "duration_s": time.perf_counter() - t_start,
+                              "command": "benchmarks/run.py " + " ".join(argv or sys.argv[1:])}
+        doc_head = {k: previous[k] for k in ("measured_at", "loadavg_start", "loadavg_end", "machine", "command",
+                                              "duration_s")}
+    elif args.no_default:
         raw = previous["raw"]
         doc_head = {k: previous[k] for k in ("measured_at", "loadavg_start", "loadavg_end", "machine", "command",
                                               "duration_s")}
@@ -1177,7 +1190,9 @@ def main(argv=None):
     raw["slow"] = slow
 
     rows, ratios = build_report(raw)
-    doc = {"schema": SCHEMA, **doc_head, "targets_s": TARGETS, "case": CASE, "rows": rows, "ratios": ratios,
+    if not args.only and not args.no_default:
+        partial = {}                 # the whole default set measured now
+    doc = {"schema": SCHEMA, **doc_head, "partial": partial, "targets_s": TARGETS, "case": CASE, "rows": rows, "ratios": ratios,
            "flatsys": raw["flatsys"], "scaling": {"samples": raw["sampling"]["scaling"],
                                                   "horizon": raw["tracking"]["scaling"]},
            "raw": raw}

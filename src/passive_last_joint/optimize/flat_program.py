@@ -14,9 +14,9 @@ On piece ``i`` at normalised time ``lambda`` the ``k``-th derivative is
 ``W_k = D_k M`` (``M`` the exact matrix of (25), ``D_k`` the derivatives of the powers of
 ``lambda``): linear in ``G``, with closed-form derivatives in ``f_i`` and ``T``.  The torques
 and ``sin^2 q2`` are pointwise functions of the flat output up to its 4th derivative
-(:func:`feasibility.torques_from_flat`); their derivatives in those ten inputs are forward
+(:func:`feasibility.torques_from_flat`); their derivatives in those ten inputs are central
 differences, all grid points and all ten inputs in one vectorised evaluation.  So one Jacobian
-costs 11 evaluations of the pointwise map on the grid, whatever the number of variables, instead
+costs 21 evaluations of the pointwise map on the grid, whatever the number of variables, instead
 of one plan per variable.  ``|rho| = |(y1'', y2'' + g0)|`` (24) is analytic.
 
 The constraints (``>= 0`` when met): ``(L' -+ tau_j) / L_j`` at every grid point,
@@ -39,7 +39,9 @@ from .feasibility import torques_from_flat
 
 __all__ = ["FlatProgram"]
 
-#: Relative step of the forward differences of the pointwise map.
+#: Largest relative violation of SLSQP's end point that is handed on to the verification.
+FAR = 0.05
+#: Relative step of the central differences of the pointwise map.
 _STEP = 1e-6
 
 
@@ -191,12 +193,13 @@ class FlatProgram:
         stack = [flat]
         for k in range(5):
             for c in range(2):
-                g = flat.copy()
-                g[:, k, c] += h[:, k, c]
-                stack.append(g)
+                for sgn in (1.0, -1.0):
+                    g = flat.copy()
+                    g[:, k, c] += sgn * h[:, k, c]
+                    stack.append(g)
         tau, sin2 = torques_from_flat(self.arm, np.concatenate(stack), self.sign0)
-        out = np.concatenate([tau, sin2[:, None]], axis=1).reshape(11, N, 3)
-        diff = (out[1:] - out[0]).reshape(5, 2, N, 3) / np.moveaxis(h, 0, -1)[..., None]
+        out = np.concatenate([tau, sin2[:, None]], axis=1).reshape(21, N, 3)
+        diff = (out[1::2] - out[2::2]).reshape(5, 2, N, 3) / (2 * np.moveaxis(h, 0, -1))[..., None]
         return out[0, :, :2], out[0, :, 2], np.transpose(diff, (2, 3, 0, 1))
 
     def constraints(self, z, L, jac=False):
@@ -269,8 +272,10 @@ class FlatProgram:
         return plan_via(states, times, K=self.K, g0=self.g0, xi=xi, eta=eta, check=check)
 
     def solve(self, L, maxiter, near=1e-3, restarts=4):
-        """SLSQP on the scaled variables from ``z0``, ``maxiter`` iterations in all (restarted where its line search
-        stops): ``(z of the shortest point within near of feasible, or None, nit)``."""
+        """SLSQP on the scaled variables from ``z0``, restarted where its line search stops while fewer than
+        ``maxiter`` iterations are done (``restarts`` runs at most): ``(z, nit)``.  ``z`` is the shortest point
+        within ``near`` of feasible, else SLSQP's end point when it is within :data:`FAR` (the caller's verification
+        stretches ``T`` until it holds, or refuses it), else ``None``."""
         x0, s = self.z0, self.scale
         T0 = x0[0]
         best = [None]
@@ -302,11 +307,13 @@ class FlatProgram:
         for _ in range(restarts):
             res = minimize(lambda u: (x0[0] + u[0] * s[0]) / T0, u,
                            jac=lambda u: np.eye(1, self.nz)[0] * s[0] / T0, method="SLSQP", bounds=bounds,
-                           constraints=cons, options={"maxiter": int(maxiter) - nit, "ftol": 1e-7})
+                           constraints=cons, options={"maxiter": int(maxiter), "ftol": 1e-9})
             nit += int(res.nit)
             both(res.x)
             self.last = (res.message, float(np.min(both(res.x)[0])), float(x0[0] + res.x[0] * s[0]))
             if res.success or nit >= maxiter:
                 break
             u = res.x               # SLSQP stopped on its line search: start it again where it is
+        if best[0] is None and self.last[1] >= -FAR:
+            return x0 + res.x * s, nit
         return best[0], nit

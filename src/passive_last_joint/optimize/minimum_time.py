@@ -31,7 +31,7 @@ How each constraint is checked:
 The optimiser is SLSQP on ``T`` (objective) and the shape parameters, posed by
 :class:`flat_program.FlatProgram`: the flat output on the grid is linear in the knots' flat data, so
 its Jacobian is exact, and the torques' derivatives in the flat output come from one vectorised
-evaluation on the grid (11 torque maps per Jacobian, whatever the number of variables).  The start
+evaluation on the grid (21 torque maps per Jacobian, whatever the number of variables).  The start
 is the fixed shape time-scaled to its own minimum time (:func:`time_scaled_minimum`: closed form in
 zero gravity, a scan and bisection over ``T`` under gravity), so the result is never slower than
 that baseline; the spline starts from the septic's result with ``knots`` knots sampled on it.
@@ -233,7 +233,7 @@ def _refine(plan, knots):
 # ----------------------------------------------------------------------------- the solver
 
 def minimum_time_transfer(arm, start, goal, *, torque_limit, rho_margin, via=(), times=None, xi, eta=None,
-                          knots=0, free_times=None, T0=None, sin_q2_min=0.1, n_grid=21, n_check=2001, maxiter=100):
+                          knots=0, free_times=None, T0=None, sin_q2_min=0.1, n_grid=41, n_check=2001, maxiter=100):
     """The shortest transfer from ``start`` to ``goal`` with ``|tau_j| <= L_j`` and ``|rho| >= rho_margin`` throughout.
 
     Parameters
@@ -378,6 +378,13 @@ def _solve(arm, plan, free_times, free_states, *, L, margin, sin_q2_min, n_grid,
         ok = verify(arm, current, L, margin, sin_q2_min=sin_q2_min, n_check=n_check)
         if ok[0]:
             return current, nfev, nit
+        if "torque bound" in ok[5] and "rho" not in ok[5] and "sin" not in ok[5]:
+            try:                   # under gravity: the same shape stretched a little, verified
+                fixed_shape = current
+                return _stretch(arm, fixed_shape, lambda T: rescale(fixed_shape, T, False), L, margin, sin_q2_min,
+                                n_check, False)[0], nfev, nit
+            except ValueError:
+                pass
         extra = [np.unique(np.concatenate([extra[i] if extra else [], w])) for i, w in enumerate(where)]
         L_opt = L_opt * np.minimum(1.0, L / np.maximum(bound, 1e-300))
     return None, nfev, nit

@@ -7,8 +7,8 @@ strong enough for what the paper does, so the question is how much faster the sa
 The margin on ``|rho|`` is half the paper plan's own ``min |rho|``.
 
 Methods: ``"time-scaled"`` (the paper's shape, only ``T`` varies), ``"septic"`` (free ``xi``, ``eta``
-and knot times, :func:`optimize.minimum_time_transfer`), ``"spline"`` (also one free intermediate flat
-state per phase).  The anchor: :func:`optimize.ocp.minimum_time_ocp` (CasADi, IPOPT), not told about
+and knot times, :func:`optimize.minimum_time_transfer`), ``"spline"`` (also :data:`KNOTS` free intermediate
+flat states per phase).  The anchor: :func:`optimize.ocp.minimum_time_ocp` (CasADi, IPOPT), not told about
 ``rho``, and told about it at its nodes.  Each minimum-time plan is run on MuJoCo with the motors
 clamped at the limits.  Everything expensive is cached on disk.
 """
@@ -30,16 +30,20 @@ from ..simulation import initial_state_on_plan
 from ..util.cache import disk_cached
 from ..util.checks import one_of
 
-__all__ = ["CASES", "METHODS", "SCALES", "KNOTS", "CONTROL_RATE", "case", "solve", "pareto", "ocp_comparison",
-           "mujoco_check", "ocp_guess"]
+__all__ = ["CASES", "METHODS", "SCALES", "KNOTS", "KNOT_COUNTS", "SPLINE_MAXITER", "CONTROL_RATE", "case", "solve",
+           "pareto", "ocp_comparison", "mujoco_check", "ocp_guess", "knots_convergence"]
 
 CASES = {"zero": "zero-gravity transfer (5.1.1)", "fast": "inverted transfer (5.2.1)",
          "swing": "two-phase swing-up (5.2.1)"}
 METHODS = ("time-scaled", "septic", "spline")
 #: Torque limits of the Pareto curves, as multiples of the paper plan's peaks.
 SCALES = (0.5, 1.0, 2.0, 4.0)
-#: Free interior knots per phase of the richer output.
-KNOTS = 1
+#: Free interior knots per phase of the richer output (:func:`knots_convergence` measures 0 to 3).
+KNOTS = 3
+#: SLSQP iterations of the richer output per run (restarted up to 4 times where its line search stops).
+SPLINE_MAXITER = 100
+#: Interior knots per phase of :func:`knots_convergence`.
+KNOT_COUNTS = (0, 1, 2, 3)
 #: Control rate of the MuJoCo runs (Hz).  The minimum-time motions are several times faster than the paper's
 #: and the digital controller's error grows with the rate of change of the torques (chapter 12): at 1 kHz the
 #: swing-up's septic ends 15 cm off its goal (with the clamps), at 20 kHz 2 mm.
@@ -75,7 +79,8 @@ def _run(c, method, scale):
         return time_scaled_minimum(c.arm, p, L, c.rho_margin)
     return minimum_time_transfer(c.arm, p.states[0], p.states[-1], via=p.states[1:-1], times=p.times, xi=p.xi,
                                  eta=p.eta, torque_limit=L, rho_margin=c.rho_margin,
-                                 knots=KNOTS if method == "spline" else 0)
+                                 knots=KNOTS if method == "spline" else 0,
+                                 **({"maxiter": SPLINE_MAXITER} if method == "spline" else {}))
 
 
 @lru_cache(maxsize=None)
@@ -108,6 +113,27 @@ def pareto(name):
             except ValueError:       # this method has no plan within these limits and the margin
                 Ts.append(math.nan)
         out[method] = Ts
+    return out
+
+
+@lru_cache(maxsize=None)
+@disk_cached
+def knots_convergence(name):
+    """T* (s) and solve time (s) of the richer output against the number of free interior knots per phase
+    (:data:`KNOT_COUNTS`; 0 is the septic, :data:`KNOTS` the chapter's spline), limits 1x: ``{knots: (T, s)}``."""
+    c = case(name)
+    p = c.plan
+    out = {}
+    for k in KNOT_COUNTS:
+        if k in (0, KNOTS):
+            r, sec = solve(name, "septic" if k == 0 else "spline")
+            out[k] = (r.T, sec)
+            continue
+        t0 = time.perf_counter()
+        r = minimum_time_transfer(c.arm, p.states[0], p.states[-1], via=p.states[1:-1], times=p.times, xi=p.xi,
+                                  eta=p.eta, torque_limit=c.torque_limit, rho_margin=c.rho_margin, knots=k,
+                                  maxiter=SPLINE_MAXITER)
+        out[k] = (r.T, time.perf_counter() - t0)
     return out
 
 
