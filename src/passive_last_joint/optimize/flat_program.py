@@ -314,6 +314,6 @@ class FlatProgram:
             if res.success or nit >= maxiter:
                 break
             u = res.x               # SLSQP stopped on its line search: start it again where it is
-        if best[0] is None and self.last[1] >= -FAR:
+        if best[0] is None and self.last[1] >= -FAR and res.x[0] < 0:      # shorter than the start, nearly feasible
             return x0 + res.x * s, nit
         return best[0], nit

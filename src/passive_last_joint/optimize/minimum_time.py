@@ -115,6 +115,8 @@ def _stretch(arm, plan, shape_build, L, margin, sin_q2_min, n_check, homogeneous
         ok, peak, bound, rho, smin, why = verify(arm, plan, L, margin, sin_q2_min=sin_q2_min, n_check=n_check)
         if ok:
             return plan, peak, bound, rho, smin
+        if homogeneous and "rho" in why:
+            break                      # rho ~ 1 / T^2 in zero gravity: a longer T only lowers it
         over = float(np.max(bound / L))
         if homogeneous and over > 1:
             factor = math.sqrt(over) * (1 + 1e-9)
@@ -373,8 +375,8 @@ def _solve(arm, plan, free_times, free_states, *, L, margin, sin_q2_min, n_grid,
             try:
                 return _stretch(arm, fitted, lambda T: rescale(fitted, T, True), L, margin, sin_q2_min,
                                 n_check, True)[0], nfev, nit
-            except ValueError:
-                pass
+            except ValueError:          # the margin fails at the fitted T: next round from there, its peaks added
+                current = fitted
         ok = verify(arm, current, L, margin, sin_q2_min=sin_q2_min, n_check=n_check)
         if ok[0]:
             return current, nfev, nit
