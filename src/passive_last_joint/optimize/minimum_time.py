@@ -360,10 +360,21 @@ def _solve(arm, plan, free_times, free_states, *, L, margin, sin_q2_min, n_grid,
         nfev, nit = nfev + prog.nfev, nit + it
         if z is None:
             break
+        start_of_round = current
         try:
             current = prog.plan(z)
         except (ValueError, FloatingPointError, np.linalg.LinAlgError):
             break
+        # rho between the grid points: where the exact min |rho| of a piece is below the margin, that time joins the
+        # grid and the round is repeated from its start (the torques grow without bound as rho falls to 0)
+        low = [(i, (when - current.times[i]) / (current.times[i + 1] - current.times[i]))
+               for i, (value, when, _) in enumerate(current.rho_extrema()) if value < margin]
+        if low:
+            extra = extra or [np.array([])] * current.n_phases
+            for i, lam in low:
+                extra[i] = np.unique(np.concatenate([extra[i], np.clip(lam + np.array([-0.01, 0.0, 0.01]), 0, 1)]))
+            current = start_of_round
+            continue
         try:
             peak, bound, smin, where = torque_bound(arm, current, n_check, worst=L)
         except ValueError:
