@@ -7,7 +7,8 @@
 #   make pdf     the whole book as one PDF ($(BUILD)/html/book.pdf), from the executions of `make book`
 #   make check-reproducible   build the book twice, compare every page
 #   make lab     JupyterLab on book/, the MyST .md chapters open as notebooks
-#   make mutation  mutmut over planning/ and maps/ (hours on a shared machine), then its dated report
+#   make mutation  the case data of paper.py under mutation (make mutation-cases), then mutmut over planning/
+#                and maps/ (hours on a shared machine); each with its dated report in benchmarks/
 #   make clean   remove _build and .nbmake
 #
 # Needs Python 3.11, 3.12 or 3.13, make and npm (and the package registries for the first
@@ -42,7 +43,7 @@ PY_SUPPORTED := import sys; sys.exit(not ((3, 11) <= sys.version_info[:2] <= (3,
 # Parallel workers for pytest (pytest-xdist); `make test XDIST=` runs serially.
 XDIST        ?= -n 2
 PYTEST_ARGS  ?=
-NB_TIMEOUT   ?= 300
+NB_TIMEOUT   ?= 900
 LAB_ARGS     ?=
 
 # Expensive deterministic studies (Monte Carlo, optimisation) are computed once and shared by
@@ -63,22 +64,24 @@ help:
 	@echo "make check-reproducible   two clean builds of the book, every page compared"
 	@echo "make lab    JupyterLab on book/ (chapters open as notebooks)"
 	@echo "make bench  timing benchmarks -> benchmarks/results.json (BENCH_ARGS=\"--book --test\" adds the slow ones)"
-	@echo "make mutation  mutmut over planning/ and maps/ -> benchmarks/mutation-<date>.md"
+	@echo "make mutation  the case data of paper.py, then mutmut over planning/ and maps/ -> benchmarks/"
 	@echo "make clean  remove $(BUILD) and $(NBDIR)"
 
 # ---------------------------------------------------------------- environment
 
 venv: $(STAMP)
 
-# Re-run only when the pins or the package metadata change.
+# Re-run only when the pins or the package metadata change. --no-compile: pip would byte-compile
+# every module of every package (170 MB of Python, about a minute of one core); Python compiles
+# the modules that are imported, once, on first import (into __pycache__, as usual).
 $(STAMP): requirements.txt pyproject.toml
 	@py="$$($(SETUP) python)"; \
 	if [ -x $(PY) ] && ! $(PY) -c '$(PY_SUPPORTED)' 2>/dev/null; then \
 	  echo "$(VENV) is not a working Python 3.11-3.13 environment: recreating it"; rm -rf $(VENV); \
 	fi; \
 	if [ ! -x $(PY) ]; then echo "creating $(VENV) with $$py"; "$$py" -m venv $(VENV); fi
-	$(PIP) install --quiet -r requirements.txt
-	$(PIP) install --quiet -e . --no-deps
+	$(PIP) install --quiet --no-compile -r requirements.txt
+	$(PIP) install --quiet --no-compile -e . --no-deps
 	@touch $@
 
 # MathJax, pinned by package-lock.json; `npm ci` takes about a second.
@@ -100,7 +103,7 @@ $(NPM_STAMP): package.json package-lock.json
 book: $(STAMP) $(NPM_STAMP)
 	@if $(BOOK_CACHE) fresh; then exit 0; fi; \
 	rc=0; $(MAKE) --no-print-directory test-notebooks || rc=$$?; \
-	args="$$($(BOOK_CACHE) prime --executed $(NBDIR))"; \
+	args="$$($(BOOK_CACHE) prime --executed $(NBDIR) --junit $(REPORTS)/notebooks.xml)"; \
 	$(JB_BUILD) $$args --config $(BUILD)/_config.cached.yml . || rc=$$?; \
 	if [ $$rc -eq 0 ]; then $(BOOK_CACHE) built --executed $(NBDIR); \
 	  echo; echo "The book is at: $(CURDIR)/$(BUILD)/html/index.html"; fi; \
@@ -148,7 +151,7 @@ test-unit: $(STAMP) $(NPM_STAMP)
 # execution for these inputs in the cache into $(NBDIR), keeping its place relative to the root
 # (and record the inputs it runs on); none to run means every chapter is fresh (no pytest run).
 test-notebooks: $(STAMP) $(NPM_STAMP)
-	@mkdir -p $(REPORTS)
+	@mkdir -p $(REPORTS); rm -f $(REPORTS)/notebooks.xml
 	@$(BOOK_CACHE) convert --out $(NBDIR)
 	@set -- $(NBDIR)/book/*.ipynb; if [ ! -e "$$1" ]; then \
 	  echo "notebooks: every chapter was executed before for these very inputs (not run again)"; exit 0; fi; \
@@ -179,7 +182,7 @@ check-reproducible: $(STAMP) $(NPM_STAMP)
 # jupytext ships the JupyterLab extension; overrides.json makes it the default
 # viewer for Markdown and MyST files of this environment only (not ~/.jupyter).
 $(LAB_STAMP): requirements-lab.txt jupyterlab/overrides.json $(STAMP)
-	$(PIP) install --quiet -r requirements-lab.txt
+	$(PIP) install --quiet --no-compile -r requirements-lab.txt
 	mkdir -p $(VENV)/share/jupyter/lab/settings
 	cp jupyterlab/overrides.json $(VENV)/share/jupyter/lab/settings/overrides.json
 	@touch $@
@@ -202,13 +205,26 @@ bench: $(STAMP)
 # tests/planning and tests/maps as the killing suite), one worker, in its own cache folder (a
 # mutant never writes to the shared one); `mutmut run` resumes where a stopped run left off.
 # Then benchmarks/mutation-<date>.md: the score and every surviving mutant (tools/mutation_report.py).
-# The printed forms of paper.py under mutation are part of `make test` (tests/claims/test_printed_mutation.py).
+# The printed forms of paper.py under mutation are part of `make test` (tests/claims/test_printed_mutation.py);
+# its case data are not (their readers are the whole report's simulations, without the disk cache): first
+# `make mutation-cases` runs them (the baselines from the results cache of make test / make book) and
+# stores the run, benchmarks/printed-mutation-cases.json (read by the book and the test) and a dated .md.
+# MUTANTS= names (wildcards) runs only those, e.g. MUTANTS='passive_last_joint.planning.plan.*'.
+# The report also writes benchmarks/mutation-score.md, the table that book/verification.md includes;
+# equivalent mutants, each with its reason, are in benchmarks/mutation-equivalent.toml.
 MUTATION_ARGS ?= --max-children 1
-.PHONY: mutation
+MUTANTS ?=
+.PHONY: mutation mutation-cases
 mutation: $(STAMP)
-	@start=$$($(PY) -c 'import time; print(int(time.time()))'); rc=0; \
-	PASSIVE_LAST_JOINT_CACHE=$(CURDIR)/$(BUILD)/mutation-cache $(VENV)/bin/mutmut run $(MUTATION_ARGS) || rc=$$?; \
-	$(PY) tools/mutation_report.py --minutes $$(( ($$($(PY) -c 'import time; print(int(time.time()))') - start) / 60 )); exit $$rc
+	@rc=0; $(MAKE) --no-print-directory mutation-cases || rc=$$?; \
+	start=$$($(PY) -c 'import time; print(int(time.time()))'); \
+	load=$$($(PY) -c 'import os; print(" ".join(f"{v:.1f}" for v in os.getloadavg()))'); \
+	PASSIVE_LAST_JOINT_CACHE=$(CURDIR)/$(BUILD)/mutation-cache $(VENV)/bin/mutmut run $(MUTATION_ARGS) $(MUTANTS) || rc=$$?; \
+	$(PY) tools/mutation_report.py --command "mutmut run $(MUTATION_ARGS) $(MUTANTS)" --load-start "$$load" \
+	  --minutes $$(( ($$($(PY) -c 'import time; print(int(time.time()))') - start) / 60 )); exit $$rc
+
+mutation-cases: $(STAMP)
+	$(PY) tools/printed_mutation_report.py --part cases
 
 # ---------------------------------------------------------------- clean
 

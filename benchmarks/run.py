@@ -26,6 +26,10 @@ The default set:
   the default DOP853 run at the same tolerance (rtol = atol = 1e-9), alternated in one run: their
   ratio, target at least :data:`NUMBA_SPEEDUP_TARGET`.
 
+``--only STEP`` (repeatable) runs one fast benchmark alone, say ``--only numba_single``, and merges
+its rows into ``benchmarks/results.json``: every other row keeps its own measurement, and the
+row's notes give the date and load of its own run.
+
 ``--baseline REF`` also runs the fast set on the git commit ``REF`` (exported to
 a scratch folder and imported through ``PYTHONPATH``) in the same run, and
 prints before/after ratios: the way to show what a change did.
@@ -747,15 +751,31 @@ def _pytest_runs(log):
     return [(m.group(1), float(m.group(2))) for m in _PYTEST_SUMMARY.finditer(Path(log).read_text(errors="replace"))]
 
 
-def _notebook_times(repo):
-    """Seconds of each chapter's nbmake execution, from the junit report of the last make book."""
+def _junit_times(repo, report):
+    """``{test: seconds}`` from a junit report of the scratch copy's last make (``_build/test-reports``)."""
     import xml.etree.ElementTree as ET
 
-    path = repo / "_build" / "test-reports" / "notebooks.xml"
+    path = repo / "_build" / "test-reports" / report
     if not path.is_file():
         return {}
-    return {Path(case.get("file") or case.get("name")).stem.split("::")[0].split(".")[0]: float(case.get("time", 0))
+    return {f"{case.get('classname')}::{case.get('name')}": float(case.get("time", 0))
             for case in ET.parse(path).getroot().iter("testcase")}
+
+
+def _notebook_times(repo):
+    """Seconds of each chapter's nbmake execution, from the junit report of the last make book."""
+    return {name.split("::")[-1].split(".")[0]: t for name, t in _junit_times(repo, "notebooks.xml").items()}
+
+
+def _short_test(name):
+    """``tests.claims.test_x::test_y[0.5]`` -> ``test_x::test_y[0.5]``."""
+    module, _, test = name.partition("::")
+    return f"{module.rsplit('.', 1)[-1]}::{test}"
+
+
+def _slowest(times, n=6):
+    """The ``n`` longest of ``{name: seconds}``, longest first, as ``[[name, seconds]]``."""
+    return [[k, v] for k, v in sorted(times.items(), key=lambda kv: -kv[1])[:n]]
 
 
 def bench_book_and_test(log_dir, book=True, test=True):
@@ -769,6 +789,11 @@ def bench_book_and_test(log_dir, book=True, test=True):
     repo = scratch_copy(link_setup=False)
     log_dir = Path(log_dir)
     out = {}
+
+    partial = log_dir / "book-and-test.partial.json"
+
+    def keep():                      # what is measured so far, for --slow-from after an interrupted run
+        partial.write_text(json.dumps(out, indent=1, default=float) + "\n")
 
     def run(key, *targets):
         log = log_dir / f"make-{key}.log"
@@ -792,16 +817,23 @@ def bench_book_and_test(log_dir, book=True, test=True):
                                  phases={"setup_s": setup["wall_s"], "nbmake_s": nbmake,
                                          "sphinx_and_rest_s": first["wall_s"] - nbmake},
                                  executions_s=executions)
+        keep()
         if book:
             out["book_noop"] = run("book_noop", "book")
+            keep()
             chapter = repo / "book" / f"{PROSE_CHAPTER}.md"
             chapter.write_text(chapter.read_text(encoding="utf-8")
                                + "\nA sentence that the benchmark adds to the prose.\n", encoding="utf-8")
             out["book_prose"] = dict(run("book_prose", "book"), chapter=PROSE_CHAPTER,
                                      chapter_execution_s=executions.get(PROSE_CHAPTER))
+            keep()
             out["pdf"] = run("pdf", "pdf")
+            keep()
         if test:
             out["test"] = run("test", "test")
+            unit = _junit_times(repo, "unit.xml")
+            out["test"].update(unit_tests=len(unit), unit_test_s=sum(unit.values()), slowest_unit=_slowest(unit))
+            keep()
     finally:
         shutil.rmtree(repo.parent, ignore_errors=True)
     return out
@@ -858,6 +890,15 @@ def _row(rid, label, stats, target_key=None, notes="", failed=False, target_s=No
         if k in stats:
             row[k] = stats[k]
     return row
+
+
+def _apart_note(step):
+    """The date and load of a benchmark measured apart from the default set (``--only``), for its row's notes."""
+    apart = step.get("measured_apart")
+    if not apart:
+        return ""
+    load = ", ".join(f"{x:.1f}" for x in apart["loadavg_start"])
+    return f"; measured apart ({apart['command']}) at {apart['measured_at']}, load average {load}"
 
 
 def build_report(r):
@@ -929,7 +970,8 @@ def build_report(r):
                          notes=f"{nb['numba_nfev']} RHS evaluations (RK45 pair, compiled) against {nb['dop853_nfev']} "
                                f"of DOP853; {speedup:.1f}x faster than the default run in the same run (target >= "
                                f"{NUMBA_SPEEDUP_TARGET:g}x: {'within' if speedup >= NUMBA_SPEEDUP_TARGET else 'under'});"
-                               f" CP paths within {nb['cp_gap_m']:.1e} m; status {nb['numba_status']}"))
+                               f" CP paths within {nb['cp_gap_m']:.1e} m; status {nb['numba_status']}"
+                               + _apart_note(nb)))
         ratios.append({"id": "dop853_over_numba_single",
                        "label": f"simulate_tracking DOP853 / engine='numba' (rtol 1e-9), target >= "
                                 f"{NUMBA_SPEEDUP_TARGET:g}", "value": speedup})
@@ -951,6 +993,8 @@ def build_report(r):
         ratios.append({"id": "batch_compile_over_load", "label": "batch: numba compile / load from disk cache",
                        "value": b["compile_s"] / b["load_s"]})
     for name, mtr in (r.get("minimum_time") or {}).items():
+        if name == "measured_apart":                 # the date of an --only run, not a case
+            continue
         for method in ("septic", "spline"):
             rows.append(_row(f"minimum_time_{method}_{name}", f"minimum_time_transfer, {method}, case {name}", mtr[method],
                              "minimum_time", f"T* = {mtr[method + '_T']:.4g} s ({mtr[method + '_T'] / mtr['ocp_T']:.3f} "
@@ -991,6 +1035,11 @@ def build_report(r):
                      f"{TARGETS['book_prose']:.0f} s; nothing executed, the page read again")
         if b.get("pytest"):
             note += "; pytest runs: " + ", ".join(f"{summary} in {t:.0f} s" for summary, t in b["pytest"])
+        if b.get("slowest_unit"):
+            note += (f"; the {b['unit_tests']} unit tests took {b['unit_test_s']:.0f} s of worker time, the longest "
+                     + ", ".join(f"{_short_test(name)} {t:.0f} s" for name, t in b["slowest_unit"]))
+        if b.get("loadavg_start"):
+            note += "; load average at its start " + " ".join(f"{x:.1f}" for x in b["loadavg_start"])
         if b.get("carried_over"):
             note += " (earlier run)"
         rows.append(_row(key, label, b, key, note, failed=b["returncode"] != 0,
@@ -1073,6 +1122,11 @@ def _fast_steps(repeat, first_call_repeat, flatsys=True):
     return steps
 
 
+#: The fast benchmarks by name (``--only``).
+FAST_STEPS = ("planning", "flatsys", "sampling", "tracking", "import", "engine", "numba_single", "batch",
+              "minimum_time")
+
+
 def _run_steps(steps, prefix=""):
     raw = {}
     for name, step in steps:
@@ -1121,6 +1175,12 @@ def main(argv=None):
                     help="also time, in one fresh scratch copy: set-up and make book, make book again with nothing "
                          "changed, with one chapter's prose edited, make pdf (minutes)")
     ap.add_argument("--test", action="store_true", help="also time make test right after make book (minutes)")
+    ap.add_argument("--only", metavar="STEP", action="append", choices=FAST_STEPS,
+                    help="run only this fast benchmark (repeatable; one of " + ", ".join(FAST_STEPS) + ") and merge "
+                         "its rows into the results file, keeping every other row with its own date")
+    ap.add_argument("--slow-from", type=Path, metavar="JSON",
+                    help="take the --book/--test results from this file (book-and-test.partial.json, which a run "
+                         "writes after each case) instead of measuring them")
     ap.add_argument("--no-default", action="store_true",
                     help="skip the default set (keep its results from results.json); with --book/--test")
     ap.add_argument("--repeat", type=int, default=5, help="repeats of each fast benchmark (default 5)")
@@ -1131,9 +1191,6 @@ def main(argv=None):
     ap.add_argument("--baseline", metavar="REF",
                     help="also run the fast set on git REF (say, the commit before a change) in this run, "
                          "and print before/after ratios")
-    ap.add_argument("--only", choices=("minimum_time",),
-                    help="run only this step of the default set and merge its rows into the results file (the other "
-                         "rows keep their own run and date)")
     ap.add_argument("--raw-json", type=Path, help=argparse.SUPPRESS)   # internal: the child of --baseline
     args = ap.parse_args(argv)
     if args.repeat < 3:
@@ -1157,20 +1214,16 @@ def main(argv=None):
 
     load0 = os.getloadavg()
     t_start = time.perf_counter()
-    partial = dict(previous.get("partial", {}))
-    if args.only:
-        raw = dict(previous["raw"])
-        step = dict(_fast_steps(args.repeat, args.first_call_repeat))[args.only]
-        raw.update(_run_steps([(args.only, step)]))
-        partial[args.only] = {"measured_at": _now(), "loadavg_start": list(load0), "loadavg_end": list(os.getloadavg()),
-                              "duration_s": time.perf_counter() - t_start,
-                              "command": "benchmarks/run.py " + " ".join(argv or sys.argv[1:])}
-        doc_head = {k: previous[k] for k in ("measured_at", "loadavg_start", "loadavg_end", "machine", "command",
-                                              "duration_s")}
-    elif args.no_default:
+    if args.no_default or args.only:
         raw = previous["raw"]
         doc_head = {k: previous[k] for k in ("measured_at", "loadavg_start", "loadavg_end", "machine", "command",
                                               "duration_s")}
+        if args.only:
+            apart = {"measured_at": _now(), "loadavg_start": list(os.getloadavg()),
+                     "command": "benchmarks/run.py " + " ".join(argv or sys.argv[1:])}
+            steps = [step for step in _fast_steps(args.repeat, args.first_call_repeat) if step[0] in args.only]
+            for name, value in _run_steps(steps).items():
+                raw[name] = dict(value, measured_apart=apart) if isinstance(value, dict) else value
     else:
         raw = _run_steps(_fast_steps(args.repeat, args.first_call_repeat))
         if args.baseline:
@@ -1180,7 +1233,9 @@ def main(argv=None):
                     "duration_s": time.perf_counter() - t_start}
 
     slow = {}
-    if args.book or args.test:
+    if args.slow_from:
+        slow = json.loads(args.slow_from.read_text())
+    elif args.book or args.test:
         print("  make (one scratch copy, one run each):", end="", flush=True, file=sys.stderr)
         slow = bench_book_and_test(tempfile.gettempdir(), book=args.book, test=args.test)
         print(file=sys.stderr)
@@ -1190,9 +1245,7 @@ def main(argv=None):
     raw["slow"] = slow
 
     rows, ratios = build_report(raw)
-    if not args.only and not args.no_default:
-        partial = {}                 # the whole default set measured now
-    doc = {"schema": SCHEMA, **doc_head, "partial": partial, "targets_s": TARGETS, "case": CASE, "rows": rows, "ratios": ratios,
+    doc = {"schema": SCHEMA, **doc_head, "targets_s": TARGETS, "case": CASE, "rows": rows, "ratios": ratios,
            "flatsys": raw["flatsys"], "scaling": {"samples": raw["sampling"]["scaling"],
                                                   "horizon": raw["tracking"]["scaling"]},
            "raw": raw}

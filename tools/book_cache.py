@@ -52,9 +52,10 @@ from pathlib import Path
 
 #: What every chapter's outputs may depend on besides its own code: the library, the pins, the
 #: book's configuration, and the files the chapters read (environment.md: the pins and MathJax's
-#: version; performance.md: the benchmark results).  A change re-executes every chapter.
+#: version; performance.md: the benchmark results; report.md, verification.md: the stored run of the case-data
+#: mutants).  A change re-executes every chapter.
 EXECUTION_INPUTS = ("src/**/*.py", "requirements.txt", "pyproject.toml", "_config.yml", "package.json",
-                    "package-lock.json", "benchmarks/results.json")
+                    "package-lock.json", "benchmarks/results.json", "benchmarks/printed-mutation-*.json")
 #: What the build reads besides them and the pages: a change re-reads every page (``--all``).
 BUILD_INPUTS = ("_toc.yml", "book/_ext/*.py", "book/*.bib", "tools/book_cache.py")
 #: And the pages themselves: a change re-reads the pages that changed.
@@ -144,17 +145,50 @@ def _passed(nb):
             and not any(o.get("output_type") == "error" for c in cells for o in c.get("outputs", [])))
 
 
-def prime(executed_dir, cache_path, book_dir):
-    """Cache every execution in ``executed_dir`` whose code is the chapter's; return (cached, skipped)."""
+def failed_tests(junit):
+    """The notebook names (``stem.ipynb``) that nbmake's junit report ``junit`` marks failed or in error.
+
+    A cell cut off by nbmake's timeout leaves a notebook whose cells all have an execution count
+    and no error output; only the report says that it failed.  No report: nothing is known failed.
+    """
+    import xml.etree.ElementTree as ET
+
+    if junit is None or not Path(junit).is_file():
+        return set()
+    try:
+        cases = list(ET.parse(junit).getroot().iter("testcase"))
+    except ET.ParseError:          # cut off (a killed run): nothing is known to have passed
+        return ALL
+    return {case.get("name") for case in cases
+            if case.find("failure") is not None or case.find("error") is not None}
+
+
+class _All:
+    """Every notebook name (an unreadable junit report)."""
+
+    def __contains__(self, name):
+        return True
+
+
+ALL = _All()
+
+
+def prime(executed_dir, cache_path, book_dir, junit=None):
+    """Cache every execution in ``executed_dir`` whose code is the chapter's and whose nbmake test did
+    not fail (``junit``: nbmake's junit report of that run); return (cached, skipped)."""
     import nbformat
     from jupyter_cache import get_cache
     from jupyter_cache.base import CacheBundleIn
 
     cache = get_cache(str(cache_path))
     cached, skipped = [], []
+    failed = failed_tests(junit)
     for twin in sorted((executed_dir / "book").glob("*.ipynb")):
         md = book_dir / (twin.stem + ".md")
         if not md.exists():
+            continue
+        if twin.name in failed:
+            skipped.append(f"{md.name} (its nbmake test failed: an error or a timeout)")
             continue
         try:
             nb = _myst_notebook(md)
@@ -228,6 +262,7 @@ def main(argv=None):
     cv.add_argument("--out", type=Path, required=True, help="folder for book/*.ipynb and SOURCES (emptied)")
     pr = sub.add_parser("prime", help="cache nbmake's executions, write the build's config, print its arguments")
     pr.add_argument("--executed", type=Path, required=True, help="folder nbmake ran in (holds book/*.ipynb)")
+    pr.add_argument("--junit", type=Path, help="nbmake's junit report of that run: its failed chapters are not stored")
     bt = sub.add_parser("built", help="record that the build of the inputs seen by convert passed")
     bt.add_argument("--executed", type=Path, required=True, help="the folder given to convert (its SOURCES)")
     args = ap.parse_args(argv)
@@ -289,7 +324,7 @@ def main(argv=None):
         if seen.get("execution") != now["execution"]:
             cached, skipped = [], ["every chapter nbmake ran (the inputs changed since, or it did not run)"]
         else:
-            cached, skipped = prime(args.executed, keep, root / "book")
+            cached, skipped = prime(args.executed, keep, root / "book", junit=args.junit)
         write_config(root / "_config.yml", build / CONFIG, keep)
         say(f"{len(cached)} execution(s) from nbmake stored"
             + (f"; executed by the build: {', '.join(skipped)}" if skipped else ""))

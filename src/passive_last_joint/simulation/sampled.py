@@ -22,13 +22,33 @@ from scipy.integrate import solve_ivp
 
 from ..maps.generated import open_loop_functions
 from ..robots import Arm3R
-from .checks import sample_times
 from .controller import arm3r_parameters, controller
-from .defaults import ELBOW, KINEMATIC
+from ..util.checks import one_of
+from .checks import ENGINES
+from .defaults import ELBOW, KINEMATIC, METHOD
 from .reference import desired_flat_function
 from .result import Status
+from .truth import run_result
 
-__all__ = ["HeldODEPlant", "run_sampled"]
+__all__ = ["HeldODEPlant", "register_engine", "run_sampled", "sample_times"]
+
+#: Sampled plants provided by layers above this one (``"mujoco"``, by :mod:`engines.digital`).
+REGISTERED = {}
+
+
+def register_engine(name, make_plant, default_step):
+    """Register a sampled plant: ``make_plant(plant, period, timestep)`` -> an object of this module's kind."""
+    one_of("engine", name, ENGINES)
+    REGISTERED[name] = (make_plant, default_step)
+
+
+def stepped_plant(c):
+    """The sampled clock's plant of the checked inputs ``c``: a registered engine's (MuJoCo) or
+    :class:`HeldODEPlant` (``solve_ivp`` over each period)."""
+    if c.engine in REGISTERED:
+        make, default_step = REGISTERED[c.engine]
+        return make(c.plant, 1.0 / c.rate, default_step if c.timestep is None else c.timestep)
+    return HeldODEPlant(c.plant, c.rtol, c.atol, c.method or METHOD, c.blowup, c.max_nfev)
 
 
 class HeldODEPlant:
@@ -86,38 +106,41 @@ class HeldODEPlant:
         return None
 
 
+def sample_times(T, rate):
+    """The sampling instants ``k / rate`` in ``[0, T)``, then ``T`` itself."""
+    n = int(math.floor(T * rate * (1 + 1e-12)))
+    t = np.arange(n + 1) / rate
+    t = t[t < T * (1 - 1e-12)]
+    return np.append(t, T)
+
+
+
 class _Spent(Exception):
     """The plant's evaluation budget is spent."""
 
 
-def run_sampled(arm, plant_kind, plan, q0, dq0, xi, eta, *, rate, gains, joint_gains, limit, noise, rho_min,
-                blowup, sign0):
-    """Run the sampled loop on ``plant_kind`` (inputs checked by the caller).
+def run_sampled(arm, plan, c):
+    """Run the sampled loop of the model ``arm`` on the stepped plant of ``c.plant`` from the checked inputs ``c``.
+
+    The plant (``reset``, ``state``, ``advance``) is :func:`stepped_plant`'s: ``c.engine``'s when
+    registered (MuJoCo), else :class:`HeldODEPlant`.
 
     Parameters
     ----------
     arm : PassiveLastJointArm
         The controller's model.
-    plant_kind : plant
-        The stepped plant (``reset``, ``state``, ``advance``), e.g. :class:`HeldODEPlant`.
+    plan : Plan
+    c : checks.Checked
 
     Returns
     -------
-    (t, rows, status, message, stop_time)
-        ``rows`` (N, 2 n + 2 + n - 1): ``q, dq`` of the plant, the controller's ``xi, eta``, the
+    SimulationResult
+        At the sampling instants: ``q, dq`` of the plant, the controller's ``xi, eta``, the
         commanded torques held from each instant.
     """
+    rate, limit, noise, rho_min, blowup, sign0 = c.rate, c.limit, c.noise, c.rho_min, c.blowup, c.sign0
+    xi, eta = c.xi0, c.eta0
     n, g0 = arm.n_joints, plan.g0
-    ctrl = controller(arm, desired_flat_function(plan), gains, plan.K, g0, joint_gains)
-    arm3r = isinstance(arm, Arm3R)
-    if arm3r:
-        def measure(q):
-            return math.sin(q[1])
-        what = "sin q2"
-    else:
-        def measure(q):
-            return float(arm.singularity_measure(np.asarray(q)))
-        what = "det Jt"
     limit_ = None if limit is None else [float(v) for v in limit]
     period = 1.0 / rate
     times = sample_times(plan.T, rate)
@@ -125,19 +148,28 @@ def run_sampled(arm, plant_kind, plan, q0, dq0, xi, eta, *, rate, gains, joint_g
     n_full = sum(1 for h in steps if abs(h - period) <= 1e-9 * period)    # then at most one shorter period
     steps[:n_full] = [period] * n_full
     times = times.tolist()
-    plant_kind.reset(q0, dq0)
+    plant_kind = stepped_plant(c)
+    ctrl = controller(arm, desired_flat_function(plan), c.gains, plan.K, g0, c.joint_gains)
+    arm3r = isinstance(arm, Arm3R)
+    plant_kind.reset(c.q0, c.dq0)
     rows = []
     status, message = Status.COMPLETED.value, "reached the final time"
     stop_time = float(plan.T)
     for k, t in enumerate(times):
         state = plant_kind.state()
         measured = state if noise is None else (np.asarray(state) + noise(t)).tolist()
+        terms = None
         try:
-            tau, sigma1 = ctrl(t, measured[:n], measured[n:], xi, eta)
+            if not arm3r:      # the model once per step, at the plant's state: the controller's terms without noise
+                terms = arm.dynamics_terms(state[:n], state[n:])
+            tau, sigma1 = ctrl(t, measured[:n], measured[n:], xi, eta, terms if noise is None else None)
             tau = [float(v) for v in tau]
         except (ZeroDivisionError, OverflowError, ValueError, np.linalg.LinAlgError):
             tau, sigma1 = [math.nan] * (n - 1), math.nan
-        theta = state[0] + state[1] + state[2] if arm3r else float(arm.forward_kinematics(np.asarray(state[:n]))[2])
+        if arm3r:
+            theta = state[0] + state[1] + state[2]
+        else:
+            theta = float(terms[3][2]) if terms is not None else math.nan     # no terms: tau is NaN, a stop below
         rho = xi + g0 * math.sin(theta) if math.isfinite(theta) else math.nan
         finite_now = all(map(math.isfinite, (*tau, sigma1)))
         if not finite_now or not max(map(abs, state)) <= blowup or not abs(xi) <= blowup or not abs(eta) <= blowup:
@@ -155,12 +187,12 @@ def run_sampled(arm, plant_kind, plan, q0, dq0, xi, eta, *, rate, gains, joint_g
             message = (f"rho = {rho:.3g} at t = {t:.6g} s: |rho| fell below rho_min or rho changed sign since "
                        "the last sample; the linearizing controller is singular there")
             break
-        m = measure(state[:n])
+        m = math.sin(state[1]) if arm3r else terms[6]
         if abs(m) < (ELBOW if arm3r else KINEMATIC):
             status, stop_time = (Status.ELBOW_SINGULAR.value if arm3r
                                  else Status.KINEMATIC_SINGULAR.value), float(t)
-            message = (f"the arm reached its elbow singularity (sin q2 = 0) at t = {t:.6g} s" if what == "sin q2" else
-                       f"the arm reached a kinematic singularity ({what} = {m:.3g}) at t = {t:.6g} s")
+            message = (f"the arm reached its elbow singularity (sin q2 = 0) at t = {t:.6g} s" if arm3r else
+                       f"the arm reached a kinematic singularity (det Jt = {m:.3g}) at t = {t:.6g} s")
             break
         if k == len(times) - 1:
             break
@@ -176,5 +208,9 @@ def run_sampled(arm, plant_kind, plan, q0, dq0, xi, eta, *, rate, gains, joint_g
         xi, eta = xi + h * eta + 0.5 * h * h * sigma1, eta + h * sigma1
     z = np.array(rows, dtype=float).reshape(-1, 3 * n + 1)
     t = np.array(times[: len(z)])
-    return t, z, status, message, stop_time
+    extra = {"gains": c.gains}
+    if n > 3:
+        extra["joint_gains"] = c.joint_gains
+    extra.update(control_rate=rate, **getattr(plant_kind, "info", {}))
+    return run_result(arm, c.plant, plan, t, z, z[:, 2 * n + 2:], status, message, stop_time, len(z), extra, limit)
 
