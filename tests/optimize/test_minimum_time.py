@@ -159,6 +159,31 @@ def test_margin_above_what_any_plan_can_have():
         O.minimum_time_transfer(arm, *plan.states, xi=plan.xi, torque_limit=(79.0, 18.1), rho_margin=1.01 * bound)
 
 
+@pytest.mark.parametrize("headroom", [math.nan, -0.1, 1.0, "x"])
+def test_bad_headroom(headroom):
+    plan, arm = paper.case_plan(ZG), paper.case_arm(ZG)
+    with pytest.raises(ValueError, match="headroom") as err:
+        O.minimum_time_transfer(arm, *plan.states, xi=plan.xi, torque_limit=50.0, rho_margin=0.01, headroom=headroom)
+    assert "\n" not in str(err.value)
+
+
+def test_headroom_is_left_to_the_feedback(zero):
+    """A plan with headroom h keeps |tau| <= (1 - h) L on a dense grid (it is refused at L (1 - h) without it); the
+    time-scaled zero-gravity minimum lengthens by exactly 1 / sqrt(1 - h) (torques scale as 1 / T^2)."""
+    plan, arm, L, margin, _ = zero
+    h = 0.2
+    a = O.time_scaled_minimum(arm, plan, L, 0.1 * margin)
+    b = O.time_scaled_minimum(arm, plan, L, 0.1 * margin, headroom=h)
+    assert b.headroom == h and b.torque_limit == tuple(L)
+    assert abs(b.T / a.T - 1 / math.sqrt(1 - h)) < 1e-6
+    assert _dense_ratio(arm, b.plan, (1 - h) * np.asarray(L)) <= 1.0
+    assert _dense_ratio(arm, a.plan, (1 - h) * np.asarray(L)) > 1.0
+    r = O.minimum_time_transfer(arm, plan.states[0], plan.states[1], times=plan.times, xi=plan.xi, eta=plan.eta,
+                                torque_limit=L, rho_margin=margin, headroom=h, maxiter=30)
+    assert np.all(np.array(r.torque_bound) <= (1 - h) * np.asarray(L))
+    assert _dense_ratio(arm, r.plan, (1 - h) * np.asarray(L)) <= 1.0
+
+
 def test_verify_refuses_a_plan_over_the_limit(zero):
     plan, arm, L, margin, r = zero
     ok, *_ , why = MT.verify(arm, MT.rescale(r.plan, 0.98 * r.T), L, margin)

@@ -27,15 +27,17 @@ def _plans():
 
 
 def _dense():
-    """Per plan: ``max |tau_j| / L_j`` on a dense uniform grid by ``Arm3R.nominal_torques`` on ``plan.sample`` (the
-    public route, with theta unwrapped), and ``min |rho| / margin`` (exact)."""
+    """Per plan: ``max |tau_j| / ((1 - headroom) L_j)`` (the limits it was planned against) on a dense uniform grid by
+    ``Arm3R.nominal_torques`` on ``plan.sample`` (the public route, with theta unwrapped), and ``min |rho| / margin``
+    (exact)."""
     out = {"torque": [], "rho": []}
     for n, m in _plans():
         c = S.case(n)
-        p = S.solve(n, m)[0].plan
+        r = S.solve(n, m)[0]
+        p = r.plan
         t = np.linspace(0.0, p.T, DENSE)
         tau = c.arm.nominal_torques(p, t)
-        out["torque"].append(float(np.max(np.abs(tau).max(axis=0) / np.asarray(c.torque_limit))))
+        out["torque"].append(float(np.max(np.abs(tau).max(axis=0) / ((1 - r.headroom) * np.asarray(c.torque_limit)))))
         out["rho"].append(float(p.min_abs_rho()[0] / c.rho_margin))
     return out
 
@@ -43,14 +45,17 @@ def _dense():
 def _judge_dense(v):
     ok = max(v["torque"]) <= 1.0 and min(v["rho"]) >= 1.0
     return (REPRODUCED if ok else NOT_REPRODUCED), (
-        f"{len(v['torque'])} minimum-time plans (3 cases, septic and spline), {DENSE} points each: max |tau_j| / L_j = "
+        f"{len(v['torque'])} minimum-time plans (3 cases, septic and spline), {DENSE} points each: max |tau_j| / "
+        f"((1 - headroom) L_j) = "
         f"{max(v['torque']):.6f}, min |rho| / margin = {min(v['rho']):.4f} (exact)")
 
 
 def _mujoco():
     runs = {f"{n}/{m}": S.mujoco_check(n, m) for n, m in _plans()}
-    return {"errors": [e for _, e, _ in runs.values()], "completed": [r.status == "completed" for r, _, _ in runs.values()],
-            "saturated": [s for _, _, s in runs.values()], "names": list(runs)}
+    return {"errors": [e for _, e, _, _ in runs.values()],
+            "completed": [r.status == "completed" for r, _, _, _ in runs.values()],
+            "saturated": [s for _, _, s, _ in runs.values()], "feedback": [f for _, _, _, f in runs.values()],
+            "names": list(runs)}
 
 
 def _judge_mujoco(v):
@@ -59,7 +64,8 @@ def _judge_mujoco(v):
     return (REPRODUCED if ok else NOT_REPRODUCED), (
         f"final CP error on MuJoCo at {S.CONTROL_RATE:g} Hz, motors clamped at the limits: {text} (tolerance "
         f"{1e3 * CP_TOLERANCE:g} mm); completed {sum(v['completed'])} of {len(v['completed'])}; samples at the "
-        f"clamp up to {100 * max(v['saturated']):.1f} %")
+        f"clamp up to {100 * max(v['saturated']):.1f} %; plans made with {100 * S.HEADROOM:g} % of each limit left to the "
+        f"feedback, which asked for up to {100 * max(v['feedback']):.1f} % of a limit on top of the plan's torque")
 
 
 def _richer():

@@ -69,20 +69,22 @@ def rest_rho_bound(arm, state, torque_limit):
     return best
 
 
-def _check_task(arm, states, L, margin):
+def _check_task(arm, states, L, margin, headroom=0.0):
+    """Refuse what no duration can meet with the planned limits ``L`` (the motors' times ``1 - headroom``)."""
+    kept = f" (the motors' limit less the headroom {headroom:g})" if headroom else ""
     for name, s in (("start", states[0]), ("goal", states[-1])):
         if _rest(s) and arm.g0 != 0.0 and abs(math.cos(s.theta)) < 1e-12:
             tau = static_torques(arm, s)
             j = int(np.argmax(np.abs(tau) / L))
             if abs(tau[j]) > L[j]:
                 raise ValueError(
-                    f"torque_limit {L[j]:g} N m on joint {j + 1} cannot hold the {name} state: at rest there gravity "
+                    f"torque_limit {L[j]:g} N m{kept} on joint {j + 1} cannot hold the {name} state: at rest there gravity "
                     f"needs tau = ({tau[0]:.4g}, {tau[1]:.4g}) N m (static torque), so no duration meets the limits")
         bound = rest_rho_bound(arm, s, L)
         if margin > bound:
             raise ValueError(
                 f"rho_margin = {margin:g} m/s^2 is above what any plan can have at the {name}: with |tau| <= "
-                f"({L[0]:g}, {L[1]:g}) N m, |rho| there is at most {bound:.4g} m/s^2")
+                f"({L[0]:g}, {L[1]:g}) N m{kept}, |rho| there is at most {bound:.4g} m/s^2")
 
 
 def _grid_times(plan, n, extra=None):

@@ -53,8 +53,8 @@ from .flat_program import FlatProgram
 from .feasibility import (GAP_SAFETY, _check_task, check_limits, rest_rho_bound,
                           static_torques, torque_bound, verify)
 
-__all__ = ["GAP_SAFETY", "MinimumTimeResult", "minimum_time_transfer", "rescale", "rest_rho_bound", "static_torques",
-           "time_scaled_minimum", "torque_bound", "verify"]
+__all__ = ["GAP_SAFETY", "MinimumTimeResult", "minimum_time_transfer", "planned_limits", "rescale", "rest_rho_bound",
+           "static_torques", "time_scaled_minimum", "torque_bound", "verify"]
 
 #: The optimiser works against ``L (1 - SLACK)``: room for the gap bound of the verification.
 SLACK = 2e-3
@@ -74,11 +74,12 @@ class MinimumTimeResult:
         ``"time-scaled"`` (the given shape, only ``T`` varies), ``"septic"`` (free ``xi``, ``eta``,
         knot times of the given knots) or ``"spline"`` (also free intermediate flat states).
     torque_limit : (float, float)
+        The motors' limits ``L`` (N m).
     rho_margin : float
     peak : (float, float)
         ``max |tau_j|`` on the fine grid (N m).
     torque_bound : (float, float)
-        ``max |tau_j|`` over the whole motion, bounded: fine grid plus the gap bound (<= the limit).
+        ``max |tau_j|`` over the whole motion, bounded: fine grid plus the gap bound (<= ``(1 - headroom) L``).
     min_abs_rho : (float, float)
         Exact ``min |rho|`` (m/s^2) and its time (>= the margin).
     min_sin_q2 : float
@@ -88,6 +89,8 @@ class MinimumTimeResult:
         Fine-grid points per polynomial piece.
     parameters : dict
         ``T``, knot times, ``xi``, ``eta`` of the result.
+    headroom : float
+        The fraction of each limit left to the feedback: the plan keeps ``|tau_j| <= (1 - headroom) L_j``.
     """
 
     plan: object
@@ -103,6 +106,24 @@ class MinimumTimeResult:
     nit: int
     n_check: int
     parameters: dict = field(default_factory=dict)
+    headroom: float = 0.0
+
+
+def planned_limits(torque_limit, headroom):
+    """``(L, (1 - headroom) L)``: the motors' limits and the limits the plan is made against.
+
+    A plan that uses the whole limit leaves the tracking feedback no torque to correct with once the motors
+    are clamped at ``L``: ``headroom`` in ``[0, 1)`` is the fraction of each limit kept for it.
+    """
+    L = check_limits(torque_limit)
+    try:
+        h = float(headroom)
+    except (TypeError, ValueError):
+        raise ValueError(f"headroom must be a number in [0, 1), got {headroom!r}") from None
+    if not 0.0 <= h < 1.0:
+        raise ValueError(f"headroom must be in [0, 1) (the fraction of the limit kept for the feedback), got "
+                         f"{headroom!r}")
+    return L, (1.0 - h) * L
 
 
 #: Constraint violation (relative) the optimiser's end point may have: the verification's stretch removes it.
@@ -142,8 +163,8 @@ def rescale(plan, T, homogeneous=None):
     return plan_via(states, [t * c for t in plan.times], K=plan.K, g0=plan.g0, xi=xi, eta=eta, check=False)
 
 
-def time_scaled_minimum(arm, plan, torque_limit, rho_margin, *, sin_q2_min=0.1, n_check=2001, T_range=(0.05, 20.0),
-                        n_scan=80):
+def time_scaled_minimum(arm, plan, torque_limit, rho_margin, *, headroom=0.0, sin_q2_min=0.1, n_check=2001,
+                        T_range=(0.05, 20.0), n_scan=80):
     """The shortest duration of a plan's own shape within the limits: the time-scaling baseline.
 
     In zero gravity ``T -> c T`` (with ``xi / c^2``, ``eta / c^3``) scales every torque and ``rho`` by
@@ -151,6 +172,7 @@ def time_scaled_minimum(arm, plan, torque_limit, rho_margin, *, sin_q2_min=0.1, 
     ``T*`` is above the margin (``rho`` falls as ``T`` grows, so no longer duration helps then).  Under
     gravity (states, ``xi``, ``eta`` kept) the torques are not homogeneous in ``T``: the shortest feasible
     ``T`` is found by a scan of ``n_scan`` durations ``T_range`` times the plan's (geometric) and bisection.
+    The limits are ``(1 - headroom) torque_limit`` (:func:`planned_limits`).
 
     Returns
     -------
@@ -158,7 +180,7 @@ def time_scaled_minimum(arm, plan, torque_limit, rho_margin, *, sin_q2_min=0.1, 
     """
     if not isinstance(plan, Plan):
         raise ValueError(f"plan must be a Plan, got {type(plan).__name__}")
-    L = check_limits(torque_limit)
+    L_motor, L = planned_limits(torque_limit, headroom)
     margin = positive("rho_margin", rho_margin, "m/s^2")
     homogeneous = plan.g0 == 0.0
     count = 0
@@ -199,8 +221,8 @@ def time_scaled_minimum(arm, plan, torque_limit, rho_margin, *, sin_q2_min=0.1, 
     p, peak, bound, rho, smin = _stretch(arm, p, lambda T_: rescale(plan, T_, homogeneous), L, margin,
                                          sin_q2_min, n_check, homogeneous)
     p = plan_via(p.states, p.times, K=p.K, g0=p.g0, xi=p.xi, eta=p.eta, check=True)
-    return MinimumTimeResult(p, p.T, "time-scaled", tuple(L), margin, tuple(peak), tuple(bound), rho, smin, count, 0,
-                             n_check, _parameters(p))
+    return MinimumTimeResult(p, p.T, "time-scaled", tuple(L_motor), margin, tuple(peak), tuple(bound), rho, smin, count,
+                             0, n_check, _parameters(p), float(headroom))
 
 
 def _parameters(plan):
@@ -234,8 +256,9 @@ def _refine(plan, knots):
 
 # ----------------------------------------------------------------------------- the solver
 
-def minimum_time_transfer(arm, start, goal, *, torque_limit, rho_margin, via=(), times=None, xi, eta=None,
-                          knots=0, free_times=None, T0=None, sin_q2_min=0.1, n_grid=41, n_check=2001, maxiter=100):
+def minimum_time_transfer(arm, start, goal, *, torque_limit, rho_margin, headroom=0.0, via=(), times=None, xi,
+                          eta=None, knots=0, free_times=None, T0=None, sin_q2_min=0.1, n_grid=41, n_check=2001,
+                          maxiter=100):
     """The shortest transfer from ``start`` to ``goal`` with ``|tau_j| <= L_j`` and ``|rho| >= rho_margin`` throughout.
 
     Parameters
@@ -246,6 +269,9 @@ def minimum_time_transfer(arm, start, goal, *, torque_limit, rho_margin, via=(),
         ``L_1, L_2`` (N m) on the active joints.
     rho_margin : float > 0
         Required ``|rho|`` (m/s^2), checked exactly on every polynomial piece.
+    headroom : float in [0, 1)
+        Fraction of each limit kept for the tracking feedback: the plan is made against ``(1 - headroom) L``
+        (:func:`planned_limits`), so that a controller on motors clamped at ``L`` has torque left to correct with.
     via : sequence of LinkState
         Intermediate states the motion must pass (kept fixed; their times are free).
     times : sequence of float, optional
@@ -280,7 +306,7 @@ def minimum_time_transfer(arm, start, goal, *, torque_limit, rho_margin, via=(),
     """
     if not isinstance(arm, Arm3R):
         raise ValueError(f"arm must be an Arm3R, got {type(arm).__name__}")
-    L = check_limits(torque_limit)
+    L_motor, L = planned_limits(torque_limit, headroom)
     margin = positive("rho_margin", rho_margin, "m/s^2")
     states = [start, *via, goal]
     for i, s in enumerate(states):
@@ -293,7 +319,7 @@ def minimum_time_transfer(arm, start, goal, *, torque_limit, rho_margin, via=(),
             raise ValueError(f"{name} must be an integer >= {lo}, got {v!r}")
     if not 0 < float(sin_q2_min) < 1:
         raise ValueError(f"sin_q2_min must be in (0, 1), got {sin_q2_min!r}")
-    _check_task(arm, states, L, margin)
+    _check_task(arm, states, L, margin, float(headroom))
     n = len(states)
     if times is None:
         T_start = 1.0 if T0 is None else positive("T0", T0, "s")
@@ -302,7 +328,8 @@ def minimum_time_transfer(arm, start, goal, *, torque_limit, rho_margin, via=(),
     first = plan_via(states, times, K=arm.K, g0=arm.g0, xi=xi, eta=eta, check=False)
     homogeneous = arm.g0 == 0.0
     try:
-        base = time_scaled_minimum(arm, first, L, margin, sin_q2_min=sin_q2_min, n_check=n_check)
+        base = time_scaled_minimum(arm, first, L_motor, margin, headroom=headroom, sin_q2_min=sin_q2_min,
+                                   n_check=n_check)
         start_plan, nfev0 = base.plan, base.nfev
     except ValueError:            # the given shape cannot meet the limits: start from it anyway, infeasible
         base = None
@@ -331,8 +358,8 @@ def minimum_time_transfer(arm, start, goal, *, torque_limit, rho_margin, via=(),
         return replace(base, method=method, nfev=nfev, nit=nit)
     ok, peak, bound, rho, smin, why = verify(arm, plan, L, margin, sin_q2_min=sin_q2_min, n_check=n_check)
     plan = plan_via(plan.states, plan.times, K=plan.K, g0=plan.g0, xi=plan.xi, eta=plan.eta, check=True)
-    return MinimumTimeResult(plan, plan.T, method, tuple(L), margin, tuple(peak), tuple(bound), rho, smin, nfev, nit,
-                             n_check, _parameters(plan))
+    return MinimumTimeResult(plan, plan.T, method, tuple(L_motor), margin, tuple(peak), tuple(bound), rho, smin, nfev,
+                             nit, n_check, _parameters(plan), float(headroom))
 
 
 #: Rounds of the exchange method: the fine grid's peaks are added to the optimiser's grid.

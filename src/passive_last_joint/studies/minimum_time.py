@@ -30,7 +30,7 @@ from ..simulation import initial_state_on_plan
 from ..util.cache import disk_cached
 from ..util.checks import one_of
 
-__all__ = ["CASES", "METHODS", "SCALES", "KNOTS", "KNOT_COUNTS", "SPLINE_MAXITER", "CONTROL_RATE", "case", "solve",
+__all__ = ["CASES", "METHODS", "SCALES", "HEADROOM", "KNOTS", "KNOT_COUNTS", "SPLINE_MAXITER", "CONTROL_RATE", "case", "solve",
            "pareto", "ocp_comparison", "mujoco_check", "ocp_guess", "knots_convergence"]
 
 CASES = {"zero": "zero-gravity transfer (5.1.1)", "fast": "inverted transfer (5.2.1)",
@@ -48,6 +48,11 @@ KNOT_COUNTS = (0, 1, 2, 3)
 #: and the digital controller's error grows with the rate of change of the torques (chapter 12): at 1 kHz the
 #: swing-up's septic ends 15 cm off its goal (with the clamps), at 20 kHz 2 mm.
 CONTROL_RATE = 20000.0
+#: Fraction of each torque limit the plans leave to the tracking feedback (``headroom`` of
+#: :func:`optimize.minimum_time_transfer`); the MuJoCo runs clamp the motors at the full limits.  A plan that
+#: uses the whole limit leaves the feedback nothing: the swing-up's spline then ends 1.79 m off its goal, at the
+#: clamp 49 % of the time.  :func:`mujoco_check` reports what the feedback took (its largest share of a limit).
+HEADROOM = 0.10
 _SOURCE = {"zero": paper.ZERO_GRAVITY, "fast": paper.INVERTED_FAST, "swing": paper.SWING_UP}
 
 
@@ -72,25 +77,26 @@ def case(name):
     return Case(name, plan, arm, tuple(float(v) for v in m.peak_tau), 0.5 * float(m.min_abs_rho[0]))
 
 
-def _run(c, method, scale):
+def _run(c, method, scale, headroom=HEADROOM):
     L = tuple(scale * v for v in c.torque_limit)
     p = c.plan
     if method == "time-scaled":
-        return time_scaled_minimum(c.arm, p, L, c.rho_margin)
+        return time_scaled_minimum(c.arm, p, L, c.rho_margin, headroom=headroom)
     return minimum_time_transfer(c.arm, p.states[0], p.states[-1], via=p.states[1:-1], times=p.times, xi=p.xi,
-                                 eta=p.eta, torque_limit=L, rho_margin=c.rho_margin,
+                                 eta=p.eta, torque_limit=L, rho_margin=c.rho_margin, headroom=headroom,
                                  knots=KNOTS if method == "spline" else 0,
                                  **({"maxiter": SPLINE_MAXITER} if method == "spline" else {}))
 
 
 @lru_cache(maxsize=None)
 @disk_cached
-def solve(name, method, scale=1.0):
-    """``(MinimumTimeResult, seconds)`` of ``method`` on case ``name`` with the limits times ``scale``."""
+def solve(name, method, scale=1.0, headroom=HEADROOM):
+    """``(MinimumTimeResult, seconds)`` of ``method`` on case ``name`` with the limits times ``scale``, planned with
+    ``headroom`` of each limit left to the feedback."""
     one_of("method", method, METHODS)
     c = case(name)
     t0 = time.perf_counter()
-    r = _run(c, method, scale)
+    r = _run(c, method, scale, headroom)
     return r, time.perf_counter() - t0
 
 
@@ -190,16 +196,22 @@ def ocp_comparison(name, N=60):
 
 @lru_cache(maxsize=None)
 @disk_cached
-def mujoco_check(name, method):
-    """The minimum-time plan of ``method`` (limits 1x) tracked on MuJoCo with the motors clamped at the limits.
+def mujoco_check(name, method, headroom=HEADROOM):
+    """The minimum-time plan of ``method`` (limits 1x, planned with ``headroom``) tracked on MuJoCo with the motors
+    clamped at the full limits.
 
-    Returns ``(SimulationResult, final CP error in m, fraction of samples saturated)``.
+    Returns ``(SimulationResult, final CP error in m, fraction of samples saturated, feedback share)``: the
+    feedback share is ``max_t max_j |tau_demanded_j - tau_nominal_j| / L_j``, the part of a limit the controller
+    asked for on top of the plan's own torque (the headroom it needed).
     """
     c = case(name)
-    plan = solve(name, method)[0].plan
+    plan = solve(name, method, 1.0, headroom)[0].plan
     q0, dq0, xi0, eta0 = initial_state_on_plan(c.arm, plan)
     r = simulate_tracking_mujoco(c.arm, plan, q0, dq0, xi0=xi0, eta0=eta0, control_rate=CONTROL_RATE,
                                  torque_limit=c.torque_limit)
     err = float(np.hypot(*r.cp_error[-1]))
     sat = r.extra.get("saturated")
-    return r, err, float(np.mean(sat.any(axis=1))) if sat is not None and sat.size else 0.0
+    demanded = r.extra.get("tau_demanded")
+    ok = r.t <= plan.T
+    share = float(np.max(np.abs(demanded[ok] - c.arm.nominal_torques(plan, r.t[ok])) / np.asarray(c.torque_limit)))
+    return r, err, float(np.mean(sat.any(axis=1))) if sat is not None and sat.size else 0.0, share
