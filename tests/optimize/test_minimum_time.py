@@ -95,6 +95,39 @@ def test_zero_gravity_closed_form_agrees_with_a_brute_force_search_over_T(zero):
     assert abs(r.T - plan.T * math.sqrt(2.0)) / r.T < 1e-3
 
 
+def test_optimised_septic_agrees_with_a_brute_force_search_over_T(zero):
+    """From a near-optimal shape (zero gravity: xi T^2, eta T^3 at the knots from a coarse-to-fine grid search over
+    shapes, 4.857 s) the optimiser's T* is within 1 % of a brute-force scan over T of fresh plan_transfer plans of
+    that shape (dense grid, exact rho): it neither stops short of the limits nor steps past them."""
+    plan, arm, L, margin, _ = zero
+    xi, eta = np.array([-2.96, -35.2]), np.array([-44.4, -337.0])          # at T = 1
+    r = O.minimum_time_transfer(arm, plan.states[0], plan.states[1], times=(0.0, 1.0), xi=xi, eta=eta,
+                                torque_limit=L, rho_margin=margin)
+    Ts = np.arange(4.5, 5.5, 0.002)
+    brute = None
+    for T in Ts:
+        p = plj.plan_transfer(*plan.states, T, K=plan.K, g0=0.0, xi=xi / T**2, eta=eta / T**3)
+        if p.min_abs_rho()[0] >= margin and _dense_ratio(arm, p, L, 4001) <= 1.0:
+            brute = T
+            break
+    assert brute is not None
+    assert abs(r.T - brute) / brute < 0.01
+
+
+def test_multi_start_septic_is_no_slower_than_the_single_start_and_mains():
+    """Zero gravity: the nine starts of the septic end at least as short as the paper's shape alone, and no longer
+    than main's septic optimiser (forward differences on whole plans, another route: 5.3026 s)."""
+    plan, arm = paper.case_plan(ZG), paper.case_arm(ZG)
+    m = O.plan_metrics(plan, arm)
+    L, margin = m.peak_tau, 0.5 * m.min_abs_rho[0]
+    kw = dict(times=plan.times, xi=plan.xi, eta=plan.eta, torque_limit=L, rho_margin=margin)
+    one = O.minimum_time_transfer(arm, plan.states[0], plan.states[1], **kw)
+    many = O.minimum_time_transfer(arm, plan.states[0], plan.states[1], starts=1 + len(MT.START_ETA), **kw)
+    assert many.T <= one.T
+    assert many.T <= 5.3026
+    assert _dense_ratio(arm, many.plan, L) <= 1.0 and many.plan.min_abs_rho()[0] >= margin
+
+
 def test_gap_bound_covers_the_gaps():
     for case in (ZG, FAST, paper.SWING_UP):
         plan, arm = paper.case_plan(case), paper.case_arm(case)
@@ -157,6 +190,13 @@ def test_margin_above_what_any_plan_can_have():
     bound = min(MT.rest_rho_bound(arm, s, (79.0, 18.1)) for s in plan.states)
     with pytest.raises(ValueError, match="above what any plan can have"):
         O.minimum_time_transfer(arm, *plan.states, xi=plan.xi, torque_limit=(79.0, 18.1), rho_margin=1.01 * bound)
+
+
+def test_bad_starts():
+    plan, arm = paper.case_plan(ZG), paper.case_arm(ZG)
+    for starts in (0, 1.5, 2 + len(MT.START_ETA)):
+        with pytest.raises(ValueError, match="starts"):
+            O.minimum_time_transfer(arm, *plan.states, xi=plan.xi, torque_limit=50.0, rho_margin=0.01, starts=starts)
 
 
 @pytest.mark.parametrize("headroom", [math.nan, -0.1, 1.0, "x"])

@@ -53,7 +53,7 @@ from .flat_program import FlatProgram
 from .feasibility import (GAP_SAFETY, _check_task, check_limits, rest_rho_bound,
                           static_torques, torque_bound, verify)
 
-__all__ = ["GAP_SAFETY", "MinimumTimeResult", "minimum_time_transfer", "planned_limits", "rescale", "rest_rho_bound",
+__all__ = ["GAP_SAFETY", "START_ETA", "MinimumTimeResult", "minimum_time_transfer", "planned_limits", "rescale", "rest_rho_bound",
            "static_torques", "time_scaled_minimum", "torque_bound", "verify"]
 
 #: The optimiser works against ``L (1 - SLACK)``: room for the gap bound of the verification.
@@ -258,7 +258,7 @@ def _refine(plan, knots):
 
 def minimum_time_transfer(arm, start, goal, *, torque_limit, rho_margin, headroom=0.0, via=(), times=None, xi,
                           eta=None, knots=0, free_times=None, T0=None, sin_q2_min=0.1, n_grid=41, n_check=2001,
-                          maxiter=100):
+                          maxiter=100, starts=1):
     """The shortest transfer from ``start`` to ``goal`` with ``|tau_j| <= L_j`` and ``|rho| >= rho_margin`` throughout.
 
     Parameters
@@ -290,6 +290,10 @@ def minimum_time_transfer(arm, start, goal, *, torque_limit, rho_margin, headroo
         Torque grid of the optimiser and of the verification, points per polynomial piece.
     maxiter : int
         SLSQP iterations.
+    starts : int in [1, 1 + len(START_ETA)]
+        Starting shapes of the septic (multi-start; the program is far from convex): the given one, then the
+        given one with ``eta T^3`` moved by each of :data:`START_ETA` times ``max_k |xi_k T^2|``.  The shortest
+        verified septic is kept, and the richer output starts from it.
 
     Returns
     -------
@@ -314,9 +318,11 @@ def minimum_time_transfer(arm, start, goal, *, torque_limit, rho_margin, headroo
             raise ValueError(f"start, via and goal must be LinkStates, got {type(s).__name__} at knot {i}")
     if int(knots) != knots or knots < 0:
         raise ValueError(f"knots must be an integer >= 0, got {knots!r}")
-    for name, v, lo in (("n_grid", n_grid, 5), ("n_check", n_check, 11), ("maxiter", maxiter, 1)):
+    for name, v, lo in (("n_grid", n_grid, 5), ("n_check", n_check, 11), ("maxiter", maxiter, 1), ("starts", starts, 1)):
         if int(v) != v or v < lo:
             raise ValueError(f"{name} must be an integer >= {lo}, got {v!r}")
+    if starts > 1 + len(START_ETA):
+        raise ValueError(f"starts must be at most {1 + len(START_ETA)} (the given shape and START_ETA), got {starts!r}")
     if not 0 < float(sin_q2_min) < 1:
         raise ValueError(f"sin_q2_min must be in (0, 1), got {sin_q2_min!r}")
     _check_task(arm, states, L, margin, float(headroom))
@@ -344,6 +350,16 @@ def minimum_time_transfer(arm, start, goal, *, torque_limit, rho_margin, headroo
                  sign0=sign0, homogeneous=homogeneous)
     plan, nfev, nit = _solve(arm, start_plan, free_times, (), **solve)
     nfev += nfev0
+    T_s = start_plan.T
+    size = float(np.max(np.abs(np.asarray(start_plan.xi)))) * T_s**2
+    for amplitude, pattern in START_ETA[:int(starts) - 1]:
+        signs = np.resize(np.asarray(pattern, dtype=float), n)
+        other = plan_via(start_plan.states, start_plan.times, K=arm.K, g0=arm.g0, xi=start_plan.xi,
+                         eta=np.asarray(start_plan.eta) + amplitude * size * signs / T_s**3, check=False)
+        p_k, nf_k, it_k = _solve(arm, other, free_times, (), **solve)
+        nfev, nit = nfev + nf_k, nit + it_k
+        if p_k is not None and (plan is None or p_k.T < plan.T):
+            plan = p_k
     method = "septic"
     if knots:
         refined, new = _refine(plan if plan is not None else start_plan, int(knots))
@@ -362,6 +378,13 @@ def minimum_time_transfer(arm, start, goal, *, torque_limit, rho_margin, headroo
                              nit, n_check, _parameters(plan), float(headroom))
 
 
+#: The further starts of the septic (``starts``): ``eta_k T^3`` moved by ``amplitude * max |xi T^2|`` with the signs
+#: of ``pattern`` along the knots (repeated).  The program has many local minima and SLSQP ends in the one near its
+#: start: on the zero-gravity transfer under the paper plan's peaks, from the paper's ``eta = 0`` at 6.66 s, from
+#: the nine starts at 4.95 s (main's optimiser of whole plans 5.30 s; a coarse-to-fine grid search over the four
+#: shape numbers, 4.86 s: the multi-start is 2 % above it).
+START_ETA = ((1.0, (1, 1)), (1.0, (-1, -1)), (1.0, (1, -1)), (1.0, (-1, 1)),
+             (5.0, (1, 1)), (5.0, (-1, -1)), (5.0, (1, -1)), (5.0, (-1, 1)))
 #: Rounds of the exchange method: the fine grid's peaks are added to the optimiser's grid.
 ROUNDS = 4
 #: Headroom on the rho margin in zero gravity, where fitting T to the limits exactly may stretch T (rho ~ 1/T^2).

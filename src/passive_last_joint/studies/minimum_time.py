@@ -53,6 +53,9 @@ CONTROL_RATE = 20000.0
 #: uses the whole limit leaves the feedback nothing: the swing-up's spline then ends 1.79 m off its goal, at the
 #: clamp 49 % of the time.  :func:`mujoco_check` reports what the feedback took (its largest share of a limit).
 HEADROOM = 0.10
+#: Starting shapes of the septic (``starts`` of :func:`optimize.minimum_time_transfer`: the paper's and all of
+#: ``START_ETA``); the spline starts from the shortest septic.
+STARTS = 9
 _SOURCE = {"zero": paper.ZERO_GRAVITY, "fast": paper.INVERTED_FAST, "swing": paper.SWING_UP}
 
 
@@ -83,7 +86,7 @@ def _run(c, method, scale, headroom=HEADROOM):
     if method == "time-scaled":
         return time_scaled_minimum(c.arm, p, L, c.rho_margin, headroom=headroom)
     return minimum_time_transfer(c.arm, p.states[0], p.states[-1], via=p.states[1:-1], times=p.times, xi=p.xi,
-                                 eta=p.eta, torque_limit=L, rho_margin=c.rho_margin, headroom=headroom,
+                                 eta=p.eta, torque_limit=L, rho_margin=c.rho_margin, headroom=headroom, starts=STARTS,
                                  knots=KNOTS if method == "spline" else 0,
                                  **({"maxiter": SPLINE_MAXITER} if method == "spline" else {}))
 
@@ -138,7 +141,7 @@ def knots_convergence(name):
         t0 = time.perf_counter()
         r = minimum_time_transfer(c.arm, p.states[0], p.states[-1], via=p.states[1:-1], times=p.times, xi=p.xi,
                                   eta=p.eta, torque_limit=c.torque_limit, rho_margin=c.rho_margin, knots=k,
-                                  maxiter=SPLINE_MAXITER)
+                                  maxiter=SPLINE_MAXITER, headroom=HEADROOM, starts=STARTS)
         out[k] = (r.T, time.perf_counter() - t0)
     return out
 
