@@ -611,7 +611,7 @@ def bench_minimum_time(repeat):
         row["spline_T"] = mt._run(c, "spline", 1.0).T
         times["spline"].append(time.perf_counter() - t0)
         t0 = time.perf_counter()
-        r = minimum_time_ocp(c.arm, x[0], x[-1], c.torque_limit, guess_t=t, guess_x=x, guess_u=tau,
+        r = minimum_time_ocp(c.arm, x[0], x[-1], mt.planned_limits(c), guess_t=t, guess_x=x, guess_u=tau,
                              rho_margin=c.rho_margin, rho_sign=sign)
         times["ocp"].append(time.perf_counter() - t0)
         row.update(ocp_T=r.T, ocp_status=r.status, knots=mt.KNOTS, **{k: _stats(v) for k, v in times.items()})

@@ -30,7 +30,8 @@ from ..simulation import initial_state_on_plan
 from ..util.cache import disk_cached
 from ..util.checks import one_of
 
-__all__ = ["CASES", "METHODS", "SCALES", "HEADROOM", "KNOTS", "KNOT_COUNTS", "SPLINE_MAXITER", "CONTROL_RATE", "case", "solve",
+__all__ = ["CASES", "METHODS", "SCALES", "HEADROOM", "STARTS", "KNOTS", "KNOT_COUNTS", "SPLINE_MAXITER", "CONTROL_RATE",
+           "case", "planned_limits", "solve",
            "pareto", "ocp_comparison", "mujoco_check", "ocp_guess", "knots_convergence"]
 
 CASES = {"zero": "zero-gravity transfer (5.1.1)", "fast": "inverted transfer (5.2.1)",
@@ -51,7 +52,9 @@ CONTROL_RATE = 20000.0
 #: Fraction of each torque limit the plans leave to the tracking feedback (``headroom`` of
 #: :func:`optimize.minimum_time_transfer`); the MuJoCo runs clamp the motors at the full limits.  A plan that
 #: uses the whole limit leaves the feedback nothing: the swing-up's spline then ends 1.79 m off its goal, at the
-#: clamp 49 % of the time.  :func:`mujoco_check` reports what the feedback took (its largest share of a limit).
+#: clamp 49 % of the time.  :func:`mujoco_check` reports what the feedback took (its largest share of a limit): with
+#: 10 % kept, at most 2.4 % on the six plans, none at the clamp, final CP errors 0.1-1.8 mm.  The headroom costs
+#: 5-6 % of T* (torques scale roughly as 1 / T^2: ``1 / sqrt(0.9) = 1.054``).
 HEADROOM = 0.10
 #: Starting shapes of the septic (``starts`` of :func:`optimize.minimum_time_transfer`: the paper's and all of
 #: ``START_ETA``); the spline starts from the shortest septic.
@@ -149,15 +152,21 @@ def knots_convergence(name):
 def _rescaled(c, method, s):
     r = solve(c.name, method, 1.0)[0]
     q = rescale(r.plan, r.plan.T / math.sqrt(s))
-    if verify(c.arm, q, tuple(s * v for v in c.torque_limit), c.rho_margin)[0]:
+    if verify(c.arm, q, tuple((1 - r.headroom) * s * v for v in c.torque_limit), c.rho_margin)[0]:
         return q.T
     return solve(c.name, method, s)[0].T
 
 
+def planned_limits(c):
+    """The limits the plans of case ``c`` are made against, ``(1 - HEADROOM) L``: the OCP gets the same (N m)."""
+    return tuple((1 - HEADROOM) * v for v in c.torque_limit)
+
+
 def ocp_guess(name):
-    """The OCP's start: the joint trajectory and torques of the paper's plan time-scaled to the limits."""
+    """The OCP's start: the joint trajectory and torques of the paper's plan time-scaled to the full limits (only a
+    guess: under gravity the paper's swing-up meets ``(1 - HEADROOM)`` of its own peaks at no duration)."""
     c = case(name)
-    p = solve(name, "time-scaled")[0].plan
+    p = solve(name, "time-scaled", 1.0, 0.0)[0].plan
     t = np.linspace(0.0, p.T, 401)
     q, dq, _ = c.arm.joint_trajectory(p, t)
     tau = c.arm.nominal_torques(p, t)
@@ -167,7 +176,7 @@ def ocp_guess(name):
 @lru_cache(maxsize=None)
 @disk_cached
 def ocp_comparison(name, N=60):
-    """The OCP next to ours on case ``name`` (limits: the paper's peaks), in one run.
+    """The OCP next to ours on case ``name`` (limits: the paper's peaks less the headroom, as ours), in one run.
 
     Returns
     -------
@@ -184,7 +193,7 @@ def ocp_comparison(name, N=60):
     out, sec = {}, {}
     for key, margin in (("free", None), ("rho", c.rho_margin)):
         t0 = time.perf_counter()
-        out[key] = minimum_time_ocp(c.arm, x[0], x[-1], c.torque_limit, guess_t=t, guess_x=x, guess_u=tau, N=N,
+        out[key] = minimum_time_ocp(c.arm, x[0], x[-1], planned_limits(c), guess_t=t, guess_x=x, guess_u=tau, N=N,
                                     rho_margin=margin, rho_sign=sign)
         sec[key] = time.perf_counter() - t0
     ours = {}
