@@ -43,11 +43,6 @@ __all__ = ["FlatProgram"]
 FAR = 0.05
 #: Relative step of the central differences of the pointwise map.
 _STEP = 1e-6
-#: Constraint rows handed to SLSQP: those below this value (relative: a torque above 1 - ACTIVE of its limit,
-#: |rho| below (1 + ACTIVE) margin, ...) at the start of a run or at the end of an earlier one.  SLSQP's QP costs
-#: grow faster than linearly with its rows (its LDP subproblem is an NNLS over them): on the swing-up's spline,
-#: 2000 rows took 126 of a 180 s solve.  Every point is still judged on all rows.
-ACTIVE = 1.0
 
 
 def _basis(lam):
@@ -276,7 +271,7 @@ class FlatProgram:
                 states[k] = LinkState(s.x, s.y, float(t), s.dx, s.dy, s.dtheta)
         return plan_via(states, times, K=self.K, g0=self.g0, xi=xi, eta=eta, check=check)
 
-    def solve(self, L, maxiter, near=1e-3, restarts=6):
+    def solve(self, L, maxiter, near=1e-3, restarts=4):
         """SLSQP on the scaled variables from ``z0``, restarted where its line search stops while fewer than
         ``maxiter`` iterations are done (``restarts`` runs at most): ``(z, nit)``.  ``z`` is the shortest point
         within ``near`` of feasible, else SLSQP's end point when it is within :data:`FAR` (the caller's verification
@@ -297,9 +292,7 @@ class FlatProgram:
                     best[0] = z.copy()
             return memo[key]
 
-        mask = both(np.zeros(self.nz))[0] < ACTIVE
-        rows = [np.flatnonzero(mask)]
-        cons = [{"type": "ineq", "fun": lambda u: both(u)[0][rows[0]], "jac": lambda u: both(u)[1][rows[0]]}]
+        cons = [{"type": "ineq", "fun": lambda u: both(u)[0], "jac": lambda u: both(u)[1]}]
         if self.free_times:
             cons.append({"type": "eq", "fun": lambda u: np.array([np.sum(x0[1:1 + self.P] + u[1:1 + self.P]
                                                                           * s[1:1 + self.P]) - 1.0]),
@@ -316,14 +309,11 @@ class FlatProgram:
                            jac=lambda u: np.eye(1, self.nz)[0] * s[0] / T0, method="SLSQP", bounds=bounds,
                            constraints=cons, options={"maxiter": int(maxiter), "ftol": 1e-9})
             nit += int(res.nit)
-            g_end = both(res.x)[0]
-            self.last = (res.message, float(np.min(g_end)), float(x0[0] + res.x[0] * s[0]))
-            missed = np.any(g_end[~mask] < -near)           # a row left out was broken: run again with it
-            mask |= g_end < ACTIVE
-            rows[0] = np.flatnonzero(mask)
-            if (res.success and not missed) or nit >= maxiter:
+            both(res.x)
+            self.last = (res.message, float(np.min(both(res.x)[0])), float(x0[0] + res.x[0] * s[0]))
+            if res.success or nit >= maxiter:
                 break
-            u = res.x               # SLSQP stopped on its line search (or missed a row): start it again where it is
+            u = res.x               # SLSQP stopped on its line search: start it again where it is
         if best[0] is None and self.last[1] >= -FAR and res.x[0] < 0:      # shorter than the start, nearly feasible
             return x0 + res.x * s, nit
         return best[0], nit

@@ -293,7 +293,8 @@ def minimum_time_transfer(arm, start, goal, *, torque_limit, rho_margin, headroo
     starts : int in [1, 1 + len(START_ETA)]
         Starting shapes of the septic (multi-start; the program is far from convex): the given one, then the
         given one with ``eta T^3`` moved by each of :data:`START_ETA` times ``max_k |xi_k T^2|``.  The shortest
-        verified septic is kept, and the richer output starts from it.
+        verified septic is kept; the richer output starts from the given shape's septic (from the shortest one,
+        on the zero-gravity transfer, it stalls at 5.15 s against 2.28 s) and the shorter of the two is returned.
 
     Returns
     -------
@@ -350,6 +351,7 @@ def minimum_time_transfer(arm, start, goal, *, torque_limit, rho_margin, headroo
                  sign0=sign0, homogeneous=homogeneous)
     plan, nfev, nit = _solve(arm, start_plan, free_times, (), **solve)
     nfev += nfev0
+    given = plan             # the richer output starts from the given shape's septic (from the others' it stalls)
     T_s = start_plan.T
     size = float(np.max(np.abs(np.asarray(start_plan.xi)))) * T_s**2
     for amplitude, pattern in START_ETA[:int(starts) - 1]:
@@ -362,7 +364,7 @@ def minimum_time_transfer(arm, start, goal, *, torque_limit, rho_margin, headroo
             plan = p_k
     method = "septic"
     if knots:
-        refined, new = _refine(plan if plan is not None else start_plan, int(knots))
+        refined, new = _refine(given if given is not None else start_plan, int(knots))
         plan2, nf2, nit2 = _solve(arm, refined, True, new, **solve)
         nfev, nit, method = nfev + nf2, nit + nit2, "spline"
         if plan2 is not None and (plan is None or plan2.T < plan.T):

@@ -57,7 +57,7 @@ CONTROL_RATE = 20000.0
 #: 5-6 % of T* (torques scale roughly as 1 / T^2: ``1 / sqrt(0.9) = 1.054``).
 HEADROOM = 0.10
 #: Starting shapes of the septic (``starts`` of :func:`optimize.minimum_time_transfer`: the paper's and all of
-#: ``START_ETA``); the spline starts from the shortest septic.
+#: ``START_ETA``); the spline starts from the paper shape's septic.
 STARTS = 9
 _SOURCE = {"zero": paper.ZERO_GRAVITY, "fast": paper.INVERTED_FAST, "swing": paper.SWING_UP}
 
