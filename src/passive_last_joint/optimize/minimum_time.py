@@ -383,8 +383,8 @@ def minimum_time_transfer(arm, start, goal, *, torque_limit, rho_margin, headroo
 #: The further starts of the septic (``starts``): ``eta_k T^3`` moved by ``amplitude * max |xi T^2|`` with the signs
 #: of ``pattern`` along the knots (repeated).  The program has many local minima and SLSQP ends in the one near its
 #: start: on the zero-gravity transfer under the paper plan's peaks, from the paper's ``eta = 0`` at 6.66 s, from
-#: the nine starts at 4.95 s (main's optimiser of whole plans 5.30 s; a coarse-to-fine grid search over the four
-#: shape numbers, 4.86 s: the multi-start is 2 % above it).
+#: the nine starts at 4.94 s (main's optimiser of whole plans 5.30 s; a coarse-to-fine grid search over the four
+#: shape numbers, 4.86 s: the multi-start is 1.8 % above it).
 START_ETA = ((1.0, (1, 1)), (1.0, (-1, -1)), (1.0, (1, -1)), (1.0, (-1, 1)),
              (5.0, (1, 1)), (5.0, (-1, -1)), (5.0, (1, -1)), (5.0, (-1, 1)))
 #: Rounds of the exchange method: the fine grid's peaks are added to the optimiser's grid.
