@@ -53,7 +53,7 @@ CONTROL_RATE = 20000.0
 #: :func:`optimize.minimum_time_transfer`); the MuJoCo runs clamp the motors at the full limits.  A plan that
 #: uses the whole limit leaves the feedback nothing: the swing-up's spline then ends 1.79 m off its goal, at the
 #: clamp 49 % of the time.  :func:`mujoco_check` reports what the feedback took (its largest share of a limit): with
-#: 10 % kept, at most 2.4 % on the six plans, none at the clamp, final CP errors 0.1-1.8 mm.  The headroom costs
+#: 10 % kept, at most 2.0 % on the six plans, none at the clamp, final CP errors 0.12-3.4 mm.  The headroom costs
 #: 5-6 % of T* (torques scale roughly as 1 / T^2: ``1 / sqrt(0.9) = 1.054``).
 HEADROOM = 0.10
 #: Starting shapes of the septic (``starts`` of :func:`optimize.minimum_time_transfer`: the paper's and all of
