@@ -50,7 +50,7 @@ from ..util.cache import ENV, disk_cached
 from .printed_values import differs, printed_value
 
 __all__ = ["FORMS", "CASE_DATA", "Mutant", "MutantResult", "mutants", "applied", "readers", "printed_keys",
-           "run", "all_results", "summary"]
+           "run", "all_results", "summary", "cpu_seconds"]
 
 #: The printed forms: functions of :mod:`paper` whose every expression is a transcription.
 FORMS = ("printed", "printed_septic", "printed_regularity", "printed_boundary_conditions")
@@ -573,12 +573,24 @@ def _claims_for(mutant, changed):
     return out
 
 
-#: Seconds of claim evaluation after which a case-data mutant stops (the claims not run are listed as such):
-#: its readers include the Monte Carlo studies and the MuJoCo runs, minutes each without the disk cache.
+#: CPU seconds of claim evaluation after which a case-data mutant stops (the claims not run are listed as such):
+#: its readers include the Monte Carlo studies and the MuJoCo runs, minutes each without the disk cache.  CPU
+#: time, not wall time: at a load of 8-15 on 2 cores, 20 s of wall time gave a mutant 2-8 s of CPU.
 CASE_BUDGET = 20.0
 
 
-def run(selection=None, *, budget=CASE_BUDGET):
+def cpu_seconds():
+    """CPU seconds (user + system, all threads) of this process and its finished children: what a budget counts;
+    unlike ``time.perf_counter`` it does not grow while the process waits for a core."""
+    try:
+        import resource
+    except ImportError:          # pragma: no cover - not POSIX: this process only
+        return time.process_time()
+    use = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return sum(u.ru_utime + u.ru_stime for u in use)
+
+
+def run(selection=None, *, budget=CASE_BUDGET, done=None, costs=None):
     """Run the claims that read each mutant against it.
 
     Parameters
@@ -586,39 +598,46 @@ def run(selection=None, *, budget=CASE_BUDGET):
     selection : iterable of Mutant, optional
         Default: every mutant (:func:`mutants`).
     budget : float or None
-        Seconds of claim evaluation per case-data mutant after which no further claim starts
+        CPU seconds (:func:`cpu_seconds`) of claim evaluation per case-data mutant after which no
+        further claim starts, nor one whose CPU time on an earlier mutant exceeds what is left of it
         (:data:`CASE_BUDGET`; ``None``: no limit).  The result lists the claims that ran and the
         readers left (``MutantResult.left``).  The printed forms are always run to the end.
+    done : dict, optional
+        ``Mutant.key`` -> ids of claims that already ran against it and kept their verdict (the ``ran``
+        of a stored run): not run again, and listed first in ``ran`` (to resume undecided mutants).
+    costs : dict, optional
+        Claim id -> CPU seconds on an earlier mutant (cheapest first), updated in place: shared by calls.
 
     Returns
     -------
     tuple of MutantResult
-        The claims of one mutant run cheapest first (by the time each took on earlier mutants),
-        and stop at the first that kills it.
+        Claims run cheapest first (CPU time on earlier mutants), up to the first that kills; ``seconds``: CPU.
     """
     from .evaluation import result as transcribed
 
     baseline = {}       # the verdicts on the paper as transcribed, of the claims run (disk-cached)
-    cost = {}
+    cost = {} if costs is None else costs
     originals = {}      # the value of each printed form as transcribed
     out = []
     for mutant in (mutants() if selection is None else selection):
-        t0 = time.perf_counter()
         changed = _changed_keys(mutant, originals) if mutant.target in FORMS else {"value"}
         if changed is not None and not changed:
             out.append(MutantResult(mutant, "equivalent", how="the mutated printed value equals the original "
                                                                "(SymPy, modulo the Pythagorean identity)"))
             continue
-        todo = sorted(_claims_for(mutant, changed), key=lambda c: cost.get(c.id, 0.0))
+        before = tuple((done or {}).get(mutant.key, ()))
+        todo = sorted((c for c in _claims_for(mutant, changed) if c.id not in before), key=lambda c: cost.get(c.id, 0))
         for claim in todo:
             baseline.setdefault(claim.id, transcribed(claim.id).verdict)
-        t0 = time.perf_counter()
-        ran, result = [], None
+        ran, result = list(before), None
         with applied(mutant):
+            t0 = cpu_seconds()                   # claim evaluation only, not putting the mutant in place
             for claim in todo:
-                if budget is not None and mutant.target in CASE_DATA and time.perf_counter() - t0 > budget:
-                    break
-                t = time.perf_counter()
+                if budget is not None and mutant.target in CASE_DATA:
+                    left = budget - (cpu_seconds() - t0)
+                    if left <= 0 or cost.get(claim.id, 0.0) > left:      # sorted by cost: so are the rest
+                        break
+                t = cpu_seconds()
                 ran.append(claim.id)
                 try:
                     verdict = claim.judge(claim.measure())[0]
@@ -629,12 +648,12 @@ def run(selection=None, *, budget=CASE_BUDGET):
                     if verdict != baseline[claim.id]:
                         result = ("killed", claim.id, f"{baseline[claim.id]} -> {verdict}")
                 finally:
-                    cost[claim.id] = time.perf_counter() - t
+                    cost[claim.id] = cpu_seconds() - t
                 if result:
                     break
         status, by, how = result or ("survived", "", "")
         left = tuple(c.id for c in todo if c.id not in ran) if status == "survived" else ()
-        out.append(MutantResult(mutant, status, by, how, tuple(ran), time.perf_counter() - t0, left))
+        out.append(MutantResult(mutant, status, by, how, tuple(ran), cpu_seconds() - t0, left))
     return tuple(out)
 
 
