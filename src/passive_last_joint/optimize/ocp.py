@@ -115,14 +115,10 @@ def minimum_time_ocp(arm, x_start, x_goal, torque_limit, *, guess_t, guess_x, gu
     X = opti.variable(6, N + 1)
     U = opti.variable(2, N)
     T = opti.variable()
-    h = T / N
-    for k in range(N):
-        xk, uk = X[:, k], U[:, k]
-        k1 = f(xk, uk)
-        k2 = f(xk + h / 2 * k1, uk)
-        k3 = f(xk + h / 2 * k2, uk)
-        k4 = f(xk + h * k3, uk)
-        opti.subject_to(X[:, k + 1] == xk + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4))
+    step = _rk4_step(f)
+    # one SX function of a step, mapped over the intervals: CasADi differentiates it once (the Hessian of the whole
+    # inlined and expanded graph cost about 5 times the CPU time for the same iterates)
+    opti.subject_to(X[:, 1:] == step.map(N)(X[:, :-1], U, ca.repmat(T / N, 1, N)))
     opti.subject_to(X[:, 0] == np.asarray(x_start, dtype=float))
     opti.subject_to(X[:, N] == np.asarray(x_goal, dtype=float))
     opti.subject_to(opti.bounded(-L[0], U[0, :], L[0]))
@@ -130,8 +126,7 @@ def minimum_time_ocp(arm, x_start, x_goal, torque_limit, *, guess_t, guess_x, gu
     opti.subject_to(opti.bounded(T_bounds[0], T, T_bounds[1]))
     if rho_margin is not None:
         rho = _rho_function(arm)
-        for k in range(N + 1):
-            opti.subject_to(rho_sign * rho(X[:, k], U[:, min(k, N - 1)]) >= float(rho_margin))
+        opti.subject_to(rho_sign * rho.map(N + 1)(X, ca.horzcat(U, U[:, N - 1])) >= float(rho_margin))
     opti.minimize(T)
     gt = np.asarray(guess_t, dtype=float)
     T0 = float(gt[-1])
@@ -142,7 +137,7 @@ def minimum_time_ocp(arm, x_start, x_goal, torque_limit, *, guess_t, guess_x, gu
     opti.set_initial(X, gx)
     opti.set_initial(U, gu)
     opti.set_initial(T, T0)
-    opti.solver("ipopt", {"expand": True, "print_time": False},
+    opti.solver("ipopt", {"expand": False, "print_time": False},
                 {"print_level": 0, "sb": "yes", "max_iter": int(max_iter), "tol": tol})
     try:
         sol = opti.solve()
@@ -169,6 +164,19 @@ def minimum_time_ocp(arm, x_start, x_goal, torque_limit, *, guess_t, guess_x, gu
     return OcpResult(T=Tv, t=np.linspace(0.0, Tv, N + 1), x=xv, u=uv, success=success and stats["success"],
                      status=str(stats.get("return_status", "")), iterations=int(stats.get("iter_count", 0)),
                      max_defect=float(max(gaps)), max_torque=tuple(float(v) for v in np.abs(uv).max(axis=0)), N=N)
+
+
+def _rk4_step(f):
+    """CasADi ``step(x, u, h)``: one explicit RK4 step of ``f`` with the torque held, as one SX function."""
+    ca = _casadi()
+    x = ca.SX.sym("x", 6)
+    u = ca.SX.sym("u", 2)
+    h = ca.SX.sym("h")
+    k1 = f(x, u)
+    k2 = f(x + h / 2 * k1, u)
+    k3 = f(x + h / 2 * k2, u)
+    k4 = f(x + h * k3, u)
+    return ca.Function("rk4", [x, u, h], [x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)])
 
 
 def _rho_function(arm):
