@@ -609,10 +609,11 @@ def bench_minimum_time(repeat):
         row, times = {}, {"septic": [], "spline": [], "ocp": []}
         for _ in range(max(1, repeat // 2)):            # the study's own call (mt._run), not its cache
             t0 = time.perf_counter()
-            row["septic_T"] = mt._run(c, "septic", 1.0).T
+            row["septic_T"] = mt._run(c, "septic", 1.0)[0].T
             times["septic"].append(time.perf_counter() - t0)
+        mt.solve(name, "septic")        # the spline's own solve (one start), then the shorter of it and this septic
         t0 = time.perf_counter()
-        row["spline_T"] = mt._run(c, "spline", 1.0).T
+        row["spline_T"] = mt._run(c, "spline", 1.0)[0].T
         times["spline"].append(time.perf_counter() - t0)
         t0 = time.perf_counter()
         r = minimum_time_ocp(c.arm, x[0], x[-1], mt.planned_limits(c), guess_t=t, guess_x=x, guess_u=tau,

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 
 import numpy as np
@@ -37,14 +37,15 @@ __all__ = ["CASES", "METHODS", "SCALES", "HEADROOM", "STARTS", "KNOTS", "KNOT_CO
 CASES = {"zero": "zero-gravity transfer (5.1.1)", "fast": "inverted transfer (5.2.1)",
          "swing": "two-phase swing-up (5.2.1)"}
 METHODS = ("time-scaled", "septic", "spline")
-#: Torque limits of the Pareto curves, as multiples of the paper plan's peaks.
-SCALES = (0.5, 1.0, 2.0, 4.0)
+#: Torque limits of the Pareto curves, as multiples of the paper plan's peaks (three points: under gravity each
+#: one is a septic and a spline solve per case).
+SCALES = (0.5, 1.0, 2.0)
 #: Free interior knots per phase of the richer output (:func:`knots_convergence` measures 0 to 3).
 KNOTS = 3
 #: SLSQP iterations of the richer output per run (restarted up to 4 times where its line search stops).
 SPLINE_MAXITER = 100
-#: Interior knots per phase of :func:`knots_convergence`.
-KNOT_COUNTS = (0, 1, 2, 3)
+#: Interior knots per phase of :func:`knots_convergence` (0 and :data:`KNOTS` are the chapter's septic and spline).
+KNOT_COUNTS = (0, 1, 3)
 #: Control rate of the MuJoCo runs (Hz).  The minimum-time motions are several times faster than the paper's
 #: and the digital controller's error grows with the rate of change of the torques (chapter 12): at 1 kHz the
 #: swing-up's septic ends 15 cm off its goal (with the clamps), at 20 kHz 2 mm.
@@ -56,9 +57,12 @@ CONTROL_RATE = 20000.0
 #: 10 % kept, at most 2.0 % on the six plans, none at the clamp, final CP errors 0.12-3.4 mm.  The headroom costs
 #: 5-6 % of T* (torques scale roughly as 1 / T^2: ``1 / sqrt(0.9) = 1.054``).
 HEADROOM = 0.10
-#: Starting shapes of the septic (``starts`` of :func:`optimize.minimum_time_transfer`: the paper's and all of
-#: ``START_ETA``); the spline starts from the paper shape's septic.
-STARTS = 9
+#: Starting shapes of the septic per case (``starts`` of :func:`optimize.minimum_time_transfer`: the paper's and
+#: all of ``START_ETA``); the spline starts from the paper shape's septic.  The inverted transfer needs no more
+#: than the paper's own shape (1.0498 s from one start and from nine, with the headroom); the zero-gravity
+#: transfer does (6.66 s from one, 4.94 s from nine, without headroom), and so does the swing-up, where the paper's
+#: shape alone finds no plan within (1 - HEADROOM) of its peaks.
+STARTS = {"zero": 9, "fast": 1, "swing": 9}
 _SOURCE = {"zero": paper.ZERO_GRAVITY, "fast": paper.INVERTED_FAST, "swing": paper.SWING_UP}
 
 
@@ -83,27 +87,43 @@ def case(name):
     return Case(name, plan, arm, tuple(float(v) for v in m.peak_tau), 0.5 * float(m.min_abs_rho[0]))
 
 
-def _run(c, method, scale, headroom=HEADROOM):
+def _run(c, method, scale, headroom=HEADROOM, knots=KNOTS):
+    """One solve; the richer output from one start (the paper shape's septic, as with every start count), then the
+    shorter of it and the septic of :data:`STARTS` starts, ``(result, extra CPU seconds)``: the septic's seconds
+    when its plan is the one returned (it was solved once, by :func:`solve`)."""
     L = tuple(scale * v for v in c.torque_limit)
     p = c.plan
     if method == "time-scaled":
-        return time_scaled_minimum(c.arm, p, L, c.rho_margin, headroom=headroom)
-    return minimum_time_transfer(c.arm, p.states[0], p.states[-1], via=p.states[1:-1], times=p.times, xi=p.xi,
-                                 eta=p.eta, torque_limit=L, rho_margin=c.rho_margin, headroom=headroom, starts=STARTS,
-                                 knots=KNOTS if method == "spline" else 0,
-                                 **({"maxiter": SPLINE_MAXITER} if method == "spline" else {}))
+        return time_scaled_minimum(c.arm, p, L, c.rho_margin, headroom=headroom), 0.0
+    spline = method == "spline"
+    try:
+        r = minimum_time_transfer(c.arm, p.states[0], p.states[-1], via=p.states[1:-1], times=p.times, xi=p.xi,
+                                  eta=p.eta, torque_limit=L, rho_margin=c.rho_margin, headroom=headroom,
+                                  starts=1 if spline else STARTS[c.name], knots=knots if spline else 0,
+                                  **({"maxiter": SPLINE_MAXITER} if spline else {}))
+    except ValueError:
+        if not spline:
+            raise
+        r = None
+    if not spline:
+        return r, 0.0
+    septic, sec = solve(c.name, "septic", scale, headroom)
+    if r is None or septic.T < r.T:
+        return replace(septic, method="spline"), sec
+    return r, 0.0
 
 
 @lru_cache(maxsize=None)
 @disk_cached
 def solve(name, method, scale=1.0, headroom=HEADROOM):
     """``(MinimumTimeResult, seconds)`` of ``method`` on case ``name`` with the limits times ``scale``, planned with
-    ``headroom`` of each limit left to the feedback."""
+    ``headroom`` of each limit left to the feedback; the seconds are the CPU time of the solve (``process_time``:
+    on a shared machine the wall time measures the load as much as the solve)."""
     one_of("method", method, METHODS)
     c = case(name)
-    t0 = time.perf_counter()
-    r = _run(c, method, scale, headroom)
-    return r, time.perf_counter() - t0
+    t0 = time.process_time()
+    r, extra = _run(c, method, scale, headroom)
+    return r, time.process_time() - t0 + extra
 
 
 @lru_cache(maxsize=None)
@@ -131,21 +151,18 @@ def pareto(name):
 @lru_cache(maxsize=None)
 @disk_cached
 def knots_convergence(name):
-    """T* (s) and solve time (s) of the richer output against the number of free interior knots per phase
+    """T* (s) and CPU time of the solve (s) of the richer output against the number of free interior knots per phase
     (:data:`KNOT_COUNTS`; 0 is the septic, :data:`KNOTS` the chapter's spline), limits 1x: ``{knots: (T, s)}``."""
     c = case(name)
-    p = c.plan
     out = {}
     for k in KNOT_COUNTS:
         if k in (0, KNOTS):
             r, sec = solve(name, "septic" if k == 0 else "spline")
             out[k] = (r.T, sec)
             continue
-        t0 = time.perf_counter()
-        r = minimum_time_transfer(c.arm, p.states[0], p.states[-1], via=p.states[1:-1], times=p.times, xi=p.xi,
-                                  eta=p.eta, torque_limit=c.torque_limit, rho_margin=c.rho_margin, knots=k,
-                                  maxiter=SPLINE_MAXITER, headroom=HEADROOM, starts=STARTS)
-        out[k] = (r.T, time.perf_counter() - t0)
+        t0 = time.process_time()
+        r, extra = _run(c, "spline", 1.0, HEADROOM, knots=k)
+        out[k] = (r.T, time.process_time() - t0 + extra)
     return out
 
 
@@ -182,25 +199,25 @@ def ocp_comparison(name, N=60):
     -------
     dict
         ``"free"``, ``"rho"``: OcpResult of the OCP without and with ``rho`` at its nodes; ``"rho_free"``,
-        ``"rho_nodes"``: ``rho`` along each; ``"crosses"``: whether each crosses 0; ``"seconds"``: solve times of
-        ``"free"``, ``"rho"``, ``"septic"``, ``"spline"`` measured here one after the other; ``"ours"``: T* of
-        septic and spline.
+        ``"rho_nodes"``: ``rho`` along each; ``"crosses"``: whether each crosses 0; ``"seconds"``: CPU times of the
+        solves ``"free"``, ``"rho"`` (measured here) and ``"septic"``, ``"spline"`` (those of :func:`solve`, which
+        this calls first, so that a cold run measures all four in one process); ``"ours"``: T* of septic and
+        spline.
     """
     from ..optimize.ocp import crosses_zero, minimum_time_ocp, ocp_rho
     c = case(name)
+    ours, sec = {}, {}
+    for method in ("septic", "spline"):
+        r, sec[method] = solve(name, method)
+        ours[method] = r.T
     t, x, tau = ocp_guess(name)
     sign = math.copysign(1.0, c.plan.xi[0] + c.arm.g0 * math.sin(c.plan.states[0].theta))
-    out, sec = {}, {}
+    out = {}
     for key, margin in (("free", None), ("rho", c.rho_margin)):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         out[key] = minimum_time_ocp(c.arm, x[0], x[-1], planned_limits(c), guess_t=t, guess_x=x, guess_u=tau, N=N,
                                     rho_margin=margin, rho_sign=sign)
-        sec[key] = time.perf_counter() - t0
-    ours = {}
-    for method in ("septic", "spline"):
-        t0 = time.perf_counter()
-        ours[method] = _run(c, method, 1.0).T
-        sec[method] = time.perf_counter() - t0
+        sec[key] = time.process_time() - t0
     rho = {k: ocp_rho(c.arm, out[k]) for k in ("free", "rho")}
     return {**out, "rho_free": rho["free"], "rho_nodes": rho["rho"],
             "crosses": {k: crosses_zero(v) for k, v in rho.items()}, "seconds": sec, "ours": ours}
