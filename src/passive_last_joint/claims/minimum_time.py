@@ -120,7 +120,7 @@ CLAIMS = (
           evidence="simulation", mutate=scaled(1e4, "errors")),
     Claim("mt-richer", "On the zero-gravity transfer the richer flat output is at least 30 % faster than the "
           "paper's plan time-scaled to the same limits", "sec. 6.1 (beyond the paper)", _richer, _judge_richer,
-          REPRODUCED, evidence="independent computation", mutate=scaled(3.0, "ratio")),
+          REPRODUCED, evidence="independent computation", mutate=lambda v: {**v, "ratio": 1.0}),
     Claim("mt-ocp-rho", "A general optimal-control solver, not told about the singularity, crosses rho = 0 on every "
           "case", "sec. 6.1 (beyond the paper)", _ocp_rho, _judge_ocp_rho, REPRODUCED,
           evidence="independent computation", mutate=lambda v: {k: abs(x) + 1.0 for k, x in v.items()}),

@@ -40,7 +40,7 @@ METHODS = ("time-scaled", "septic", "spline")
 #: Torque limits of the Pareto curves, as multiples of the paper plan's peaks (three points: under gravity each
 #: one is a septic and a spline solve per case).
 SCALES = (0.5, 1.0, 2.0)
-#: Free interior knots per phase of the richer output (:func:`knots_convergence` measures 0 to 3).
+#: Free interior knots per phase of the richer output (:func:`knots_convergence` measures 0, 1 and 3).
 KNOTS = 3
 #: SLSQP iterations of the richer output per run (restarted up to 4 times where its line search stops).
 SPLINE_MAXITER = 100
