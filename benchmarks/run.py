@@ -596,7 +596,6 @@ def bench_minimum_time(repeat):
     """Issue 22: ``optimize.minimum_time_transfer`` (septic, then spline) against the CasADi/IPOPT OCP (told about
     rho at its nodes), each case of the chapter in one run; the OCP once per case (it takes seconds)."""
     try:
-        from passive_last_joint import optimize as O
         from passive_last_joint.optimize.ocp import minimum_time_ocp
         from passive_last_joint.studies import minimum_time as mt
     except ImportError:      # --baseline on a commit before issue 22
@@ -605,29 +604,27 @@ def bench_minimum_time(repeat):
     for name in mt.CASES:
         c = mt.case(name)
         p = c.plan
-
-        def ours(knots, c=c, p=p):
-            return O.minimum_time_transfer(c.arm, p.states[0], p.states[-1], via=p.states[1:-1], times=p.times,
-                                           xi=p.xi, eta=p.eta, torque_limit=c.torque_limit, rho_margin=c.rho_margin,
-                                           knots=knots)
-
         t, x, tau = mt.ocp_guess(name)
         sign = math.copysign(1.0, p.xi[0] + c.arm.g0 * math.sin(p.states[0].theta))
         row, times = {}, {"septic": [], "spline": [], "ocp": []}
-        for _ in range(max(1, repeat // 2)):
+        for _ in range(max(1, repeat // 2)):            # the study's own call (mt._run), not its cache
             t0 = time.perf_counter()
-            row["septic_T"] = ours(0).T
+            row["septic_T"] = mt._run(c, "septic", 1.0)[0].T
             times["septic"].append(time.perf_counter() - t0)
+        mt.solve(name, "septic")        # the spline's own solve (one start), then the shorter of it and this septic
         t0 = time.perf_counter()
-        row["spline_T"] = ours(mt.KNOTS).T
+        row["spline_T"] = mt._run(c, "spline", 1.0)[0].T
         times["spline"].append(time.perf_counter() - t0)
         t0 = time.perf_counter()
-        r = minimum_time_ocp(c.arm, x[0], x[-1], c.torque_limit, guess_t=t, guess_x=x, guess_u=tau,
+        r = minimum_time_ocp(c.arm, x[0], x[-1], mt.planned_limits(c), guess_t=t, guess_x=x, guess_u=tau,
                              rho_margin=c.rho_margin, rho_sign=sign)
         times["ocp"].append(time.perf_counter() - t0)
-        row.update(ocp_T=r.T, ocp_status=r.status, **{k: _stats(v) for k, v in times.items()})
+        row.update(ocp_T=r.T, ocp_status=r.status, knots=mt.KNOTS, **{k: _stats(v) for k, v in times.items()})
         row["ratio_septic"] = row["ocp"]["median_s"] / row["septic"]["median_s"]
         row["ratio_spline"] = row["ocp"]["median_s"] / row["spline"]["median_s"]
+        print(f" {name}: T* {row['septic_T']:.4g} / {row['spline_T']:.4g} / OCP {r.T:.4g} s; times "
+              f"{times['septic'][0]:.2f} / {times['spline'][0]:.2f} / {times['ocp'][0]:.2f} s", end="", flush=True,
+              file=sys.stderr)
         out[name] = row
     return out
 
@@ -1026,14 +1023,20 @@ def build_report(r):
         ratios.append({"id": "batch_compile_over_load", "label": "batch: numba compile / load from disk cache",
                        "value": b["compile_s"] / b["load_s"]})
     for name, mtr in (r.get("minimum_time") or {}).items():
+        if name == "measured_apart":                 # the date of an --only run, not a case
+            continue
         for method in ("septic", "spline"):
             rows.append(_row(f"minimum_time_{method}_{name}", f"minimum_time_transfer, {method}, case {name}", mtr[method],
-                             "minimum_time", f"T* = {mtr[method + '_T']:.4g} s; the OCP (rho at its nodes) "
-                                             f"{mtr['ocp_T']:.4g} s in {mtr['ocp']['median_s']:.1f} s, "
-                                             f"{mtr['ratio_' + method]:.1f}x our time (target >= 10x)"))
+                             "minimum_time", f"T* = {mtr[method + '_T']:.4g} s ({mtr[method + '_T'] / mtr['ocp_T']:.3f} "
+                                             f"of the OCP's {mtr['ocp_T']:.4g} s, target <= 1.05); the OCP (rho at its "
+                                             f"nodes) took {mtr['ocp']['median_s']:.1f} s, {mtr['ratio_' + method]:.1f}x "
+                                             "our time (target >= 10x)"))
             ratios.append({"id": f"ocp_over_minimum_time_{method}_{name}",
                            "label": f"OCP (CasADi/IPOPT) / minimum_time_transfer ({method}), case {name}, target >= 10",
                            "value": mtr["ratio_" + method]})
+            ratios.append({"id": f"minimum_time_T_{method}_over_ocp_{name}",
+                           "label": f"T* of minimum_time_transfer ({method}) / T* of the OCP, case {name}, "
+                                    "target <= 1.05", "value": mtr[method + "_T"] / mtr["ocp_T"]})
         rows.append(_row(f"minimum_time_ocp_{name}", f"OCP, CasADi/IPOPT, rho at its nodes, case {name}", mtr["ocp"],
                          notes=f"T* = {mtr['ocp_T']:.4g} s, {mtr['ocp_status']}"))
     slow = r.get("slow", {})

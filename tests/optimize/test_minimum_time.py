@@ -14,6 +14,7 @@ import pytest
 import passive_last_joint as plj
 from passive_last_joint import optimize as O, paper
 from passive_last_joint.optimize import minimum_time as MT
+from passive_last_joint.optimize.feasibility import torques_from_flat
 
 ZG, FAST = paper.ZERO_GRAVITY, paper.INVERTED_FAST
 
@@ -94,6 +95,39 @@ def test_zero_gravity_closed_form_agrees_with_a_brute_force_search_over_T(zero):
     assert abs(r.T - plan.T * math.sqrt(2.0)) / r.T < 1e-3
 
 
+def test_optimised_septic_agrees_with_a_brute_force_search_over_T(zero):
+    """From a near-optimal shape (zero gravity: xi T^2, eta T^3 at the knots from a coarse-to-fine grid search over
+    shapes, 4.857 s) the optimiser's T* is within 1 % of a brute-force scan over T of fresh plan_transfer plans of
+    that shape (dense grid, exact rho): it neither stops short of the limits nor steps past them."""
+    plan, arm, L, margin, _ = zero
+    xi, eta = np.array([-2.96, -35.2]), np.array([-44.4, -337.0])          # at T = 1
+    r = O.minimum_time_transfer(arm, plan.states[0], plan.states[1], times=(0.0, 1.0), xi=xi, eta=eta,
+                                torque_limit=L, rho_margin=margin)
+    Ts = np.arange(4.5, 5.5, 0.002)
+    brute = None
+    for T in Ts:
+        p = plj.plan_transfer(*plan.states, T, K=plan.K, g0=0.0, xi=xi / T**2, eta=eta / T**3)
+        if p.min_abs_rho()[0] >= margin and _dense_ratio(arm, p, L, 4001) <= 1.0:
+            brute = T
+            break
+    assert brute is not None
+    assert abs(r.T - brute) / brute < 0.01
+
+
+def test_multi_start_septic_is_no_slower_than_the_single_start_and_mains():
+    """Zero gravity: the nine starts of the septic end at least as short as the paper's shape alone, and no longer
+    than main's septic optimiser (forward differences on whole plans, another route: 5.3026 s)."""
+    plan, arm = paper.case_plan(ZG), paper.case_arm(ZG)
+    m = O.plan_metrics(plan, arm)
+    L, margin = m.peak_tau, 0.5 * m.min_abs_rho[0]
+    kw = dict(times=plan.times, xi=plan.xi, eta=plan.eta, torque_limit=L, rho_margin=margin)
+    one = O.minimum_time_transfer(arm, plan.states[0], plan.states[1], **kw)
+    many = O.minimum_time_transfer(arm, plan.states[0], plan.states[1], starts=1 + len(MT.START_ETA), **kw)
+    assert many.T <= one.T
+    assert many.T <= 5.3026
+    assert _dense_ratio(arm, many.plan, L) <= 1.0 and many.plan.min_abs_rho()[0] >= margin
+
+
 def test_gap_bound_covers_the_gaps():
     for case in (ZG, FAST, paper.SWING_UP):
         plan, arm = paper.case_plan(case), paper.case_arm(case)
@@ -158,6 +192,38 @@ def test_margin_above_what_any_plan_can_have():
         O.minimum_time_transfer(arm, *plan.states, xi=plan.xi, torque_limit=(79.0, 18.1), rho_margin=1.01 * bound)
 
 
+def test_bad_starts():
+    plan, arm = paper.case_plan(ZG), paper.case_arm(ZG)
+    for starts in (0, 1.5, 2 + len(MT.START_ETA)):
+        with pytest.raises(ValueError, match="starts"):
+            O.minimum_time_transfer(arm, *plan.states, xi=plan.xi, torque_limit=50.0, rho_margin=0.01, starts=starts)
+
+
+@pytest.mark.parametrize("headroom", [math.nan, -0.1, 1.0, "x"])
+def test_bad_headroom(headroom):
+    plan, arm = paper.case_plan(ZG), paper.case_arm(ZG)
+    with pytest.raises(ValueError, match="headroom") as err:
+        O.minimum_time_transfer(arm, *plan.states, xi=plan.xi, torque_limit=50.0, rho_margin=0.01, headroom=headroom)
+    assert "\n" not in str(err.value)
+
+
+def test_headroom_is_left_to_the_feedback(zero):
+    """A plan with headroom h keeps |tau| <= (1 - h) L on a dense grid (it is refused at L (1 - h) without it); the
+    time-scaled zero-gravity minimum lengthens by exactly 1 / sqrt(1 - h) (torques scale as 1 / T^2)."""
+    plan, arm, L, margin, _ = zero
+    h = 0.2
+    a = O.time_scaled_minimum(arm, plan, L, 0.1 * margin)
+    b = O.time_scaled_minimum(arm, plan, L, 0.1 * margin, headroom=h)
+    assert b.headroom == h and b.torque_limit == tuple(L)
+    assert abs(b.T / a.T - 1 / math.sqrt(1 - h)) < 1e-6
+    assert _dense_ratio(arm, b.plan, (1 - h) * np.asarray(L)) <= 1.0
+    assert _dense_ratio(arm, a.plan, (1 - h) * np.asarray(L)) > 1.0
+    r = O.minimum_time_transfer(arm, plan.states[0], plan.states[1], times=plan.times, xi=plan.xi, eta=plan.eta,
+                                torque_limit=L, rho_margin=margin, headroom=h, maxiter=30)
+    assert np.all(np.array(r.torque_bound) <= (1 - h) * np.asarray(L))
+    assert _dense_ratio(arm, r.plan, (1 - h) * np.asarray(L)) <= 1.0
+
+
 def test_verify_refuses_a_plan_over_the_limit(zero):
     plan, arm, L, margin, r = zero
     ok, *_ , why = MT.verify(arm, MT.rescale(r.plan, 0.98 * r.T), L, margin)
@@ -177,3 +243,45 @@ def test_ocp_dynamics_agree_with_the_arm():
             assert np.allclose(mine, arm.forward_dynamics(q, dq, tau), rtol=1e-10, atol=1e-10)
             x, y, th = arm.forward_kinematics(q)
             assert np.allclose(np.asarray(cp(q)).ravel(), [x + arm.K * math.cos(th), y + arm.K * math.sin(th)])
+
+
+def _program(case, knots):
+    from passive_last_joint.optimize.flat_program import FlatProgram
+    plan, arm = paper.case_plan(case), paper.case_arm(case)
+    refined, new = MT._refine(plan, knots)
+    fixed = [k for k in range(len(refined.states)) if k not in new]
+    sign0 = math.copysign(1.0, plan.xi[0] + plan.g0 * math.sin(plan.states[0].theta))
+    m = O.plan_metrics(plan, arm)
+    return refined, FlatProgram(arm, refined, fixed, True, m.peak_tau, 0.5 * m.min_abs_rho[0], 0.01, sign0, 21)
+
+
+@pytest.mark.parametrize("case", [ZG, paper.SWING_UP])
+def test_flat_program_reproduces_the_plan_and_its_torques(case):
+    """The program's flat output on its grid is the plan's (Plan.phase_flat), its torques Arm3R.nominal_torques of the
+    plan it builds (the public route, theta unwrapped)."""
+    refined, prog = _program(case, 2)
+    z = prog.z0
+    flat, _ = prog.flat(z)
+    p = prog.plan(z)
+    tau, _ = torques_from_flat(paper.case_arm(case), flat, prog.sign0)
+    for i in range(prog.P):
+        sl = slice(prog.offsets[i], prog.offsets[i + 1])
+        t = np.clip(p.times[i] + prog.lams[i] * (p.times[i + 1] - p.times[i]), p.times[i], p.times[i + 1])
+        ref = p.phase_flat(i, t, 4)
+        assert np.allclose(flat[sl], ref, rtol=1e-9, atol=1e-9 * np.abs(ref).max())
+        inner = slice(1, -1)              # the knots themselves belong to the next phase in Plan.sample
+        tau_ref = paper.case_arm(case).nominal_torques(p, t[inner])
+        assert np.allclose(tau[sl][inner], tau_ref, rtol=1e-8, atol=1e-8 * np.abs(tau_ref).max())
+
+
+def test_flat_program_jacobian_agrees_with_central_differences():
+    _, prog = _program(paper.SWING_UP, 1)
+    z = prog.z0
+    g, J = prog.constraints(z, prog.L, jac=True)
+    for i in range(z.size):
+        h = 1e-6 * max(1.0, abs(z[i]))
+        up, dn = z.copy(), z.copy()
+        up[i] += h
+        dn[i] -= h
+        col = (prog.constraints(up, prog.L) - prog.constraints(dn, prog.L)) / (2 * h)
+        assert np.allclose(J[:, i], col, rtol=1e-3, atol=1e-3 * max(1.0, np.abs(col).max())), i

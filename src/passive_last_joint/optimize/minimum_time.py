@@ -28,12 +28,15 @@ How each constraint is checked:
   verified (:func:`feasibility.verify`: bound, exact ``min |rho|``, ``|sin q2| >= sin_q2_min``);
   a plan that fails is never returned.
 
-The optimiser is SLSQP on ``T`` (objective) and the shape parameters, with forward-difference
-gradients; the start is the fixed shape time-scaled to its own minimum time
-(:func:`time_scaled_minimum`: closed form in zero gravity, a scan and bisection over ``T`` under
-gravity), so the result is never slower than that baseline.  Under zero gravity the shape is
-parametrised by ``xi T^2``, ``eta T^3`` and ``T`` times the rates, which makes ``T`` and the
-shape independent (the structure of time scaling).
+The optimiser is SLSQP on ``T`` (objective) and the shape parameters, posed by
+:class:`flat_program.FlatProgram`: the flat output on the grid is linear in the knots' flat data, so
+its Jacobian is exact, and the torques' derivatives in the flat output come from one vectorised
+evaluation on the grid (21 torque maps per Jacobian, whatever the number of variables).  The start
+is the fixed shape time-scaled to its own minimum time (:func:`time_scaled_minimum`: closed form in
+zero gravity, a scan and bisection over ``T`` under gravity), so the result is never slower than
+that baseline; the spline starts from the septic's result with ``knots`` knots sampled on it.
+Under zero gravity the shape is parametrised by ``xi T^2``, ``eta T^3`` and the flat data times
+``T^j``, which makes ``T`` and the shape independent (the structure of time scaling).
 """
 
 from __future__ import annotations
@@ -42,21 +45,19 @@ import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-from scipy.optimize import minimize
 
 from ..planning import LinkState, Plan, plan_via
 from ..robots import Arm3R
 from ..util.checks import positive
-from .feasibility import (GAP_SAFETY, _check_task, _grid_times, _rest, _torques_many, check_limits, rest_rho_bound,
+from .flat_program import FlatProgram
+from .feasibility import (GAP_SAFETY, _check_task, check_limits, rest_rho_bound,
                           static_torques, torque_bound, verify)
 
-__all__ = ["GAP_SAFETY", "MinimumTimeResult", "minimum_time_transfer", "rescale", "rest_rho_bound", "static_torques",
-           "time_scaled_minimum", "torque_bound", "verify"]
+__all__ = ["GAP_SAFETY", "START_ETA", "MinimumTimeResult", "minimum_time_transfer", "planned_limits", "rescale", "rest_rho_bound",
+           "static_torques", "time_scaled_minimum", "torque_bound", "verify"]
 
 #: The optimiser works against ``L (1 - SLACK)``: room for the gap bound of the verification.
 SLACK = 2e-3
-_FD = 1e-6
-_FAIL = -1e3
 
 
 @dataclass(frozen=True)
@@ -73,11 +74,12 @@ class MinimumTimeResult:
         ``"time-scaled"`` (the given shape, only ``T`` varies), ``"septic"`` (free ``xi``, ``eta``,
         knot times of the given knots) or ``"spline"`` (also free intermediate flat states).
     torque_limit : (float, float)
+        The motors' limits ``L`` (N m).
     rho_margin : float
     peak : (float, float)
         ``max |tau_j|`` on the fine grid (N m).
     torque_bound : (float, float)
-        ``max |tau_j|`` over the whole motion, bounded: fine grid plus the gap bound (<= the limit).
+        ``max |tau_j|`` over the whole motion, bounded: fine grid plus the gap bound (<= ``(1 - headroom) L``).
     min_abs_rho : (float, float)
         Exact ``min |rho|`` (m/s^2) and its time (>= the margin).
     min_sin_q2 : float
@@ -87,6 +89,8 @@ class MinimumTimeResult:
         Fine-grid points per polynomial piece.
     parameters : dict
         ``T``, knot times, ``xi``, ``eta`` of the result.
+    headroom : float
+        The fraction of each limit left to the feedback: the plan keeps ``|tau_j| <= (1 - headroom) L_j``.
     """
 
     plan: object
@@ -102,182 +106,28 @@ class MinimumTimeResult:
     nit: int
     n_check: int
     parameters: dict = field(default_factory=dict)
+    headroom: float = 0.0
 
 
-# ----------------------------------------------------------------------------- shapes
+def planned_limits(torque_limit, headroom):
+    """``(L, (1 - headroom) L)``: the motors' limits and the limits the plan is made against.
 
-class _Shape:
-    """The plan as a function of ``(T, p)``: knot times, states, ``xi``, ``eta`` at each knot.
-
-    ``p`` holds, in order: the phase fractions (``free_times``), then per knot ``xi``, ``eta`` and, for the
-    knots in ``free_states``, ``(x, y, theta, dx, dy, dtheta)``.  Under zero gravity ``xi``, ``eta`` and the
-    rates are stored as ``xi T^2``, ``eta T^3``, ``T rates``: the shape of the flat output then does not
-    depend on ``T``.
+    A plan that uses the whole limit leaves the tracking feedback no torque to correct with once the motors
+    are clamped at ``L``: ``headroom`` in ``[0, 1)`` is the fraction of each limit kept for it.
     """
-
-    def __init__(self, plan, homogeneous, free_times, free_states, free_xi=True, free_eta=True):
-        self.K, self.g0 = plan.K, plan.g0
-        self.n = len(plan.states)
-        self.homog = homogeneous
-        self.free_times, self.free_states = free_times, tuple(free_states)
-        self.free_xi, self.free_eta = free_xi, free_eta
-        self.base = plan
-        T = plan.T
-        self.fixed_frac = np.diff(plan.times) / T
-        p = []
-        if free_times:
-            p += list(self.fixed_frac)
-        for k, s in enumerate(plan.states):
-            xi, eta = plan.xi[k], plan.eta[k]
-            if homogeneous:
-                xi, eta = xi * T**2, eta * T**3
-            if free_xi:
-                p.append(xi)
-            if free_eta:
-                p.append(eta)
-            if k in self.free_states:
-                c = T if homogeneous else 1.0
-                p += [s.x, s.y, s.theta, s.dx * c, s.dy * c, s.dtheta * c]
-        self.p0 = np.array(p, dtype=float)
-
-    def build(self, T, p, check=False):
-        i = 0
-        if self.free_times:
-            frac = np.asarray(p[: self.n - 1])
-            i = self.n - 1
-        else:
-            frac = self.fixed_frac
-        times = np.concatenate([[0.0], np.cumsum(frac) / np.sum(frac) * T])
-        times[-1] = T
-        states, xi, eta = [], [], []
-        c = T if self.homog else 1.0
-        for k, s in enumerate(self.base.states):
-            a, b = self.base.xi[k], self.base.eta[k]
-            if self.homog:
-                a, b = a * self.base.T**2, b * self.base.T**3
-            if self.free_xi:
-                a = p[i]
-                i += 1
-            if self.free_eta:
-                b = p[i]
-                i += 1
-            if k in self.free_states:
-                x, y, th, dx, dy, dth = p[i: i + 6]
-                i += 6
-                s = LinkState(x, y, th, dx / c, dy / c, dth / c)
-            elif self.homog and not _rest(s):
-                f = self.base.T / T
-                s = LinkState(s.x, s.y, s.theta, s.dx * f, s.dy * f, s.dtheta * f)
-            if self.homog:
-                a, b = a / T**2, b / T**3
-            states.append(s)
-            xi.append(a)
-            eta.append(b)
-        return plan_via(states, times, K=self.K, g0=self.g0, xi=xi, eta=eta, check=check)
-
-    def scale(self):
-        """Typical sizes of the parameters (for the optimiser's variables)."""
-        out = []
-        if self.free_times:
-            out += [0.1] * (self.n - 1)
-        xs = max(1.0, abs(self.g0), 0.1 * float(np.abs(self.p0).max())) if self.p0.size else 1.0
-        for k in range(self.n):
-            if self.free_xi:
-                out.append(xs)
-            if self.free_eta:
-                out.append(xs)
-            if k in self.free_states:
-                out += [0.05, 0.05, 0.1, 0.1, 0.1, 0.1]
-        return np.array(out)
-
-
-def _evaluate_many(arm, plans, L, margin, smin2, n_grid, sign0, extra):
-    """Constraint vectors (>= 0 when feasible) of plans (``None`` for one that could not be built): torques on the
-    grid, the knots' rho, the exact min |rho|, sin q2."""
-    good = [p for p in plans if p is not None]
-    grids = [_grid_times(p, n_grid, extra) for p in good]
-    results = iter(_torques_many(arm, good, grids) if good else [])
-    size = 3 * _grid_times(good[0], n_grid, extra).size + len(good[0].states) + 1 if good else 0
-    out = []
-    for p in plans:
-        if p is None:
-            out.append(None)
-            continue
-        tau, sin2 = next(results)
-        r = np.array([a + p.g0 * math.sin(s.theta) for s, a in zip(p.states, p.xi)])
-        rho = min(e[0] for e in p.rho_extrema())
-        head = np.concatenate([(sign0 * r - margin) / margin, [(rho - margin) / margin]])
-        sin = np.minimum((sin2 - smin2) / smin2, 1e3)
-        if tau is None:
-            g = np.concatenate([head, np.where(np.isfinite(sin), sin, _FAIL), np.full(2 * sin.size, _FAIL)])
-        else:
-            u = tau / (L * (1 - SLACK))
-            g = np.concatenate([head, sin, (1 - u * u).ravel()])
-        out.append(g if g.size == size else None)
-    return out
+    L = check_limits(torque_limit)
+    try:
+        h = float(headroom)
+    except (TypeError, ValueError):
+        raise ValueError(f"headroom must be a number in [0, 1), got {headroom!r}") from None
+    if not 0.0 <= h < 1.0:
+        raise ValueError(f"headroom must be in [0, 1) (the fraction of the limit kept for the feedback), got "
+                         f"{headroom!r}")
+    return L, (1.0 - h) * L
 
 
 #: Constraint violation (relative) the optimiser's end point may have: the verification's stretch removes it.
 NEAR = 1e-3
-
-
-def _optimize(arm, shape, T0, L, margin, sin_q2_min, n_grid, maxiter, sign0, extra=None):
-    """SLSQP on ``(T, p)``: minimise ``T`` under the constraints of :func:`_evaluate_many`.
-
-    Returns ``((T, x) or None, nfev, nit)``: the shortest evaluated point whose constraints hold to :data:`NEAR`
-    (SLSQP's iterates sit on the constraints, a little outside them).
-    """
-    scale = np.concatenate([[0.1 * T0], shape.scale()])
-    x0 = np.concatenate([[T0], shape.p0])
-    cache, count, best = {}, [0], [None]
-    smin2 = sin_q2_min**2 * (1 + 2 * NEAR)       # iterates up to NEAR outside still meet the true margins
-    margin = margin * (1 + 2 * NEAR)
-    m = 3 * _grid_times(shape.base, n_grid, extra).size + shape.n + 1
-
-    def build(z):
-        x = x0 + np.asarray(z) * scale
-        try:
-            return shape.build(x[0], x[1:]) if x[0] > 0 else None
-        except (ValueError, FloatingPointError, np.linalg.LinAlgError):
-            return None
-
-    def run(zs):
-        todo = [z for z in zs if np.asarray(z).tobytes() not in cache]
-        if todo:
-            plans = [build(z) for z in todo]
-            try:
-                gs = _evaluate_many(arm, plans, L, margin, smin2, n_grid, sign0, extra)
-            except (ValueError, FloatingPointError, np.linalg.LinAlgError):
-                gs = [None] * len(todo)
-            for z, g in zip(todo, gs):
-                count[0] += 1
-                g = np.full(m, _FAIL) if g is None else g
-                x = x0 + np.asarray(z) * scale
-                if np.all(g >= -NEAR) and (best[0] is None or x[0] < best[0][0]):
-                    best[0] = (x[0], x.copy())
-                cache[np.asarray(z).tobytes()] = g
-        return [cache[np.asarray(z).tobytes()] for z in zs]
-
-    def cons(z):
-        return run([z])[0]
-
-    def jac(z):
-        z = np.asarray(z, dtype=float)
-        steps = [z + _FD * e for e in np.eye(z.size)]
-        g = run([z, *steps])
-        return np.stack([(gi - g[0]) / _FD for gi in g[1:]], axis=1)
-
-    bounds = [(-(1 - 1e-3) * T0 / scale[0], None)]
-    if shape.free_times:
-        bounds += [((0.05 - f) / 0.1, None) for f in shape.p0[: shape.n - 1]]
-    bounds += [(None, None)] * (len(x0) - len(bounds))
-    cons(np.zeros(len(x0)))
-    res = minimize(lambda z: (x0[0] + z[0] * scale[0]) / T0, np.zeros(len(x0)),
-                   jac=lambda z: np.eye(len(z))[0] * scale[0] / T0, method="SLSQP", bounds=bounds,
-                   constraints=[{"type": "ineq", "fun": cons, "jac": jac}],
-                   options={"maxiter": int(maxiter), "ftol": 1e-6})
-    cons(res.x)
-    return best[0], count[0], int(res.nit)
 
 
 def _stretch(arm, plan, shape_build, L, margin, sin_q2_min, n_check, homogeneous):
@@ -286,6 +136,8 @@ def _stretch(arm, plan, shape_build, L, margin, sin_q2_min, n_check, homogeneous
         ok, peak, bound, rho, smin, why = verify(arm, plan, L, margin, sin_q2_min=sin_q2_min, n_check=n_check)
         if ok:
             return plan, peak, bound, rho, smin
+        if homogeneous and "rho" in why:
+            break                      # rho ~ 1 / T^2 in zero gravity: a longer T only lowers it
         over = float(np.max(bound / L))
         if homogeneous and over > 1:
             factor = math.sqrt(over) * (1 + 1e-9)
@@ -311,8 +163,8 @@ def rescale(plan, T, homogeneous=None):
     return plan_via(states, [t * c for t in plan.times], K=plan.K, g0=plan.g0, xi=xi, eta=eta, check=False)
 
 
-def time_scaled_minimum(arm, plan, torque_limit, rho_margin, *, sin_q2_min=0.1, n_check=2001, T_range=(0.05, 20.0),
-                        n_scan=80):
+def time_scaled_minimum(arm, plan, torque_limit, rho_margin, *, headroom=0.0, sin_q2_min=0.1, n_check=2001,
+                        T_range=(0.05, 20.0), n_scan=80):
     """The shortest duration of a plan's own shape within the limits: the time-scaling baseline.
 
     In zero gravity ``T -> c T`` (with ``xi / c^2``, ``eta / c^3``) scales every torque and ``rho`` by
@@ -320,6 +172,7 @@ def time_scaled_minimum(arm, plan, torque_limit, rho_margin, *, sin_q2_min=0.1, 
     ``T*`` is above the margin (``rho`` falls as ``T`` grows, so no longer duration helps then).  Under
     gravity (states, ``xi``, ``eta`` kept) the torques are not homogeneous in ``T``: the shortest feasible
     ``T`` is found by a scan of ``n_scan`` durations ``T_range`` times the plan's (geometric) and bisection.
+    The limits are ``(1 - headroom) torque_limit`` (:func:`planned_limits`).
 
     Returns
     -------
@@ -327,7 +180,7 @@ def time_scaled_minimum(arm, plan, torque_limit, rho_margin, *, sin_q2_min=0.1, 
     """
     if not isinstance(plan, Plan):
         raise ValueError(f"plan must be a Plan, got {type(plan).__name__}")
-    L = check_limits(torque_limit)
+    L_motor, L = planned_limits(torque_limit, headroom)
     margin = positive("rho_margin", rho_margin, "m/s^2")
     homogeneous = plan.g0 == 0.0
     count = 0
@@ -368,8 +221,8 @@ def time_scaled_minimum(arm, plan, torque_limit, rho_margin, *, sin_q2_min=0.1, 
     p, peak, bound, rho, smin = _stretch(arm, p, lambda T_: rescale(plan, T_, homogeneous), L, margin,
                                          sin_q2_min, n_check, homogeneous)
     p = plan_via(p.states, p.times, K=p.K, g0=p.g0, xi=p.xi, eta=p.eta, check=True)
-    return MinimumTimeResult(p, p.T, "time-scaled", tuple(L), margin, tuple(peak), tuple(bound), rho, smin, count, 0,
-                             n_check, _parameters(p))
+    return MinimumTimeResult(p, p.T, "time-scaled", tuple(L_motor), margin, tuple(peak), tuple(bound), rho, smin, count,
+                             0, n_check, _parameters(p), float(headroom))
 
 
 def _parameters(plan):
@@ -403,8 +256,9 @@ def _refine(plan, knots):
 
 # ----------------------------------------------------------------------------- the solver
 
-def minimum_time_transfer(arm, start, goal, *, torque_limit, rho_margin, via=(), times=None, xi, eta=None,
-                          knots=0, free_times=None, T0=None, sin_q2_min=0.1, n_grid=41, n_check=2001, maxiter=60):
+def minimum_time_transfer(arm, start, goal, *, torque_limit, rho_margin, headroom=0.0, via=(), times=None, xi,
+                          eta=None, knots=0, free_times=None, T0=None, sin_q2_min=0.1, n_grid=41, n_check=2001,
+                          maxiter=100, starts=1):
     """The shortest transfer from ``start`` to ``goal`` with ``|tau_j| <= L_j`` and ``|rho| >= rho_margin`` throughout.
 
     Parameters
@@ -415,6 +269,9 @@ def minimum_time_transfer(arm, start, goal, *, torque_limit, rho_margin, via=(),
         ``L_1, L_2`` (N m) on the active joints.
     rho_margin : float > 0
         Required ``|rho|`` (m/s^2), checked exactly on every polynomial piece.
+    headroom : float in [0, 1)
+        Fraction of each limit kept for the tracking feedback: the plan is made against ``(1 - headroom) L``
+        (:func:`planned_limits`), so that a controller on motors clamped at ``L`` has torque left to correct with.
     via : sequence of LinkState
         Intermediate states the motion must pass (kept fixed; their times are free).
     times : sequence of float, optional
@@ -433,6 +290,11 @@ def minimum_time_transfer(arm, start, goal, *, torque_limit, rho_margin, via=(),
         Torque grid of the optimiser and of the verification, points per polynomial piece.
     maxiter : int
         SLSQP iterations.
+    starts : int in [1, 1 + len(START_ETA)]
+        Starting shapes of the septic (multi-start; the program is far from convex): the given one, then the
+        given one with ``eta T^3`` moved by each of :data:`START_ETA` times ``max_k |xi_k T^2|``.  The shortest
+        verified septic is kept; the richer output starts from the given shape's septic (from the shortest one,
+        on the zero-gravity transfer, it stalls at 5.15 s against 2.28 s) and the shorter of the two is returned.
 
     Returns
     -------
@@ -449,7 +311,7 @@ def minimum_time_transfer(arm, start, goal, *, torque_limit, rho_margin, via=(),
     """
     if not isinstance(arm, Arm3R):
         raise ValueError(f"arm must be an Arm3R, got {type(arm).__name__}")
-    L = check_limits(torque_limit)
+    L_motor, L = planned_limits(torque_limit, headroom)
     margin = positive("rho_margin", rho_margin, "m/s^2")
     states = [start, *via, goal]
     for i, s in enumerate(states):
@@ -457,12 +319,14 @@ def minimum_time_transfer(arm, start, goal, *, torque_limit, rho_margin, via=(),
             raise ValueError(f"start, via and goal must be LinkStates, got {type(s).__name__} at knot {i}")
     if int(knots) != knots or knots < 0:
         raise ValueError(f"knots must be an integer >= 0, got {knots!r}")
-    for name, v, lo in (("n_grid", n_grid, 5), ("n_check", n_check, 11), ("maxiter", maxiter, 1)):
+    for name, v, lo in (("n_grid", n_grid, 5), ("n_check", n_check, 11), ("maxiter", maxiter, 1), ("starts", starts, 1)):
         if int(v) != v or v < lo:
             raise ValueError(f"{name} must be an integer >= {lo}, got {v!r}")
+    if starts > 1 + len(START_ETA):
+        raise ValueError(f"starts must be at most {1 + len(START_ETA)} (the given shape and START_ETA), got {starts!r}")
     if not 0 < float(sin_q2_min) < 1:
         raise ValueError(f"sin_q2_min must be in (0, 1), got {sin_q2_min!r}")
-    _check_task(arm, states, L, margin)
+    _check_task(arm, states, L, margin, float(headroom))
     n = len(states)
     if times is None:
         T_start = 1.0 if T0 is None else positive("T0", T0, "s")
@@ -471,7 +335,8 @@ def minimum_time_transfer(arm, start, goal, *, torque_limit, rho_margin, via=(),
     first = plan_via(states, times, K=arm.K, g0=arm.g0, xi=xi, eta=eta, check=False)
     homogeneous = arm.g0 == 0.0
     try:
-        base = time_scaled_minimum(arm, first, L, margin, sin_q2_min=sin_q2_min, n_check=n_check)
+        base = time_scaled_minimum(arm, first, L_motor, margin, headroom=headroom, sin_q2_min=sin_q2_min,
+                                   n_check=n_check)
         start_plan, nfev0 = base.plan, base.nfev
     except ValueError:            # the given shape cannot meet the limits: start from it anyway, infeasible
         base = None
@@ -486,9 +351,20 @@ def minimum_time_transfer(arm, start, goal, *, torque_limit, rho_margin, via=(),
                  sign0=sign0, homogeneous=homogeneous)
     plan, nfev, nit = _solve(arm, start_plan, free_times, (), **solve)
     nfev += nfev0
+    given = plan             # the richer output starts from the given shape's septic (from the others' it stalls)
+    T_s = start_plan.T
+    size = float(np.max(np.abs(np.asarray(start_plan.xi)))) * T_s**2
+    for amplitude, pattern in START_ETA[:int(starts) - 1]:
+        signs = np.resize(np.asarray(pattern, dtype=float), n)
+        other = plan_via(start_plan.states, start_plan.times, K=arm.K, g0=arm.g0, xi=start_plan.xi,
+                         eta=np.asarray(start_plan.eta) + amplitude * size * signs / T_s**3, check=False)
+        p_k, nf_k, it_k = _solve(arm, other, free_times, (), **solve)
+        nfev, nit = nfev + nf_k, nit + it_k
+        if p_k is not None and (plan is None or p_k.T < plan.T):
+            plan = p_k
     method = "septic"
     if knots:
-        refined, new = _refine(plan if plan is not None else start_plan, int(knots))
+        refined, new = _refine(given if given is not None else start_plan, int(knots))
         plan2, nf2, nit2 = _solve(arm, refined, True, new, **solve)
         nfev, nit, method = nfev + nf2, nit + nit2, "spline"
         if plan2 is not None and (plan is None or plan2.T < plan.T):
@@ -500,10 +376,17 @@ def minimum_time_transfer(arm, start, goal, *, torque_limit, rho_margin, via=(),
         return replace(base, method=method, nfev=nfev, nit=nit)
     ok, peak, bound, rho, smin, why = verify(arm, plan, L, margin, sin_q2_min=sin_q2_min, n_check=n_check)
     plan = plan_via(plan.states, plan.times, K=plan.K, g0=plan.g0, xi=plan.xi, eta=plan.eta, check=True)
-    return MinimumTimeResult(plan, plan.T, method, tuple(L), margin, tuple(peak), tuple(bound), rho, smin, nfev, nit,
-                             n_check, _parameters(plan))
+    return MinimumTimeResult(plan, plan.T, method, tuple(L_motor), margin, tuple(peak), tuple(bound), rho, smin, nfev,
+                             nit, n_check, _parameters(plan), float(headroom))
 
 
+#: The further starts of the septic (``starts``): ``eta_k T^3`` moved by ``amplitude * max |xi T^2|`` with the signs
+#: of ``pattern`` along the knots (repeated).  The program has many local minima and SLSQP ends in the one near its
+#: start: on the zero-gravity transfer under the paper plan's peaks, from the paper's ``eta = 0`` at 6.66 s, from
+#: the nine starts at 4.94 s (main's optimiser of whole plans 5.30 s; a coarse-to-fine grid search over the four
+#: shape numbers, 4.86 s: the multi-start is 1.8 % above it).
+START_ETA = ((1.0, (1, 1)), (1.0, (-1, -1)), (1.0, (1, -1)), (1.0, (-1, 1)),
+             (5.0, (1, 1)), (5.0, (-1, -1)), (5.0, (1, -1)), (5.0, (-1, 1)))
 #: Rounds of the exchange method: the fine grid's peaks are added to the optimiser's grid.
 ROUNDS = 4
 #: Headroom on the rho margin in zero gravity, where fitting T to the limits exactly may stretch T (rho ~ 1/T^2).
@@ -521,13 +404,29 @@ def _solve(arm, plan, free_times, free_states, *, L, margin, sin_q2_min, n_grid,
     extra, nfev, nit = None, 0, 0
     current, L_opt = plan, np.array(L, dtype=float)
     m_opt = margin * (1 + 2 * STRETCH) if homogeneous else margin
+    fixed = [k for k in range(len(plan.states)) if k not in free_states]
+    smin2 = (sin_q2_min * (1 + 2 * NEAR)) ** 2     # iterates up to NEAR outside still meet the true margins
     for _ in range(ROUNDS):
-        shape = _Shape(current, homogeneous, free_times, free_states)
-        best, nf, it = _optimize(arm, shape, current.T, L_opt, m_opt, sin_q2_min, n_grid, maxiter, sign0, extra)
-        nfev, nit = nfev + nf, nit + it
-        if best is None:
+        prog = FlatProgram(arm, current, fixed, free_times, L, m_opt * (1 + 2 * NEAR), smin2, sign0, n_grid, extra)
+        z, it = prog.solve(L_opt * (1 - SLACK), maxiter, NEAR)
+        nfev, nit = nfev + prog.nfev, nit + it
+        if z is None:
             break
-        current = shape.build(best[0], best[1][1:])
+        start_of_round = current
+        try:
+            current = prog.plan(z)
+        except (ValueError, FloatingPointError, np.linalg.LinAlgError):
+            break
+        # rho between the grid points: where the exact min |rho| of a piece is below the margin, that time joins the
+        # grid and the round is repeated from its start (the torques grow without bound as rho falls to 0)
+        low = [(i, (when - current.times[i]) / (current.times[i + 1] - current.times[i]))
+               for i, (value, when, _) in enumerate(current.rho_extrema()) if value < margin]
+        if low:
+            extra = extra or [np.array([])] * current.n_phases
+            for i, lam in low:
+                extra[i] = np.unique(np.concatenate([extra[i], np.clip(lam + np.array([-0.01, 0.0, 0.01]), 0, 1)]))
+            current = start_of_round
+            continue
         try:
             peak, bound, smin, where = torque_bound(arm, current, n_check, worst=L)
         except ValueError:
@@ -539,11 +438,18 @@ def _solve(arm, plan, free_times, free_states, *, L, margin, sin_q2_min, n_grid,
             try:
                 return _stretch(arm, fitted, lambda T: rescale(fitted, T, True), L, margin, sin_q2_min,
                                 n_check, True)[0], nfev, nit
-            except ValueError:
-                pass
+            except ValueError:          # the margin fails at the fitted T: next round from there, its peaks added
+                current = fitted
         ok = verify(arm, current, L, margin, sin_q2_min=sin_q2_min, n_check=n_check)
         if ok[0]:
             return current, nfev, nit
+        if "torque bound" in ok[5] and "rho" not in ok[5] and "sin" not in ok[5]:
+            try:                   # under gravity: the same shape stretched a little, verified
+                fixed_shape = current
+                return _stretch(arm, fixed_shape, lambda T: rescale(fixed_shape, T, False), L, margin, sin_q2_min,
+                                n_check, False)[0], nfev, nit
+            except ValueError:
+                pass
         extra = [np.unique(np.concatenate([extra[i] if extra else [], w])) for i, w in enumerate(where)]
         L_opt = L_opt * np.minimum(1.0, L / np.maximum(bound, 1e-300))
     return None, nfev, nit
