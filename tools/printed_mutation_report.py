@@ -9,15 +9,19 @@ claims that read it run against each mutant (a budget of CPU seconds of claim ev
 
     python tools/printed_mutation_report.py [--part cases|forms] [--out-dir benchmarks] [--resume]
 
-``--resume``: only the undecided survivors of the stored run (readers left by the budget) run again, against
-the readers they have not met yet (a claim that kept its verdict against a mutant keeps it: the evaluation
-is deterministic), the fewest readers left first; the stored file is rewritten after every mutant, so a
-stopped resumption keeps what it decided.
+``--resume``: only the undecided survivors of the stored run run again (those with readers they have not met:
+left by the budget, or readers found since), against those readers only (a claim that kept its verdict against
+a mutant keeps it: the evaluation is deterministic), the fewest readers left first; within a mutant, the claims
+that killed mutants of the same target in the stored run first, then the rest cheapest first; the stored file
+is rewritten after every mutant, so a stopped resumption keeps what it decided.  ``--budget S``: CPU seconds per
+mutant (0: none); ``--targets A,B``: only the mutants of these targets; ``--record F``: read and write F instead
+of the stored run (two resumptions on disjoint targets run side by side, each on its own copy).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import datetime as dt
 import os
 import subprocess
@@ -70,16 +74,26 @@ def markdown(results, head):
     return "\n".join(lines) + "\n"
 
 
-def _resume(path, head, t0):
+def _left(r):
+    """The readers of a stored survivor ``r`` that it has not met (left by the budget, or found since)."""
+    return [c.id for c in pm._claims_for(r.mutant, {"value"}) if c.id not in r.ran]
+
+
+def _resume(path, head, t0, budget=pm.CASE_BUDGET, targets=None):
     """Run the undecided survivors of the stored run ``path`` again (``--resume``), storing after each one."""
     results = list(store.load(path))
     minutes = store.header(path)["minutes"]
-    todo = sorted((i for i, r in enumerate(results) if r.status == "survived" and r.left),
-                  key=lambda i: len(results[i].left))
+    todo = sorted((i for i, r in enumerate(results) if r.status == "survived" and _left(r)
+                   and (targets is None or r.mutant.target in targets)), key=lambda i: len(_left(results[i])))
+    first = {}
+    for r in results:
+        if r.status == "killed":
+            first.setdefault(r.mutant.target, Counter())[r.by] += 1
     costs = {}
     for n, i in enumerate(todo, 1):
         r = results[i]
-        results[i] = pm.run([r.mutant], done={r.mutant.key: r.ran}, costs=costs)[0]
+        new = pm.run([r.mutant], budget=budget, done={r.mutant.key: r.ran}, costs=costs, first=first)[0]
+        results[i] = dataclasses.replace(new, costs=r.costs + new.costs)
         head["minutes"] = minutes + (time.monotonic() - t0) / 60
         store.write(path, results, **head)
         new = results[i]
@@ -92,14 +106,18 @@ def main(argv=None):
     p.add_argument("--part", choices=("cases", "forms"), default="cases")
     p.add_argument("--out-dir", type=Path, default=ROOT / "benchmarks")
     p.add_argument("--resume", action="store_true", help="run the stored run's undecided survivors again")
+    p.add_argument("--budget", type=float, default=pm.CASE_BUDGET, help="CPU seconds per mutant (0: no limit)")
+    p.add_argument("--targets", help="with --resume: only the mutants of these targets (comma-separated)")
+    p.add_argument("--record", type=Path, help="with --resume: the record to resume (default: the stored run)")
     a = p.parse_args(argv)
     t0, cpu0 = time.monotonic(), pm.cpu_seconds()
     load = " ".join(f"{v:.1f}" for v in os.getloadavg())
     today = dt.date.today().isoformat()
-    head = {"part": a.part, "date": today, "commit": _commit(), "minutes": 0.0, "budget": pm.CASE_BUDGET}
-    path = a.out_dir / f"printed-mutation-{a.part}.json"
+    budget = a.budget or None
+    head = {"part": a.part, "date": today, "commit": _commit(), "minutes": 0.0, "budget": a.budget}
+    path = a.record or a.out_dir / f"printed-mutation-{a.part}.json"
     if a.resume:
-        results = _resume(path, head, t0)
+        results = _resume(path, head, t0, budget, a.targets and set(a.targets.split(",")))
     else:
         results = pm.all_results(a.part)
         head["minutes"] = (time.monotonic() - t0) / 60

@@ -180,6 +180,29 @@ def test_static_readers_include_what_a_claim_reads_at_run_time():
         assert called and called <= pm.readers()[cid], (cid, called, pm.readers()[cid])
     assert {"TRACKING_POLES", "TRACKING_GAINS"} <= pm.readers()["gains"]      # the judge reads the printed gains
     assert "printed_regularity" in pm.readers()["eq27-29"]                   # through studies.regularity
+    # studies.cases.tracking_case takes its case by getattr(paper, name), name from TRACKING_CASES: every case
+    # named there is read by the claims that start from it, and its cache is cleared under a case mutant
+    from passive_last_joint.studies import cases
+
+    named = {data for data, _ in cases.TRACKING_CASES.values()}
+    assert named == {"ZERO_GRAVITY", "INVERTED_FAST", "INVERTED_SLOW", "SWING_UP"}
+    for cid in ("engine-step", "engine-tracking-1khz", "robust-noise", "scorecard-overall"):
+        assert named <= pm.readers()[cid], (cid, pm.readers()[cid])
+    assert any(c is cases.tracking_case and "SWING_UP" in reads for c, reads in pm._caches())
+
+
+def test_a_name_passed_to_getattr_is_a_read():
+    from passive_last_joint.claims import printed_readers as R
+
+    def by_constant():
+        return getattr(paper, "SWING_UP")
+
+    def by_variable(name):
+        return getattr(paper, name)
+
+    assert R._paper_reads(by_constant, set(R._dependent_modules())) == {"SWING_UP"}
+    # a name computed from nothing in sight: every attribute of paper, printed forms and cases alike
+    assert set(pm.FORMS + pm.CASE_DATA) <= R._paper_reads(by_variable, set(R._dependent_modules()))
 
 
 def test_printed_keys_are_recorded_per_claim():

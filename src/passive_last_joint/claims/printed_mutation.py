@@ -36,31 +36,20 @@ from __future__ import annotations
 import ast
 import contextlib
 import dataclasses
-import dis
 import inspect
 import os
-import sys
 import time
-import types
 from dataclasses import dataclass
 from functools import lru_cache
 
 from .. import paper
 from ..util.cache import ENV, disk_cached
+from .printed_readers import _CASES, _dependent_modules, _paper_reads, _targets, readers
+from .printed_readers import CASE_DATA, FORMS
 from .printed_values import differs, printed_value
 
 __all__ = ["FORMS", "CASE_DATA", "Mutant", "MutantResult", "mutants", "applied", "readers", "printed_keys",
            "run", "all_results", "summary", "cpu_seconds"]
-
-#: The printed forms: functions of :mod:`paper` whose every expression is a transcription.
-FORMS = ("printed", "printed_septic", "printed_regularity", "printed_boundary_conditions")
-#: The case data of section 5: every number in these assignments is the paper's.
-CASE_DATA = ("LENGTHS", "ZERO_GRAVITY", "TRACKING_START", "TRACKING_POLES", "TRACKING_GAINS", "INVERTED_FAST",
-             "INVERTED_SLOW", "SWING_UP")
-
-#: Names read by a claim that stand for case data: what a read of each one reaches.
-_ALIASES = {"CASES": ("ZERO_GRAVITY", "INVERTED_FAST", "INVERTED_SLOW", "SWING_UP"), "K_PAPER": ("LENGTHS",)}
-_CASES = ("ZERO_GRAVITY", "INVERTED_FAST", "INVERTED_SLOW", "SWING_UP")
 
 _XY = {"x": "y", "y": "x", "dx": "dy", "dy": "dx", "ax": "ay", "ay": "ax", "y1s": "y2s", "y2s": "y1s",
        "y1g": "y2g", "y2g": "y1g", "y1": "y2", "y2": "y1", "dy1": "dy2", "dy2": "dy1", "ddy1": "ddy2",
@@ -225,45 +214,6 @@ def mutants():
 
 # ----------------------------------------------------------------------------- putting a mutant in place
 
-def _dependent_modules():
-    """The loaded modules of the package that import :mod:`paper`, directly or not (their caches may hold it)."""
-    return [sys.modules[n] for n in sorted(_importers_of("passive_last_joint.paper")) if n in sys.modules]
-
-
-@lru_cache(maxsize=None)
-def _importers_of(target):
-    """The package's modules whose source imports ``target``, directly or through others (any import statement,
-    also inside functions), and ``target`` itself."""
-    from pathlib import Path
-
-    root = Path(paper.__file__).parent
-    imports = {}
-    for path in root.rglob("*.py"):
-        parts = path.relative_to(root.parent).with_suffix("").parts
-        name = ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
-        package = name if parts[-1] == "__init__" else name.rpartition(".")[0]
-        found = set()
-        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
-            if isinstance(node, ast.Import):
-                found.update(a.name for a in node.names)
-            elif isinstance(node, ast.ImportFrom):
-                base = package.split(".")
-                base = base[:len(base) - node.level + 1] if node.level else []
-                module = ".".join(base + ([node.module] if node.module else []))
-                found.add(module)
-                found.update(f"{module}.{a.name}" for a in node.names)
-        imports[name] = found
-    out = {target}
-    grew = True
-    while grew:
-        grew = False
-        for name, found in imports.items():
-            if name not in out and found & out:
-                out.add(name)
-                grew = True
-    return frozenset(out)
-
-
 def _caches():
     """The in-process caches of the modules that import :mod:`paper`, each with the targets it can read."""
     modules = set(_dependent_modules())
@@ -349,130 +299,7 @@ def applied(mutant):
         _clear_caches(mutant.target)
 
 
-# ----------------------------------------------------------------------------- which claims read which name
-
-def _functions_of(obj):
-    """The plain functions behind ``obj`` (unwrapping caches, partials, methods, classes)."""
-    seen = set()
-    stack = [obj]
-    while stack:
-        o = stack.pop()
-        if id(o) in seen:
-            continue
-        seen.add(id(o))
-        if isinstance(o, types.MethodType):
-            stack.append(o.__func__)
-        elif isinstance(o, (staticmethod, classmethod)):
-            stack.append(o.__func__)
-        elif isinstance(o, property):
-            stack.extend(f for f in (o.fget, o.fset) if f)
-        elif hasattr(o, "__wrapped__"):
-            stack.append(o.__wrapped__)
-        elif hasattr(o, "func") and hasattr(o, "args") and hasattr(o, "keywords"):   # functools.partial
-            stack.extend([o.func, *o.args, *o.keywords.values()])
-        elif isinstance(o, types.FunctionType):
-            yield o
-        elif isinstance(o, type) and o.__module__.startswith("passive_last_joint."):
-            stack.extend(vars(o).values())
-
-
-def _codes(code):
-    yield code
-    for const in code.co_consts:
-        if isinstance(const, types.CodeType):
-            yield from _codes(const)
-
-
-def _paper_reads(measure, modules):
-    """The attributes of :mod:`paper` that ``measure`` can read, followed through the functions, classes and
-    module attributes of ``modules`` (the package's modules that import :mod:`paper`)."""
-    paper_values = {id(v): k for k, v in vars(paper).items() if not k.startswith("__")}
-    reads, done = set(), set()
-    todo = list(_functions_of(measure))
-
-    def visit(value, attr=None):
-        """A value that the code loads: the paper module (then ``attr`` is read), a package module, a function."""
-        if value is paper:
-            if attr is not None:
-                reads.add(attr)
-                todo.extend(_functions_of(getattr(paper, attr, None)))
-            return
-        if isinstance(value, types.ModuleType):
-            if value in modules and attr is not None and hasattr(value, attr):
-                visit(getattr(value, attr))
-            return
-        if id(value) in paper_values:
-            reads.add(paper_values[id(value)])
-        if isinstance(value, dict):
-            for v in value.values():
-                visit(v)
-        elif isinstance(value, (tuple, list, frozenset, set)):
-            for v in value:
-                visit(v)
-        else:
-            for f in _functions_of(value):
-                if sys.modules.get(f.__module__) in modules:
-                    todo.append(f)
-
-    while todo:
-        f = todo.pop()
-        if f in done:
-            continue
-        done.add(f)
-        cells = dict(zip(f.__code__.co_freevars, (c.cell_contents for c in f.__closure__ or ()
-                                                  if _has_contents(c))))
-        for default in (*(f.__defaults__ or ()), *(f.__kwdefaults__ or {}).values()):
-            visit(default)
-        for code in _codes(f.__code__):
-            instructions = list(dis.get_instructions(code))
-            for k, ins in enumerate(instructions):
-                if ins.opname in ("LOAD_GLOBAL", "LOAD_NAME", "LOAD_DEREF", "LOAD_CLOSURE"):
-                    if ins.opname in ("LOAD_DEREF", "LOAD_CLOSURE"):
-                        if ins.argval not in cells:
-                            continue
-                        value = cells[ins.argval]
-                    elif ins.argval in f.__globals__:
-                        value = f.__globals__[ins.argval]
-                    else:
-                        continue
-                    nxt = instructions[k + 1] if k + 1 < len(instructions) else None
-                    attr = nxt.argval if nxt is not None and nxt.opname in ("LOAD_ATTR", "LOAD_METHOD") else None
-                    visit(value, attr)
-    return reads
-
-
-def _has_contents(cell):
-    try:
-        cell.cell_contents
-    except ValueError:
-        return False
-    return True
-
-
-def _targets(names):
-    """The mutation targets a set of names read from :mod:`paper` reaches."""
-    out = set()
-    for n in names:
-        for t in _ALIASES.get(n, (n,)):
-            out.add(t)
-            if t in _CASES:
-                out.add("LENGTHS")     # a case's lengths and K are LENGTHS'
-    return out & set(FORMS + CASE_DATA)
-
-
-@lru_cache(maxsize=None)
-def readers():
-    """Claim id -> the :data:`FORMS` and :data:`CASE_DATA` names its measurement or its judge can read (static).
-
-    Found from the bytecode of the measurement and the judge (:func:`_paper_reads`); a read of ``paper.CASES``
-    counts as a read of every case, one of ``K_PAPER`` or of a case as a read of ``LENGTHS``.
-    """
-    from .evaluation import all_claims
-
-    modules = set(_dependent_modules())
-    return {c.id: frozenset(_targets(_paper_reads(c.measure, modules) | _paper_reads(c.judge, modules)))
-            for c in all_claims()}
-
+# ----------------------------------------------------------------------------- what a claim takes of paper.printed
 
 class _Recorder(dict):
     """A dict that records the keys taken from it (``[]``; iterating records every key)."""
@@ -536,7 +363,8 @@ class MutantResult:
     ``status``: ``"killed"`` (``by`` a claim whose verdict changed or that raised, ``how``),
     ``"survived"`` (every claim in ``ran`` kept its verdict; ``left``: the readers not run within
     the budget of a case-data mutant), or ``"equivalent"`` (the mutated
-    printed value is the original's, ``how`` says so; no claim is run).
+    printed value is the original's, ``how`` says so; no claim is run).  ``costs``: ``(claim id, CPU seconds)``
+    of each claim this run evaluated against the mutant (the profile of the run).
     """
 
     mutant: Mutant
@@ -546,6 +374,7 @@ class MutantResult:
     ran: tuple = ()
     seconds: float = 0.0
     left: tuple = ()
+    costs: tuple = ()
 
 
 def _changed_keys(mutant, originals=None):
@@ -590,7 +419,7 @@ def cpu_seconds():
     return sum(u.ru_utime + u.ru_stime for u in use)
 
 
-def run(selection=None, *, budget=CASE_BUDGET, done=None, costs=None):
+def run(selection=None, *, budget=CASE_BUDGET, done=None, costs=None, first=None):
     """Run the claims that read each mutant against it.
 
     Parameters
@@ -607,6 +436,9 @@ def run(selection=None, *, budget=CASE_BUDGET, done=None, costs=None):
         of a stored run): not run again, and listed first in ``ran`` (to resume undecided mutants).
     costs : dict, optional
         Claim id -> CPU seconds on an earlier mutant (cheapest first), updated in place: shared by calls.
+    first : dict, optional
+        Target -> {claim id: mutants of that target it killed} (of an earlier run): a mutant's readers that
+        killed mutants of its target run first, most kills first, then the rest cheapest first.
 
     Returns
     -------
@@ -626,17 +458,21 @@ def run(selection=None, *, budget=CASE_BUDGET, done=None, costs=None):
                                                                "(SymPy, modulo the Pythagorean identity)"))
             continue
         before = tuple((done or {}).get(mutant.key, ()))
-        todo = sorted((c for c in _claims_for(mutant, changed) if c.id not in before), key=lambda c: cost.get(c.id, 0))
+        kills = (first or {}).get(mutant.target, {})
+        todo = sorted((c for c in _claims_for(mutant, changed) if c.id not in before),
+                      key=lambda c: (-kills.get(c.id, 0), cost.get(c.id, 0)))
         for claim in todo:
             baseline.setdefault(claim.id, transcribed(claim.id).verdict)
-        ran, result = list(before), None
+        ran, result, spent = list(before), None, []
         with applied(mutant):
             t0 = cpu_seconds()                   # claim evaluation only, not putting the mutant in place
             for claim in todo:
                 if budget is not None and mutant.target in CASE_DATA:
                     left = budget - (cpu_seconds() - t0)
-                    if left <= 0 or cost.get(claim.id, 0.0) > left:      # sorted by cost: so are the rest
-                        break
+                    if left <= 0 or cost.get(claim.id, 0.0) > left:
+                        if kills.get(claim.id):
+                            continue                                       # a killer too dear: the rest by cost
+                        break                                              # sorted by cost: so are the rest
                 t = cpu_seconds()
                 ran.append(claim.id)
                 try:
@@ -649,11 +485,12 @@ def run(selection=None, *, budget=CASE_BUDGET, done=None, costs=None):
                         result = ("killed", claim.id, f"{baseline[claim.id]} -> {verdict}")
                 finally:
                     cost[claim.id] = cpu_seconds() - t
+                    spent.append((claim.id, round(cost[claim.id], 3)))
                 if result:
                     break
         status, by, how = result or ("survived", "", "")
         left = tuple(c.id for c in todo if c.id not in ran) if status == "survived" else ()
-        out.append(MutantResult(mutant, status, by, how, tuple(ran), cpu_seconds() - t0, left))
+        out.append(MutantResult(mutant, status, by, how, tuple(ran), cpu_seconds() - t0, left, tuple(spent)))
     return tuple(out)
 
 

@@ -29,7 +29,7 @@ def write(path, results, *, part, date, commit, minutes, budget):
     records = []
     for r in results:
         d = dataclasses.asdict(r)
-        d["ran"], d["left"] = list(r.ran), list(r.left)
+        d["ran"], d["left"], d["costs"] = list(r.ran), list(r.left), [list(c) for c in r.costs]
         records.append(d)
     data = {"format": FORMAT, "part": part, "date": date, "commit": commit, "minutes": minutes, "budget": budget,
             "results": records}
@@ -50,7 +50,8 @@ def load(path):
     out = []
     for d in _read(path)["results"]:
         m = Mutant(**d.pop("mutant"))
-        out.append(MutantResult(m, **{**d, "ran": tuple(d["ran"]), "left": tuple(d["left"])}))
+        out.append(MutantResult(m, **{**d, "ran": tuple(d["ran"]), "left": tuple(d["left"]),
+                                      "costs": tuple(tuple(c) for c in d.get("costs", ()))}))
     return tuple(out)
 
 
