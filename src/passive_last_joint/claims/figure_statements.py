@@ -9,7 +9,6 @@ import math
 
 import numpy as np
 
-from .. import paper
 from ..studies import figure_checks as fc
 from .registry import NOT_REPRODUCED, REPRODUCED, Claim
 
@@ -71,9 +70,11 @@ def expected_tracking_start():
     """``y_d(0) - y(0)`` and ``ydd_d(0) - ydd(0)`` from (13) and (16) by hand, g0 = 0.
 
     Desired start ``(0.5, 1, 0)``, actual ``(0.5, 0.9, 15 deg)``, both at rest, ``xi = -0.1``:
-    ``e = (K (1 - cos 15), 0.1 - K sin 15)``, ``e'' = xi (1 - cos 15, -sin 15)``.
+    ``e = (K (1 - cos 15), 0.1 - K sin 15)``, ``e'' = xi (1 - cos 15, -sin 15)``.  Every number is the one
+    printed in 5.1.1 (``K = 2/3``, ``xi(0) = -0.1 m/s^2``, ``theta(0) = 15 deg``), not read from
+    :mod:`paper`'s case data: a mistyped case number is then told from the paper's (issue 20).
     """
-    K, xi, a = paper.K_PAPER, paper.ZERO_GRAVITY.xi[0], math.radians(paper.TRACKING_START[2])
+    K, xi, a = 2.0 / 3.0, -0.1, math.radians(15.0)
     e = np.array([K * (1 - math.cos(a)), 0.1 - K * math.sin(a)])
     return e, np.array([xi * (1 - math.cos(a)), -xi * math.sin(a)])
 

@@ -113,20 +113,29 @@ KNOT_TOL = 1e-9
 KNOT_JUMP = 0.01
 
 
+#: The intermediate state of the swing-up as printed in 5.2.1: (x_m, y_m, theta_m) = (0.75, 1, 0 deg) at rest,
+#: T_m = 1 s, xi_m = -10 m/s^2, eta_m = 0; K = 2/3 (l3 = 1 m, 5.1.1); g0 = 9.81 m/s^2 (gravity: the paper's
+#: vertical plane, psi = 0; it prints no value).  The paper's numbers, not the case data: a mistyped knot, or
+#: another gravity, in ``paper.SWING_UP`` is then told from them (issue 20).
+PRINTED_KNOT = {"x": 0.75, "y": 1.0, "theta": 0.0, "T_m": 1.0, "xi": -10.0, "eta": 0.0, "K": 2.0 / 3.0,
+                "g0": paper.G}
+
+
 def _knot_continuity():
     """Both phases at the knot T_m against the boundary vector printed for the intermediate state (sec. 5.2,
-    ``paper.printed_boundary_conditions("intermediate_theta0")`` at the knot state of the case data), and the
-    jump of the 4th derivative there against the largest |y^[4]| of the plan (4001 times)."""
+    ``paper.printed_boundary_conditions("intermediate_theta0")`` at the knot state printed in 5.2.1,
+    :data:`PRINTED_KNOT`), and the jump of the 4th derivative there against the largest |y^[4]| of the plan
+    (4001 times)."""
     import sympy as sp
 
     from ..derivation import linearization as S
 
-    c = paper.SWING_UP
+    c, k = paper.SWING_UP, PRINTED_KNOT
     plan = _case_plan(c.name)
-    tm = c.times[1]
-    (x, y, th), xi, eta = c.states[1], c.xi[1], c.eta[1]
+    tm, th = k["T_m"], k["theta"]
     printed = paper.printed_boundary_conditions("intermediate_theta0").subs(
-        {S.x: x, S.y: y, S.dx: 0, S.dy: 0, S.dtheta: 0, S.xi: xi, S.eta: eta, S.K: c.K, S.g0: c.g0})
+        {S.x: k["x"], S.y: k["y"], S.dx: 0, S.dy: 0, S.dtheta: 0, S.xi: k["xi"], S.eta: k["eta"], S.K: k["K"],
+         S.g0: k["g0"]})
     printed = np.array(printed.evalf(), dtype=float)
     left = plan.phase_flat(0, [tm])[0]
     right = plan.phase_flat(1, [tm])[0]
