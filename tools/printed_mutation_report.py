@@ -11,8 +11,8 @@ claims that read it run against each mutant (a budget of CPU seconds of claim ev
 
 ``--resume``: only the undecided survivors of the stored run run again (those with readers they have not met:
 left by the budget, or readers found since), against those readers only (a claim that kept its verdict against
-a mutant keeps it: the evaluation is deterministic), the fewest readers left first; within a mutant, the claims
-that killed mutants of the same target in the stored run first, then the rest cheapest first; the stored file
+a mutant keeps it: the evaluation is deterministic), the fewest readers left first; within a mutant, in the order
+of CPU time per kill of the same target in the stored run (``cost / (1 + kills)``, the costs as stored); the file
 is rewritten after every mutant, so a stopped resumption keeps what it decided.  ``--budget S``: CPU seconds per
 mutant (0: none); ``--targets A,B``: only the mutants of these targets; ``--record F``: read and write F instead
 of the stored run (two resumptions on disjoint targets run side by side, each on its own copy).
@@ -90,6 +90,8 @@ def _resume(path, head, t0, budget=pm.CASE_BUDGET, targets=None):
         if r.status == "killed":
             first.setdefault(r.mutant.target, Counter())[r.by] += 1
     costs = {}
+    for r in results:                   # the CPU time of each claim on a mutant, as stored (the last one)
+        costs.update(dict(r.costs))
     for n, i in enumerate(todo, 1):
         r = results[i]
         new = pm.run([r.mutant], budget=budget, done={r.mutant.key: r.ran}, costs=costs, first=first)[0]

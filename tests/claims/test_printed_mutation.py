@@ -287,12 +287,29 @@ def _budget_run(monkeypatch, done=None):
         while pm.cpu_seconds() - t < 0.4:
             sum(range(1000))
 
-    claims_ = [SimpleNamespace(id=f"{kind}-{i}", measure=f, judge=lambda m: ("[Re]",))
+    claims_ = [SimpleNamespace(id=f"{kind}-{i}", measure=f, judge=lambda m: ("[Re]",), expected="[Re]")
                for kind, f in (("wait", waits), ("spin", spins)) for i in range(5)]
     monkeypatch.setattr(pm, "_claims_for", lambda mutant, changed: list(claims_))
     monkeypatch.setattr(evaluation, "result", lambda claim_id: SimpleNamespace(verdict="[Re]"))
     mutant = next(m for m in pm.mutants() if m.target == "TRACKING_GAINS")
     return pm.run([mutant], budget=1.0, done=done and {mutant.key: done})[0]
+
+
+def test_a_kill_against_a_stale_expected_verdict_stops_the_run(monkeypatch):
+    # the baseline is the expected verdict (test_claims holds every claim to it); a claim whose expected verdict is
+    # not what it gives on the paper as transcribed would 'kill' every mutant: the kill is confirmed, and refused
+    from types import SimpleNamespace
+
+    from passive_last_joint.claims import evaluation
+
+    stale = SimpleNamespace(id="stale", measure=lambda: None, judge=lambda m: ("[Re]",), expected="[¬Re]")
+    monkeypatch.setattr(pm, "_claims_for", lambda mutant, changed: [stale])
+    monkeypatch.setattr(evaluation, "result", lambda claim_id: SimpleNamespace(verdict="[Re]"))
+    mutant = next(m for m in pm.mutants() if m.target == "TRACKING_GAINS")
+    with pytest.raises(RuntimeError, match="stale: the verdict on the paper as transcribed is not the expected"):
+        pm.run([mutant])
+    monkeypatch.setattr(evaluation, "result", lambda claim_id: SimpleNamespace(verdict="[¬Re]"))
+    assert pm.run([mutant])[0].status == "killed"
 
 
 def test_the_case_budget_counts_cpu_time_not_wall_time(monkeypatch):

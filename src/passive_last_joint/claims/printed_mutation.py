@@ -437,8 +437,8 @@ def run(selection=None, *, budget=CASE_BUDGET, done=None, costs=None, first=None
     costs : dict, optional
         Claim id -> CPU seconds on an earlier mutant (cheapest first), updated in place: shared by calls.
     first : dict, optional
-        Target -> {claim id: mutants of that target it killed} (of an earlier run): a mutant's readers that
-        killed mutants of its target run first, most kills first, then the rest cheapest first.
+        Target -> {claim id: mutants of that target it killed} (of an earlier run): a mutant's readers run in
+        the order of their CPU time per kill on its target, ``cost / (1 + kills)`` (the likeliest cheap kill first).
 
     Returns
     -------
@@ -447,7 +447,10 @@ def run(selection=None, *, budget=CASE_BUDGET, done=None, costs=None, first=None
     """
     from .evaluation import result as transcribed
 
-    baseline = {}       # the verdicts on the paper as transcribed, of the claims run (disk-cached)
+    # The verdict on the paper as transcribed is the claim's expected one (tests/claims/test_claims.py holds every
+    # claim to it): no evaluation of the whole report before the first mutant.  A kill is confirmed after the
+    # mutant is taken out against the evaluated verdict (disk-cached), and a claim that disagrees stops the run.
+    baseline = {}
     cost = {} if costs is None else costs
     originals = {}      # the value of each printed form as transcribed
     out = []
@@ -460,9 +463,9 @@ def run(selection=None, *, budget=CASE_BUDGET, done=None, costs=None, first=None
         before = tuple((done or {}).get(mutant.key, ()))
         kills = (first or {}).get(mutant.target, {})
         todo = sorted((c for c in _claims_for(mutant, changed) if c.id not in before),
-                      key=lambda c: (-kills.get(c.id, 0), cost.get(c.id, 0)))
+                      key=lambda c: cost.get(c.id, 0.0) / (1 + kills.get(c.id, 0)))
         for claim in todo:
-            baseline.setdefault(claim.id, transcribed(claim.id).verdict)
+            baseline.setdefault(claim.id, claim.expected)
         ran, result, spent = list(before), None, []
         with applied(mutant):
             t0 = cpu_seconds()                   # claim evaluation only, not putting the mutant in place
@@ -470,9 +473,7 @@ def run(selection=None, *, budget=CASE_BUDGET, done=None, costs=None, first=None
                 if budget is not None and mutant.target in CASE_DATA:
                     left = budget - (cpu_seconds() - t0)
                     if left <= 0 or cost.get(claim.id, 0.0) > left:
-                        if kills.get(claim.id):
-                            continue                                       # a killer too dear: the rest by cost
-                        break                                              # sorted by cost: so are the rest
+                        continue                                           # too dear: a cheaper one may follow
                 t = cpu_seconds()
                 ran.append(claim.id)
                 try:
@@ -488,6 +489,9 @@ def run(selection=None, *, budget=CASE_BUDGET, done=None, costs=None, first=None
                     spent.append((claim.id, round(cost[claim.id], 3)))
                 if result:
                     break
+        if result and result[1] in baseline and transcribed(result[1]).verdict != baseline[result[1]]:
+            raise RuntimeError(f"{result[1]}: the verdict on the paper as transcribed is not the expected "
+                               f"{baseline[result[1]]} (make test first)")
         status, by, how = result or ("survived", "", "")
         left = tuple(c.id for c in todo if c.id not in ran) if status == "survived" else ()
         out.append(MutantResult(mutant, status, by, how, tuple(ran), cpu_seconds() - t0, left, tuple(spent)))
