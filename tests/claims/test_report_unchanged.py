@@ -67,6 +67,9 @@ CHANGED: dict[str, str] = {
                      "the linearization's planner refuses it (issue 20)",
     "robots-4r": "judged joint 1's deviation from its own trajectory, 0 by construction; now only the torque routes "
                  "and the passive torque are judged (issue 20)",
+    "fig5-speeds": "'around t = 6 s' was the window 5-7 s, which a transfer time of 11 s instead of 10 (a case-data "
+                   "mutant) still met with every peak at 6.7-6.9 s; now the printed 6 s to its last digit, 5.5-6.5 s, "
+                   "and the record names that window (issue 20)",
 }
 
 #: claim id -> why its evidence is "consistency" (the project agrees with itself; issue 20).  Evidence is not a

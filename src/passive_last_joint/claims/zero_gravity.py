@@ -15,8 +15,10 @@ from .registry import Claim, REPRODUCED, PARTLY, NOT_REPRODUCED, past, scaled  #
 
 # ----------------------------------------------------------------- Figs. 4-6 (the plan)
 
-#: "around t = 6 s": the window the peaks must fall in.
-PEAK_WINDOW = (5.0, 7.0)
+#: "around t = 6 s": the window the peaks must fall in, the printed number to its last digit (as the 270 degrees of
+#: Fig. 13): 6 +- 0.5 s.  Was 5-7 s: a transfer time of 11 s instead of 10 (a mutant of the case data) put every
+#: peak at 6.7-6.9 s, inside it (issue 20).
+PEAK_WINDOW = (5.5, 6.5)
 
 
 def _in_window(t):
@@ -48,7 +50,7 @@ def _judge_joint_speeds(value):
     text = "; ".join(f"|dq{k + 1}| {p:.2f} rad/s at {t:.2f} s" for k, (p, t, _) in enumerate(value))
     second = ", ".join(f"{o:.2f}" for _, _, o in value)
     return (REPRODUCED if ok else NOT_REPRODUCED), (
-        f"{text} (outside [5, 7] s at most {second} rad/s, near t = 1.3 s)")
+        f"{text} (outside [{PEAK_WINDOW[0]:g}, {PEAK_WINDOW[1]:g}] s at most {second} rad/s, near t = 1.3 s)")
 
 
 def rotation_about_cp():
