@@ -49,8 +49,9 @@ def markdown(results, head):
              f"Command: `make mutation` (`tools/printed_mutation_report.py --part {head['part']}`), commit "
              f"{head['commit']}, {head['minutes']:.0f} min wall on the shared 2-core machine"
              + (f" ({head['cpu_minutes']:.1f} min CPU, load average {head['load']} at the start)" if 'cpu_minutes' in head else "")
-             + f"; at most {head['budget']:g} s of CPU time of claim evaluation per mutant (`CASE_BUDGET`), "
-             "cheapest claims first (by their CPU time on earlier mutants).", "",
+             + (f"; at most {head['budget']:g} s of CPU time of claim evaluation per mutant (`CASE_BUDGET`), "
+                "cheapest claims first (by their CPU time on earlier mutants)." if head['budget'] else
+                "; no CPU budget: every reader of a mutant runs until one kills it.") + head.get("note", ""), "",
              f"**{s['killed']} of {s['killed'] + s['survived']} non-equivalent mutants killed "
              f"({100 * s['kill_rate']:.1f} %)**; {s['equivalent']} equivalent, {s['survived']} survive.", "",
              "| target | mutants | killed | survived |", "|---|---|---|---|"]
@@ -71,6 +72,17 @@ def markdown(results, head):
     for r in results:
         if r.status == "killed":
             lines.append(f"- `{r.mutant.key}`: `{r.by}` {r.how}")
+    spent = {}
+    for r in results:
+        for claim, seconds in r.costs:
+            spent.setdefault(claim, []).append(seconds)
+    if spent:
+        lines += ["", "## Profile", "", "CPU seconds of each claim against one mutant (the runs that recorded it: the "
+                  "disk cache off, the in-process caches that read the mutated name cleared), dearest first:", "",
+                  "| claim | mutants | median s | max s | total s |", "|---|---|---|---|---|"]
+        for claim, v in sorted(spent.items(), key=lambda kv: -sum(kv[1])):
+            v = sorted(v)
+            lines.append(f"| `{claim}` | {len(v)} | {v[len(v) // 2]:.1f} | {v[-1]:.1f} | {sum(v):.0f} |")
     return "\n".join(lines) + "\n"
 
 

@@ -37,93 +37,83 @@ REVIEWED: dict[str, str] = {}
 #: evidence of the paper can tell them apart (reviewed by field); the rest are still undecided.
 REVIEWED_CASES: dict[str, str] = {
     'LENGTHS number: 1.5 -> 1.65':
-        'undecided, not resumed yet: 69 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (fig11-tilt, swingup-1phase, fig13-swing, ...)',
+        'undecided: 77 readers left at the deadline of the resumed run of 2026-12-18 (fig11-tilt, swingup-1phase, fig13-swing, ...)',
     'LENGTHS number: 1.5 -> 1.65 #2':
-        'undecided, not resumed yet: 45 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (flat-tracking, flat-local, time-scaling, ...)',
-    'ZERO_GRAVITY number: 10.0 -> 11.0':
-        'undecided, not resumed yet: 37 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (engine-step, engine-tracking-1khz, engine-tracking-50hz, ...)',
+        'undecided: 54 readers left at the deadline of the resumed run of 2026-12-18 (fig4-rho, fig9-cp, fig15-knot, ...)',
     'ZERO_GRAVITY number: 0.0 -> 0.1 #3':
-        'undecided, not resumed yet: 37 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (engine-tracking-1khz, engine-tracking-50hz, fig14-arm, ...)',
+        'undecided: 45 readers left at the deadline of the resumed run of 2026-12-18 (fig4-rho, fig11-tilt, fig15-knot, ...)',
     'ZERO_GRAVITY number: 0.0 -> 0.1 #4':
-        'undecided, not resumed yet: 37 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (engine-tracking-50hz, fig14-arm, figs5-9-11-arm, ...)',
+        'undecided: 45 readers left at the deadline of the resumed run of 2026-12-18 (fig4-rho, fig11-tilt, fig15-knot, ...)',
     'ZERO_GRAVITY number: 10.0 -> 11.0 #2':
-        'undecided, not resumed yet: 37 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (fig14-arm, figs5-9-11-arm, tracking-start, ...)',
+        'undecided: 45 readers left at the deadline of the resumed run of 2026-12-18 (fig4-rho, fig11-tilt, fig15-knot, ...)',
     'ZERO_GRAVITY number: 5.0 -> 5.5':
-        'undecided, not resumed yet: 34 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (mt-mujoco, mt-richer, mt-ocp-rho, ...)',
+        'undecided: 31 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, fig6-torques, fig5-speeds, ...)',
     'ZERO_GRAVITY number: 1.0 -> 1.1':
-        'undecided, not resumed yet: 37 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (mt-richer, mt-ocp-rho, mt-ocp-time, ...)',
-    'ZERO_GRAVITY number: 0.5 -> 0.55':
-        'undecided, not resumed yet: 36 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (mt-ocp-time, transfer-moving, engine-open-loop, ...)',
-    'ZERO_GRAVITY number: 1.0 -> 1.1 #2':
-        'undecided, not resumed yet: 37 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (transfer-moving, engine-open-loop, robust-map-inverted, ...)',
+        'undecided: 45 readers left at the deadline of the resumed run of 2026-12-18 (fig4-rho, fig11-tilt, fig15-knot, ...)',
     'ZERO_GRAVITY number: 0.1 -> 0.11 #2':
-        'undecided, not resumed yet: 11 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (mt-richer, flat-local, flat-tracking, ...)',
+        'undecided: 7 readers left at the deadline of the resumed run of 2026-12-18 (mt-mujoco, mt-richer, mt-ocp-rho, ...)',
     'TRACKING_START number: 15.0 -> 16.5':
-        "decided: all 27 readers ran and kept their verdicts; the tracking from an off-path start converges (Figs. 7-8) from 16.5 deg as from 15 deg; the paper prints no convergence time or error value. No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
+        'undecided: 6 readers left at the deadline of the resumed run of 2026-12-18 (robots-payload-K, robots-payload-plan, tracking-start, ...)',
     'INVERTED_FAST number: G -> 1.1 * G':
-        'undecided: 6 readers left by the 20 s CPU budget (mt-ocp-time, engine-closed-loop-limit, engine-tracking-50hz, ...)',
+        'undecided: 12 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
     'INVERTED_FAST number: 1.0 -> 1.1':
-        'undecided: 7 readers left by the 20 s CPU budget (fig9-cp, engine-closed-loop-limit, engine-tracking-50hz, ...)',
+        'undecided: 13 readers left at the deadline of the resumed run of 2026-12-18 (fig9-cp, fig15-knot, opt-zero-gravity, ...)',
     'INVERTED_FAST number: 10.0 -> 11.0':
-        'undecided: 4 readers left by the 20 s CPU budget (mt-feasible, mt-mujoco, mt-ocp-rho, ...)',
+        'undecided: 10 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
     'INVERTED_FAST number: 5.0 -> 5.5':
-        'undecided: 4 readers left by the 20 s CPU budget (mt-feasible, mt-mujoco, mt-ocp-rho, ...)',
+        'undecided: 10 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
     'INVERTED_FAST number: 1.0 -> 1.1 #2':
-        'undecided: 4 readers left by the 20 s CPU budget (mt-feasible, mt-mujoco, mt-ocp-rho, ...)',
+        'undecided: 10 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
     'INVERTED_FAST number: 0.75 -> 0.825':
-        'undecided: 5 readers left by the 20 s CPU budget (mt-mujoco, mt-ocp-rho, mt-ocp-time, ...)',
+        'undecided: 11 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
     'INVERTED_FAST number: 1.75 -> 1.925':
-        'undecided: 5 readers left by the 20 s CPU budget (mt-ocp-rho, mt-ocp-time, engine-tracking-50hz, ...)',
+        'undecided: 11 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
     'INVERTED_SLOW number: G -> 1.1 * G':
-        "decided: all 38 readers ran and kept their verdicts; rho = xi + g0 sin(theta) stays far from 0 at the knots for any g0 near 9.81, every statement of section 5.2 about this motion is qualitative, and the paper prints no number computed from g. No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
+        "decided: all 43 readers ran and kept their verdicts; rho = xi + g0 sin(theta) stays far from 0 for any g0 near 9.81, every statement of section 5.2 about this motion is qualitative, and the paper prints no number computed from g. No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
     'INVERTED_SLOW number: 5.0 -> 5.5':
-        "decided: all 38 readers ran and kept their verdicts; the paper prints the duration and plots against it; what it says of the motion (a regular plan, its shape, smaller torques for the slower transfer) holds for a 10 % longer one, and no printed number is computed from it. No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
+        "decided: all 43 readers ran and kept their verdicts; the paper prints the duration and plots against it; what it says of the motion (a regular plan, its shape, larger torques for the faster transfer) holds for a 10 % longer one, and no printed number is computed from it. No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
     'INVERTED_SLOW number: 0.0 -> 0.1 #2':
-        "decided: all 38 readers ran and kept their verdicts; the compensator values at the knots are free parameters of the method (section 5.1: any choice that keeps (27)-(29)); the mutated value is another regular choice, and what the paper says of the resulting motion is qualitative. No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
+        "decided: all 43 readers ran and kept their verdicts; the compensator values at the knots are free parameters of the method (section 5.1: any choice that keeps (27)-(29)); the mutated value is another regular choice, and what the paper says of the resulting motion is qualitative. No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
     'INVERTED_SLOW number: 0.0 -> 0.1 #3':
-        "decided: all 38 readers ran and kept their verdicts; the compensator values at the knots are free parameters of the method (section 5.1: any choice that keeps (27)-(29)); the mutated value is another regular choice, and what the paper says of the resulting motion is qualitative. No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
+        "decided: all 43 readers ran and kept their verdicts; the compensator values at the knots are free parameters of the method (section 5.1: any choice that keeps (27)-(29)); the mutated value is another regular choice, and what the paper says of the resulting motion is qualitative. No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
     'INVERTED_SLOW number: 0.0 -> 0.1 #4':
-        "decided: all 38 readers ran and kept their verdicts; the compensator values at the knots are free parameters of the method (section 5.1); the mutated value is another regular choice, and what the paper says of the resulting motion is qualitative. No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
+        "decided: all 43 readers ran and kept their verdicts; the compensator values at the knots are free parameters of the method (section 5.1: any choice that keeps (27)-(29)); the mutated value is another regular choice, and what the paper says of the resulting motion is qualitative. No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
     'INVERTED_SLOW number: 0.0 -> 0.1 #5':
-        "decided: all 38 readers ran and kept their verdicts; the compensator values at the knots are free parameters of the method (section 5.1); the mutated value is another regular choice, and what the paper says of the resulting motion is qualitative. No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
+        "decided: all 43 readers ran and kept their verdicts; the compensator values at the knots are free parameters of the method (section 5.1: any choice that keeps (27)-(29)); the mutated value is another regular choice, and what the paper says of the resulting motion is qualitative. No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
     'INVERTED_SLOW number: 10.0 -> 11.0':
-        "decided: all 38 readers ran and kept their verdicts; no mass enters the plan (12)-(25), which is kinematic; the torque, engine and closed-loop claims compute both sides of each comparison with the mutated masses, and the paper prints no torque or force value (its torque figures are plots). No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
+        'undecided: 6 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
     'INVERTED_SLOW number: 5.0 -> 5.5 #2':
-        "decided: all 38 readers ran and kept their verdicts; no mass enters the plan (12)-(25), which is kinematic; the torque, engine and closed-loop claims compute both sides of each comparison with the mutated masses, and the paper prints no torque or force value (its torque figures are plots). No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
+        'undecided: 6 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
     'INVERTED_SLOW number: 1.0 -> 1.1':
-        "decided: all 38 readers ran and kept their verdicts; no mass enters the plan (12)-(25), which is kinematic; the torque, engine and closed-loop claims compute both sides of each comparison with the mutated masses, and the paper prints no torque or force value (its torque figures are plots). No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
+        'undecided: 6 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
     'INVERTED_SLOW number: 0.75 -> 0.825':
-        "decided: all 38 readers ran and kept their verdicts; the moved end point keeps every statement the paper makes about this transfer (its figures are plots; the CP height is stated constant only for Fig. 9, INVERTED_FAST). No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
+        'undecided: 6 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
     'INVERTED_SLOW number: 1.0 -> 1.1 #2':
-        "decided: all 38 readers ran and kept their verdicts; the moved end point keeps every statement the paper makes about this transfer (its figures are plots; the CP height is stated constant only for Fig. 9, INVERTED_FAST). No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
+        'undecided: 6 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
     'INVERTED_SLOW number: 1.75 -> 1.925':
-        "decided: all 38 readers ran and kept their verdicts; the moved end point keeps every statement the paper makes about this transfer (its figures are plots; the CP height is stated constant only for Fig. 9, INVERTED_FAST). No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
+        'undecided: 6 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
     'INVERTED_SLOW number: 1.0 -> 1.1 #3':
-        "decided: all 38 readers ran and kept their verdicts; the moved end point keeps every statement the paper makes about this transfer (its figures are plots; the CP height is stated constant only for Fig. 9, INVERTED_FAST). No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
-    'SWING_UP number: G -> 1.1 * G':
-        'undecided: 4 readers left by the 20 s CPU budget (mt-feasible, mt-mujoco, mt-ocp-rho, ...)',
-    'SWING_UP number: 0.0 -> 0.1 #2':
-        'undecided: 4 readers left by the 20 s CPU budget (mt-feasible, mt-mujoco, mt-ocp-rho, ...)',
+        'undecided: 6 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
     'SWING_UP number: 0.0 -> 0.1 #3':
-        'undecided: 4 readers left by the 20 s CPU budget (mt-feasible, mt-mujoco, mt-ocp-rho, ...)',
+        "decided: all 45 readers ran and kept their verdicts; the compensator values at the knots are free parameters of the method (section 5.1: any choice that keeps (27)-(29)); the mutated value is another regular choice, and what the paper says of the resulting motion is qualitative. No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
     'SWING_UP number: 0.0 -> 0.1 #4':
-        'undecided: 4 readers left by the 20 s CPU budget (mt-feasible, mt-mujoco, mt-ocp-rho, ...)',
+        'undecided: 9 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
     'SWING_UP number: 0.0 -> 0.1 #5':
-        'undecided: 4 readers left by the 20 s CPU budget (mt-feasible, mt-mujoco, mt-ocp-rho, ...)',
+        'undecided: 10 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
     'SWING_UP number: 1.0 -> 1.1 #2':
-        'undecided, not resumed yet: 9 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (mt-richer, engine-closed-loop-limit, engine-open-loop, ...)',
+        'undecided: 15 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
     'SWING_UP number: 1.0 -> 1.1 #3':
-        'undecided, not resumed yet: 9 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (mt-richer, engine-closed-loop-limit, engine-open-loop, ...)',
+        'undecided: 15 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
     'SWING_UP number: 0.5 -> 0.55':
-        'undecided, not resumed yet: 9 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (mt-richer, engine-closed-loop-limit, engine-open-loop, ...)',
+        'undecided: 15 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
     'SWING_UP number: 0.75 -> 0.825 #2':
-        'undecided, not resumed yet: 9 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (mt-richer, engine-closed-loop-limit, engine-open-loop, ...)',
+        'undecided: 15 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
     'SWING_UP number: 1.0 -> 1.1 #5':
-        'undecided, not resumed yet: 9 readers left by the 20 s wall-clock budget of the run of 2026-12-18 at load 8-15 (engine-closed-loop-limit, sec6-swing-two-phase, engine-open-loop, ...)',
+        'undecided: 15 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
     'SWING_UP number: 10.0 -> 11.0':
-        'undecided: 4 readers left by the 20 s CPU budget (mt-feasible, mt-mujoco, mt-ocp-rho, ...)',
+        'undecided: 10 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
     'SWING_UP number: 20.0 -> 22.0':
-        'undecided: 4 readers left by the 20 s CPU budget (mt-feasible, mt-mujoco, mt-ocp-rho, ...)',
+        'undecided: 10 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
 }
 
 
@@ -354,6 +344,15 @@ def test_the_stored_case_run_is_of_the_case_data_as_they_are(stored_cases):
 def test_every_survivor_of_the_stored_case_run_is_reviewed(stored_cases):
     _assert_survivors_reviewed(stored_cases, REVIEWED_CASES, "case-data mutant(s) survive the stored run",
                                lambda r: f"ran {len(r.ran)}, left {r.left}")
+
+
+def test_a_decided_survivor_met_every_reader_it_has_now(stored_cases):
+    """'decided' in a review means every claim that reads the mutated name today kept its verdict in the stored run:
+    a reader found since (a new claim, a dynamic read) makes the mutant undecided again until it is resumed."""
+    for r in stored_cases:
+        if r.status == "survived":
+            left = [c.id for c in pm._claims_for(r.mutant, {"value"}) if c.id not in r.ran]
+            assert REVIEWED_CASES[r.mutant.key].startswith("decided") == (not left), (r.mutant.key, left)
 
 
 def test_equal_printed_values_are_told_from_different_ones_exactly():
