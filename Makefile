@@ -105,7 +105,7 @@ $(NPM_STAMP): package.json package-lock.json
 book: $(STAMP) $(NPM_STAMP)
 	@if $(BOOK_CACHE) fresh; then exit 0; fi; \
 	rc=0; $(MAKE) --no-print-directory test-notebooks || rc=$$?; \
-	args="$$($(BOOK_CACHE) prime --executed $(NBDIR) --junit $(REPORTS)/notebooks.xml)"; \
+	args="$$($(BOOK_CACHE) prime --executed $(NBDIR) --junit $(REPORTS)/notebooks.xml --junit $(REPORTS)/notebooks-last.xml)"; \
 	$(JB_BUILD) $$args --config $(BUILD)/_config.cached.yml . || rc=$$?; \
 	if [ $$rc -eq 0 ]; then $(BOOK_CACHE) built --executed $(NBDIR); \
 	  echo; echo "The book is at: $(CURDIR)/$(BUILD)/html/index.html"; fi; \
@@ -152,12 +152,21 @@ test-unit: $(STAMP) $(NPM_STAMP)
 # nbmake collects only .ipynb: convert each chapter that is a jupytext notebook and has no
 # execution for these inputs in the cache into $(NBDIR), keeping its place relative to the root
 # (and record the inputs it runs on); none to run means every chapter is fresh (no pytest run).
+# Two runs (tools/book_cache.py queue): the chapters, the slowest first, two at a time; then the
+# report, which reads from the results cache every claim that they evaluated.
+NBMAKE := $(VENV)/bin/pytest --nbmake --overwrite --nbmake-timeout=$(NB_TIMEOUT)
 test-notebooks: $(STAMP) $(NPM_STAMP)
-	@mkdir -p $(REPORTS); rm -f $(REPORTS)/notebooks.xml
+	@mkdir -p $(REPORTS); rm -f $(REPORTS)/notebooks.xml $(REPORTS)/notebooks-last.xml
 	@$(BOOK_CACHE) convert --out $(NBDIR)
 	@set -- $(NBDIR)/book/*.ipynb; if [ ! -e "$$1" ]; then \
 	  echo "notebooks: every chapter was executed before for these very inputs (not run again)"; exit 0; fi; \
-	$(call run_pytest,$(VENV)/bin/pytest --nbmake --overwrite --nbmake-timeout=$(NB_TIMEOUT) $(XDIST) --junitxml=$(REPORTS)/notebooks.xml $(PYTEST_ARGS) $(NBDIR),$(NBDIR))
+	first="$$($(BOOK_CACHE) queue --executed $(NBDIR))"; last="$$($(BOOK_CACHE) queue --executed $(NBDIR) --last)"; \
+	rc=0; if [ -n "$$first" ]; then \
+	  $(NBMAKE) $(XDIST) --junitxml=$(REPORTS)/notebooks.xml $(PYTEST_ARGS) $$first || rc=$$?; fi; \
+	if [ -n "$$last" ]; then \
+	  $(NBMAKE) -p no:xdist --junitxml=$(REPORTS)/notebooks-last.xml $(PYTEST_ARGS) $$last || rc=$$?; fi; \
+	if [ $$rc -eq 5 ]; then echo "error: pytest collected no test in $(NBDIR)" >&2; fi; \
+	exit $$rc
 
 # The PDF: every chapter's title, every figure number of the HTML, no "??", the images, the fonts
 # embedded (tests/book/test_pdf.py, marker pdf). Fails (never skips) without the PDF.

@@ -788,7 +788,8 @@ def _junit_times(repo, report):
 
 def _notebook_times(repo):
     """Seconds of each chapter's nbmake execution, from the junit report of the last make book."""
-    return {name.split("::")[-1].split(".")[0]: t for name, t in _junit_times(repo, "notebooks.xml").items()}
+    runs = {**_junit_times(repo, "notebooks.xml"), **_junit_times(repo, "notebooks-last.xml")}   # the report runs last
+    return {name.split("::")[-1].split(".")[0]: t for name, t in runs.items()}
 
 
 def _short_test(name):

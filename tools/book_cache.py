@@ -3,6 +3,7 @@
 
     python tools/book_cache.py fresh                      # exit 0: the last good build is of these sources
     python tools/book_cache.py convert --out .nbmake      # the chapters to execute, as .ipynb for nbmake
+    python tools/book_cache.py queue --executed .nbmake [--last]   # the notebooks of each nbmake run, in order
     python tools/book_cache.py prime --executed .nbmake   # cache nbmake's executions, write the build's
                                                           # config, print the build's extra arguments
     python tools/book_cache.py built --executed .nbmake   # record a good build (after jupyter-book)
@@ -25,7 +26,8 @@ Change any of them and every chapter is executed again, into a new folder.
    (:data:`BOOK_INPUTS`, every page included);
 2. ``convert``: writes as ``.ipynb`` only the chapters that have no execution in the cache
    (with ``SOURCES``, the hashes of the inputs now);
-3. runs them under nbmake, two at a time (the notebook test);
+3. runs them under nbmake, two at a time, the slowest first (``queue``: the notebook test), and
+   then the report, which reads what they computed (:data:`SLOW_FIRST`, :data:`LAST`);
 4. ``prime``: stores each passing execution in the cache (the code must be identical, cell by
    cell, to what myst-nb reads from the chapter; an execution with an error is not stored),
    writes a copy of ``_config.yml`` that builds from the cache, and prints ``--all`` unless
@@ -60,6 +62,15 @@ EXECUTION_INPUTS = ("src/**/*.py", "requirements.txt", "pyproject.toml", "_confi
 BUILD_INPUTS = ("_toc.yml", "book/_ext/*.py", "book/*.bib", "tools/book_cache.py")
 #: And the pages themselves: a change re-reads the pages that changed.
 PAGES = ("book/*.md",)
+
+#: The order of execution under nbmake (``queue``), which never changes what a page shows (each
+#: chapter's studies come from the results cache or are computed, by the same functions): the
+#: slowest chapters first (measured by benchmarks/run.py --book), so that the two workers end
+#: together, and ...
+SLOW_FIRST = ("09b_minimum_time", "10_robustness", "12_engine", "10b_scorecard", "13_conclusions")
+#: ... after all the others, in a second run, the pages that read what they computed: the report
+#: evaluates every claim, and reads from the results cache each one that a chapter evaluated.
+LAST = ("report",)
 
 CACHE = ".jupyter_cache"          # under --build; one folder per hash of EXECUTION_INPUTS
 CONFIG = "_config.cached.yml"     # under --build
@@ -173,16 +184,35 @@ class _All:
 ALL = _All()
 
 
+def queue(executed_dir, last=False):
+    """The notebooks in ``executed_dir/book`` to execute in the first nbmake run (or, ``last``, the second), in order."""
+    names = sorted(p.stem for p in (executed_dir / "book").glob("*.ipynb"))
+    if last:
+        chosen = [n for n in names if n in LAST]
+    else:
+        rest = [n for n in names if n not in LAST]
+        chosen = [n for n in SLOW_FIRST if n in rest] + [n for n in rest if n not in SLOW_FIRST]
+    return [executed_dir / "book" / f"{n}.ipynb" for n in chosen]
+
+
 def prime(executed_dir, cache_path, book_dir, junit=None):
     """Cache every execution in ``executed_dir`` whose code is the chapter's and whose nbmake test did
-    not fail (``junit``: nbmake's junit report of that run); return (cached, skipped)."""
+    not fail (``junit``: nbmake's junit report of that run, or a list of the reports of its runs);
+    return (cached, skipped)."""
     import nbformat
     from jupyter_cache import get_cache
     from jupyter_cache.base import CacheBundleIn
 
     cache = get_cache(str(cache_path))
     cached, skipped = [], []
-    failed = failed_tests(junit)
+    reports = junit if isinstance(junit, (list, tuple)) else [junit]
+    failed = set()
+    for report in reports:
+        found = failed_tests(report)
+        if found is ALL:
+            failed = ALL
+            break
+        failed |= found
     for twin in sorted((executed_dir / "book").glob("*.ipynb")):
         md = book_dir / (twin.stem + ".md")
         if not md.exists():
@@ -262,7 +292,11 @@ def main(argv=None):
     cv.add_argument("--out", type=Path, required=True, help="folder for book/*.ipynb and SOURCES (emptied)")
     pr = sub.add_parser("prime", help="cache nbmake's executions, write the build's config, print its arguments")
     pr.add_argument("--executed", type=Path, required=True, help="folder nbmake ran in (holds book/*.ipynb)")
-    pr.add_argument("--junit", type=Path, help="nbmake's junit report of that run: its failed chapters are not stored")
+    pr.add_argument("--junit", type=Path, action="append",
+                    help="nbmake's junit report of that run (one per run): its failed chapters are not stored")
+    qu = sub.add_parser("queue", help="print the notebooks of the first nbmake run (slowest first), or of the last")
+    qu.add_argument("--executed", type=Path, required=True, help="the folder given to convert")
+    qu.add_argument("--last", action="store_true", help="the pages executed after all the others (the report)")
     bt = sub.add_parser("built", help="record that the build of the inputs seen by convert passed")
     bt.add_argument("--executed", type=Path, required=True, help="the folder given to convert (its SOURCES)")
     args = ap.parse_args(argv)
@@ -315,6 +349,10 @@ def main(argv=None):
         (args.out / "SOURCES").write_text(json.dumps(fingerprints(root)) + "\n")
         say(f"{len(converted)} chapter(s) to execute"
             + (f", {len(fresh)} executed before for these very inputs (kept)" if fresh else ""))
+        return 0
+
+    if args.command == "queue":
+        print(" ".join(str(p) for p in queue(args.executed, last=args.last)))
         return 0
 
     if args.command == "prime":

@@ -244,3 +244,19 @@ def test_make_book_executes_what_changed_and_no_page_is_stale(scratch, tmp_path)
     assert r.returncode != 0
     r, _ = _make_book(scratch, log)                            # ... and again: a failure is never fresh
     assert r.returncode != 0 and "nothing changed" not in r.stderr
+
+
+def test_the_slowest_chapters_run_first_and_the_report_last(book_cache, tmp_path):
+    (tmp_path / "book").mkdir()
+    names = ["01_model", "09b_minimum_time", "10_robustness", "report", "environment"]
+    for name in names:
+        (tmp_path / "book" / f"{name}.ipynb").write_text("{}")
+    first = [p.stem for p in book_cache.queue(tmp_path)]
+    last = [p.stem for p in book_cache.queue(tmp_path, last=True)]
+    assert first == ["09b_minimum_time", "10_robustness", "01_model", "environment"]
+    assert last == ["report"]                          # after every chapter, in a second run
+    (tmp_path / "book" / "report.ipynb").unlink()      # fresh in the cache: not run at all
+    assert book_cache.queue(tmp_path, last=True) == [] and len(book_cache.queue(tmp_path)) == 4
+    # the names are chapters of the book (a renamed one would lose its place silently)
+    real = {md.stem for md in book_cache.chapters(ROOT)}
+    assert set(book_cache.SLOW_FIRST) | set(book_cache.LAST) <= real

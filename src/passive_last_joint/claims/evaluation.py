@@ -35,9 +35,9 @@ def all_claims():
 def evaluate(ids=None):
     """Run the claims (all, or those with the given ids, in registry order).
 
-    Cached per process, and across processes when ``PASSIVE_LAST_JOINT_CACHE`` is set
-    (:mod:`util.cache`: the tests, the chapters and the report of one ``make test`` share one
-    evaluation of the same sources).
+    Cached per process, and across processes claim by claim when ``PASSIVE_LAST_JOINT_CACHE``
+    is set (:mod:`util.cache`): the report's evaluation of every claim reads each claim that a
+    chapter or a test of the same sources already evaluated, alone or in any group of ids.
 
     Parameters
     ----------
@@ -47,23 +47,27 @@ def evaluate(ids=None):
     -------
     tuple of ClaimResult
     """
-    return _evaluate(ids)
-
-
-@disk_cached
-def _evaluate(ids):
     registry = all_claims()
     if ids is not None:
         unknown = set(ids) - {c.id for c in registry}
         if unknown:
             raise ValueError(f"unknown claim id(s): {sorted(unknown)}")
         registry = [c for c in registry if c.id in set(ids)]
-    out = []
-    for c in registry:
-        value = c.measure()
-        verdict, measured = c.judge(value)
-        out.append(ClaimResult(c.id, c.claim, c.where, measured, verdict, value, c.errata, c.evidence))
-    return tuple(out)
+    return tuple(_result(c.id) for c in registry)
+
+
+@lru_cache(maxsize=None)
+def _result(claim_id):
+    """One claim's record, once per process (and across processes with the disk cache)."""
+    return _measure_and_judge(claim_id)
+
+
+@disk_cached
+def _measure_and_judge(claim_id):
+    c = next(c for c in all_claims() if c.id == claim_id)
+    value = c.measure()
+    verdict, measured = c.judge(value)
+    return ClaimResult(c.id, c.claim, c.where, measured, verdict, value, c.errata, c.evidence)
 
 
 def result(claim_id):
