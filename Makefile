@@ -153,16 +153,22 @@ test-unit: $(STAMP) $(NPM_STAMP)
 # execution for these inputs in the cache into $(NBDIR), keeping its place relative to the root
 # (and record the inputs it runs on); none to run means every chapter is fresh (no pytest run).
 # Two runs (tools/book_cache.py queue): the chapters, the slowest first, two at a time; then the
-# report, which reads from the results cache every claim that they evaluated.
+# report, which reads from the results cache every claim that they evaluated. What the report
+# computes that no chapter does, the printed-form mutants (claims.printed_mutation, one process),
+# runs beside the first run, into the results cache that the report then reads (log: warm-up.log).
 NBMAKE := $(VENV)/bin/pytest --nbmake --overwrite --nbmake-timeout=$(NB_TIMEOUT)
+REPORT_WARM_UP := from passive_last_joint.claims import printed_mutation; printed_mutation.all_results("forms")
 test-notebooks: $(STAMP) $(NPM_STAMP)
 	@mkdir -p $(REPORTS); rm -f $(REPORTS)/notebooks.xml $(REPORTS)/notebooks-last.xml
 	@$(BOOK_CACHE) convert --out $(NBDIR)
 	@set -- $(NBDIR)/book/*.ipynb; if [ ! -e "$$1" ]; then \
 	  echo "notebooks: every chapter was executed before for these very inputs (not run again)"; exit 0; fi; \
 	first="$$($(BOOK_CACHE) queue --executed $(NBDIR))"; last="$$($(BOOK_CACHE) queue --executed $(NBDIR) --last)"; \
+	warm=; if [ -n "$$last" ] && [ -n "$${PASSIVE_LAST_JOINT_CACHE:-}" ]; then \
+	  $(PY) -c '$(REPORT_WARM_UP)' >$(REPORTS)/warm-up.log 2>&1 & warm=$$!; fi; \
 	rc=0; if [ -n "$$first" ]; then \
 	  $(NBMAKE) $(XDIST) --junitxml=$(REPORTS)/notebooks.xml $(PYTEST_ARGS) $$first || rc=$$?; fi; \
+	if [ -n "$$warm" ]; then wait $$warm || true; fi; \
 	if [ -n "$$last" ]; then \
 	  $(NBMAKE) -p no:xdist --junitxml=$(REPORTS)/notebooks-last.xml $(PYTEST_ARGS) $$last || rc=$$?; fi; \
 	if [ $$rc -eq 5 ]; then echo "error: pytest collected no test in $(NBDIR)" >&2; fi; \
