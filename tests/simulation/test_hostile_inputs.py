@@ -8,6 +8,7 @@ inputs, each case under its own limit.  The limits are hang guards, not timings:
 takes well under a second after the one-off compile.
 """
 
+import functools
 import os
 import signal
 import subprocess
@@ -62,9 +63,14 @@ def test_every_hanging_case_ends_on_every_engine():
             assert outcomes[(case, engine)] == "diverged", (case, engine)
 
 
-PLAN = paper.case_plan(paper.INVERTED_FAST)
-ARM = paper.case_arm(paper.INVERTED_FAST)
-Q_PLAN = plj.simulation.initial_state_on_plan(ARM, PLAN)[0]
+@functools.lru_cache(maxsize=None)
+def _case():
+    """The plan, the arm and the start on the plan of the test below: built when it first runs, not
+    at collection (every pytest worker collects this module; a cold one derives the maps)."""
+    plan, arm = paper.case_plan(paper.INVERTED_FAST), paper.case_arm(paper.INVERTED_FAST)
+    return plan, arm, plj.simulation.initial_state_on_plan(arm, plan)[0]
+
+
 finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
 
 
@@ -82,7 +88,8 @@ def _alarm(signum, frame):
        pole=st.floats(-1e80, -1e-3), engine=st.sampled_from(["scipy", "numba", "mujoco", "sampled", "batch"]),
        blowup=st.sampled_from([1e6, 1e300]))
 def test_any_finite_input_ends_with_a_status_or_one_line(dq, dq_scale, xi0, offset, pole, engine, blowup):
-    q0 = Q_PLAN + np.asarray(offset)
+    plan, arm, q_plan = _case()
+    q0 = q_plan + np.asarray(offset)
     dq0 = np.clip(np.asarray(dq) * dq_scale, -1e300, 1e300)
     kw = dict(xi0=xi0, poles=(pole,) * 4, blowup=blowup, max_nfev=5000)
     plj.simulation.batch.compiled_kernel()        # the one-off compile, outside the limit
@@ -90,11 +97,11 @@ def test_any_finite_input_ends_with_a_status_or_one_line(dq, dq_scale, xi0, offs
     signal.alarm(int(CASE_LIMIT))
     try:
         if engine == "batch":
-            r = plj.simulate_tracking_batch(ARM, PLAN, q0, dq0, plants=[ARM], **kw)
+            r = plj.simulate_tracking_batch(arm, plan, q0, dq0, plants=[arm], **kw)
         else:
             options = {"scipy": {}, "numba": {"engine": "numba"}, "mujoco": {"engine": "mujoco", "control_rate": 100.0},
                        "sampled": {"control_rate": 100.0}}[engine]
-            r = plj.simulate_tracking(ARM, PLAN, q0, dq0, **kw, **options)
+            r = plj.simulate_tracking(arm, plan, q0, dq0, **kw, **options)
     except ValueError as exc:
         assert "\n" not in str(exc)
         return
