@@ -66,8 +66,10 @@ PAGES = ("book/*.md",)
 #: The order of execution under nbmake (``queue``), which never changes what a page shows (each
 #: chapter's studies come from the results cache or are computed, by the same functions): the
 #: slowest chapters first (measured by benchmarks/run.py --book), so that the two workers end
-#: together, and ...
+#: together; each pytest-xdist worker holds the next chapter besides the one it runs, so the
+#: quickest (:data:`QUICKEST`) comes second, to wait behind the slowest; and ...
 SLOW_FIRST = ("09b_minimum_time", "10_robustness", "12_engine", "10b_scorecard", "13_conclusions")
+QUICKEST = "environment"
 #: ... after all the others, in a second run, the pages that read what they computed: the report
 #: evaluates every claim, and reads from the results cache each one that a chapter evaluated.
 LAST = ("report",)
@@ -192,6 +194,9 @@ def queue(executed_dir, last=False):
     else:
         rest = [n for n in names if n not in LAST]
         chosen = [n for n in SLOW_FIRST if n in rest] + [n for n in rest if n not in SLOW_FIRST]
+        if QUICKEST in chosen[2:]:
+            chosen.remove(QUICKEST)
+            chosen.insert(1, QUICKEST)
     return [executed_dir / "book" / f"{n}.ipynb" for n in chosen]
 
 

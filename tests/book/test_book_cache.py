@@ -253,10 +253,11 @@ def test_the_slowest_chapters_run_first_and_the_report_last(book_cache, tmp_path
         (tmp_path / "book" / f"{name}.ipynb").write_text("{}")
     first = [p.stem for p in book_cache.queue(tmp_path)]
     last = [p.stem for p in book_cache.queue(tmp_path, last=True)]
-    assert first == ["09b_minimum_time", "10_robustness", "01_model", "environment"]
+    # the quickest second: pytest-xdist's load scheduling keeps it queued behind the slowest, on one worker
+    assert first == ["09b_minimum_time", "environment", "10_robustness", "01_model"]
     assert last == ["report"]                          # after every chapter, in a second run
     (tmp_path / "book" / "report.ipynb").unlink()      # fresh in the cache: not run at all
     assert book_cache.queue(tmp_path, last=True) == [] and len(book_cache.queue(tmp_path)) == 4
     # the names are chapters of the book (a renamed one would lose its place silently)
     real = {md.stem for md in book_cache.chapters(ROOT)}
-    assert set(book_cache.SLOW_FIRST) | set(book_cache.LAST) <= real
+    assert set(book_cache.SLOW_FIRST) | set(book_cache.LAST) | {book_cache.QUICKEST} <= real
