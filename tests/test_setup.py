@@ -26,7 +26,7 @@ SETUP = ROOT / "tools" / "setup-system.sh"
 
 # The base system every recipe may assume: bash and its builtins, coreutils.
 BASE = {"echo", "rm", "mkdir", "cp", "touch", "exit", "command", "id", "test", "[", "true", "false",
-        "cd", "printf", ":", "set", "trap", "cat", "mktemp"}
+        "cd", "printf", ":", "set", "trap", "cat", "mktemp", "wait"}
 SHELL_WORDS = {"if", "then", "else", "elif", "fi", "for", "do", "done", "while", "!", "case", "esac"}
 # Programs the tests run that the Makefile itself does not name.
 USED_BY_TESTS = {"chromium": "tests/book/test_browser.py", "tex": "tests/book/test_pdf.py"}
