@@ -40,6 +40,7 @@ from numba import njit, prange
 
 kernel = njit(cache=True, error_model="numpy")
 kernel_parallel = njit(cache=True, error_model="numpy", parallel=True)
+kernel_inline = njit(cache=True, error_model="numpy", inline="always")   # no call: no arguments passed
 '''
 
 
@@ -73,7 +74,8 @@ def compiled_module(name, kernel_source):
     kernel_source : str
         Plain-Python kernel source with a ``# --- plain bindings ... # --- end of plain bindings ---``
         block that the compiled copy drops; it may call ``closed_loop(...)`` and
-        ``forward_dynamics(...)`` and decorate its functions with ``kernel`` / ``kernel_parallel``.
+        ``forward_dynamics(...)`` and decorate its functions with ``kernel`` / ``kernel_parallel`` /
+        ``kernel_inline`` (inlined into its callers by numba, for a small function called per step).
 
     Returns
     -------

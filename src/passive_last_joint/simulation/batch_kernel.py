@@ -39,6 +39,7 @@ def kernel(func):
 
 
 kernel_parallel = kernel
+kernel_inline = kernel
 # --- end of plain bindings ---
 
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
@@ -198,6 +199,28 @@ def rhs(t, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn
     return out[10]
 
 
+@kernel_inline
+def held_slope(z, p, u, f):
+    """The sampled clock's plant slope into ``f``: the first branch of :func:`rhs` without the torques and
+    rho, which a stage of a step between two samples does not need."""
+    dd = forward_dynamics(z[0], z[1], z[2], z[3], z[4], z[5], u[1], u[2], p[0], p[1], p[2], p[3], p[4], p[5], p[6])
+    f[0], f[1], f[2] = z[3], z[4], z[5]
+    f[3], f[4], f[5] = dd[0], dd[1], dd[2]
+    f[6], f[7] = z[7], u[3]
+
+
+@kernel
+def blowup_value(z, blowup):
+    """``blowup`` less the largest ``|z|`` (NaN if ``z`` has one): event 2 of :func:`event_values`."""
+    m = 0.0
+    for v in z:
+        if v != v:
+            m = v
+            break
+        m = max(m, abs(v))
+    return blowup - m
+
+
 @kernel
 def event_values(z, sign0, rho_min, g0, blowup, g):
     """The terminal events of :func:`simulation.phases.stop_events` (singular, elbow, diverged) into ``g``."""
@@ -312,7 +335,7 @@ def next_sample(k, rate, T):
     return tk if tk < T * (1 - 1e-12) else T
 
 
-@kernel
+@kernel_inline
 def control(k, t, t_next, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, rate, sign0, rho_min, g0,
             blowup, readings, yd, w, u):
     """The digital controller at sample ``k`` (time ``t``, the next sample ``t_next``), in the order of
@@ -474,9 +497,9 @@ def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, nc, nh, fx, 
                     return code, t, nfev
                 edge = t_next
                 budget = nfev + max_nfev
-                rhs(t, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f, tau, u)
+                held_slope(z, p, u, f)
                 nfev += 1
-                event_values(z, sign0, rho_min, g0, blowup, g_old)
+                g_old[2] = blowup_value(z, blowup)    # the sampled clock's only event inside a period
             if fx[2] > 0 and not sampled and t >= edge:   # a new interval of the disturbance: its slope, not the last step's
                 edge = set_interval(t, fx, dp)
                 rhs(t, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f, tau, u)
@@ -510,13 +533,19 @@ def run_one(z0, t_out, knots, D, starts, durations, T, c, p, limit, nc, nh, fx, 
                         for k in range(s):
                             acc += K[k, i] * RK_A[s, k]
                         y[i] = z[i] + acc * h
-                    rhs(t + RK_C[s] * h, y, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, K[s], tau, u)
+                    if sampled:
+                        held_slope(y, p, u, K[s])
+                    else:
+                        rhs(t + RK_C[s] * h, y, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, K[s], tau, u)
                 for i in range(n):
                     acc = 0.0
                     for k in range(6):
                         acc += K[k, i] * RK_B[k]
                     y_new[i] = z[i] + h * acc
-                rhs(t + h, y_new, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, K[6], tau, u)
+                if sampled:
+                    held_slope(y_new, p, u, K[6])
+                else:
+                    rhs(t + h, y_new, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, K[6], tau, u)
                 nfev += 6
                 for i in range(n):
                     acc = 0.0
