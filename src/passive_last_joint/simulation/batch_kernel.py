@@ -113,6 +113,16 @@ def set_interval(t, fx, dp):
     return end
 
 
+@kernel_inline
+def held_slope(z, p, u, f):
+    """The sampled clock's plant slope into ``f``: the first branch of :func:`rhs` without the torques and
+    rho, which a stage of a step between two samples does not need."""
+    dd = forward_dynamics(z[0], z[1], z[2], z[3], z[4], z[5], u[1], u[2], p[0], p[1], p[2], p[3], p[4], p[5], p[6])
+    f[0], f[1], f[2] = z[3], z[4], z[5]
+    f[3], f[4], f[5] = dd[0], dd[1], dd[2]
+    f[6], f[7] = z[7], u[3]
+
+
 @kernel
 def rhs(t, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn, zr, yd, f, tau, u):
     """The closed loop's state derivative into ``f``, the commanded (clipped) torques into ``tau``; returns rho.
@@ -128,10 +138,7 @@ def rhs(t, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn
     sample and the compensator under its held ``sigma1 = u[3]`` (:func:`control`).
     """
     if u[0] > 0:                 # the sampled clock: the plant under the held torques, the controller idle
-        dd = forward_dynamics(z[0], z[1], z[2], z[3], z[4], z[5], u[1], u[2], p[0], p[1], p[2], p[3], p[4], p[5], p[6])
-        f[0], f[1], f[2] = z[3], z[4], z[5]
-        f[3], f[4], f[5] = dd[0], dd[1], dd[2]
-        f[6], f[7] = z[7], u[3]
+        held_slope(z, p, u, f)
         tau[0], tau[1] = u[4], u[5]
         return z[6] + c[11] * math.sin(z[0] + z[1] + z[2])     # rho of the true state
     desired(t, D, starts, durations, T, yd)
@@ -200,16 +207,6 @@ def rhs(t, z, D, starts, durations, T, c, p, limit, nc, nh, fx, dv, dp, hist, hn
 
 
 @kernel_inline
-def held_slope(z, p, u, f):
-    """The sampled clock's plant slope into ``f``: the first branch of :func:`rhs` without the torques and
-    rho, which a stage of a step between two samples does not need."""
-    dd = forward_dynamics(z[0], z[1], z[2], z[3], z[4], z[5], u[1], u[2], p[0], p[1], p[2], p[3], p[4], p[5], p[6])
-    f[0], f[1], f[2] = z[3], z[4], z[5]
-    f[3], f[4], f[5] = dd[0], dd[1], dd[2]
-    f[6], f[7] = z[7], u[3]
-
-
-@kernel
 def blowup_value(z, blowup):
     """``blowup`` less the largest ``|z|`` (NaN if ``z`` has one): event 2 of :func:`event_values`."""
     m = 0.0
@@ -226,13 +223,7 @@ def event_values(z, sign0, rho_min, g0, blowup, g):
     """The terminal events of :func:`simulation.phases.stop_events` (singular, elbow, diverged) into ``g``."""
     g[0] = sign0 * (z[6] + g0 * math.sin(z[0] + z[1] + z[2])) - rho_min
     g[1] = abs(math.sin(z[1])) - ELBOW
-    m = 0.0
-    for v in z:
-        if v != v:
-            m = v
-            break
-        m = max(m, abs(v))
-    g[2] = blowup - m
+    g[2] = blowup_value(z, blowup)
 
 
 @kernel
