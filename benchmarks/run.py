@@ -673,6 +673,9 @@ def bench_scorecard():
     except ImportError:                     # --baseline on a commit before issue 24
         return None
     compiled_kernel()                       # the kernel's compile or load, not timed
+    # numba compiles run_batch at its first call (tens of seconds; the row batch_compile_over_load times it):
+    # one batch of 21 short runs (1 s each) first, so that the row times the scorecard, not the compiler
+    sc.scorecard.__wrapped__(cases=("inverted-fast",), axes=("delay",))
     load = os.getloadavg()[0]
     t0 = time.perf_counter()
     card = sc.scorecard.__wrapped__()
