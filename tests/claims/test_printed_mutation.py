@@ -52,8 +52,6 @@ REVIEWED_CASES: dict[str, str] = {
         'undecided: 45 readers left at the deadline of the resumed run of 2026-12-18 (fig4-rho, fig11-tilt, fig15-knot, ...)',
     'ZERO_GRAVITY number: 0.1 -> 0.11 #2':
         'undecided: 7 readers left at the deadline of the resumed run of 2026-12-18 (mt-mujoco, mt-richer, mt-ocp-rho, ...)',
-    'TRACKING_START number: 15.0 -> 16.5':
-        'undecided: 6 readers left at the deadline of the resumed run of 2026-12-18 (robots-payload-K, robots-payload-plan, tracking-start, ...)',
     'INVERTED_FAST number: G -> 1.1 * G':
         'undecided: 12 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
     'INVERTED_FAST number: 1.0 -> 1.1':
@@ -96,24 +94,16 @@ REVIEWED_CASES: dict[str, str] = {
         'undecided: 6 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
     'SWING_UP number: 0.0 -> 0.1 #3':
         "decided: all 45 readers ran and kept their verdicts; the compensator values at the knots are free parameters of the method (section 5.1: any choice that keeps (27)-(29)); the mutated value is another regular choice, and what the paper says of the resulting motion is qualitative. No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
-    'SWING_UP number: 0.0 -> 0.1 #4':
-        'undecided: 9 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
     'SWING_UP number: 0.0 -> 0.1 #5':
-        'undecided: 10 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
+        'undecided: 8 readers left by the 10 s budget of the resumed run of 2026-12-18 19:45 UTC (opt-zero-gravity, opt-inverted, scorecard-delay, ...)',
     'SWING_UP number: 1.0 -> 1.1 #2':
-        'undecided: 15 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
+        'undecided: 13 readers left by the 10 s budget of the resumed run of 2026-12-18 19:45 UTC (fig15-knot, opt-zero-gravity, engine-closed-loop-limit, ...)',
     'SWING_UP number: 1.0 -> 1.1 #3':
-        'undecided: 15 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
+        'undecided: 10 readers left by the 10 s budget of the resumed run of 2026-12-18 19:45 UTC (engine-tracking-1khz, engine-tracking-50hz, scorecard-delay, ...)',
     'SWING_UP number: 0.5 -> 0.55':
-        'undecided: 15 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
-    'SWING_UP number: 0.75 -> 0.825 #2':
-        'undecided: 15 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
-    'SWING_UP number: 1.0 -> 1.1 #5':
-        'undecided: 15 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
-    'SWING_UP number: 10.0 -> 11.0':
-        'undecided: 10 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
+        'undecided: 10 readers left by the 10 s budget of the resumed run of 2026-12-18 19:45 UTC (engine-tracking-1khz, engine-tracking-50hz, scorecard-delay, ...)',
     'SWING_UP number: 20.0 -> 22.0':
-        'undecided: 10 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
+        'undecided: 7 readers left by the 10 s budget of the resumed run of 2026-12-18 19:45 UTC (scorecard-delay, scorecard-mujoco, mt-mujoco, ...)',
 }
 
 
