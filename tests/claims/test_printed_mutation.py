@@ -37,35 +37,29 @@ REVIEWED: dict[str, str] = {}
 #: evidence of the paper can tell them apart (reviewed by field); the rest are still undecided.
 REVIEWED_CASES: dict[str, str] = {
     'LENGTHS number: 1.5 -> 1.65':
-        'undecided: 77 readers left at the deadline of the resumed run of 2026-12-18 (fig11-tilt, swingup-1phase, fig13-swing, ...)',
+        'undecided: 26 readers left by the 10 s budget of the resumed run of 2026-12-18 19:50 UTC (robots-gantry-tracking, engine-step, sec6-swing-two-phase, ...)',
     'LENGTHS number: 1.5 -> 1.65 #2':
-        'undecided: 54 readers left at the deadline of the resumed run of 2026-12-18 (fig4-rho, fig9-cp, fig15-knot, ...)',
-    'ZERO_GRAVITY number: 0.0 -> 0.1 #3':
-        'undecided: 45 readers left at the deadline of the resumed run of 2026-12-18 (fig4-rho, fig11-tilt, fig15-knot, ...)',
-    'ZERO_GRAVITY number: 0.0 -> 0.1 #4':
-        'undecided: 45 readers left at the deadline of the resumed run of 2026-12-18 (fig4-rho, fig11-tilt, fig15-knot, ...)',
+        'undecided: 20 readers left by the 10 s budget of the resumed run of 2026-12-18 19:50 UTC (sec6-swing-two-phase, flat-tracking, opt-inverted, ...)',
     'ZERO_GRAVITY number: 10.0 -> 11.0 #2':
-        'undecided: 45 readers left at the deadline of the resumed run of 2026-12-18 (fig4-rho, fig11-tilt, fig15-knot, ...)',
+        'undecided: 19 readers left by the 10 s budget of the resumed run of 2026-12-18 19:50 UTC (engine-step, opt-inverted, fig6-torques, ...)',
     'ZERO_GRAVITY number: 5.0 -> 5.5':
-        'undecided: 31 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, fig6-torques, fig5-speeds, ...)',
+        'undecided: 28 readers left by the 10 s budget of the resumed run of 2026-12-18 19:50 UTC (robust-noise, robust-saturation, robust-map-zero-g, ...)',
     'ZERO_GRAVITY number: 1.0 -> 1.1':
-        'undecided: 45 readers left at the deadline of the resumed run of 2026-12-18 (fig4-rho, fig11-tilt, fig15-knot, ...)',
+        'undecided: 18 readers left by the 10 s budget of the resumed run of 2026-12-18 19:50 UTC (opt-inverted, fig6-torques, global-tracking, ...)',
     'ZERO_GRAVITY number: 0.1 -> 0.11 #2':
-        'undecided: 7 readers left at the deadline of the resumed run of 2026-12-18 (mt-mujoco, mt-richer, mt-ocp-rho, ...)',
-    'INVERTED_FAST number: G -> 1.1 * G':
-        'undecided: 12 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
+        'undecided: 7 readers left by the 10 s budget of the resumed run of 2026-12-18 19:50 UTC (scorecard-delay, mt-richer, scorecard-mujoco, ...)',
     'INVERTED_FAST number: 1.0 -> 1.1':
-        'undecided: 13 readers left at the deadline of the resumed run of 2026-12-18 (fig9-cp, fig15-knot, opt-zero-gravity, ...)',
+        'undecided: 8 readers left by the 10 s budget of the resumed run of 2026-12-18 19:50 UTC (engine-tracking-1khz, engine-tracking-50hz, scorecard-delay, ...)',
     'INVERTED_FAST number: 10.0 -> 11.0':
-        'undecided: 10 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
+        'undecided: 7 readers left by the 10 s budget of the resumed run of 2026-12-18 19:50 UTC (scorecard-delay, scorecard-mujoco, scorecard-overall, ...)',
     'INVERTED_FAST number: 5.0 -> 5.5':
-        'undecided: 10 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
+        'undecided: 7 readers left by the 10 s budget of the resumed run of 2026-12-18 19:50 UTC (scorecard-delay, scorecard-mujoco, scorecard-overall, ...)',
     'INVERTED_FAST number: 1.0 -> 1.1 #2':
-        'undecided: 10 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
+        'undecided: 7 readers left by the 10 s budget of the resumed run of 2026-12-18 19:50 UTC (scorecard-delay, scorecard-mujoco, scorecard-overall, ...)',
     'INVERTED_FAST number: 0.75 -> 0.825':
-        'undecided: 11 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
+        'undecided: 8 readers left by the 10 s budget of the resumed run of 2026-12-18 19:50 UTC (engine-tracking-1khz, engine-tracking-50hz, scorecard-delay, ...)',
     'INVERTED_FAST number: 1.75 -> 1.925':
-        'undecided: 11 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
+        'undecided: 7 readers left by the 10 s budget of the resumed run of 2026-12-18 19:50 UTC (engine-tracking-50hz, scorecard-delay, scorecard-mujoco, ...)',
     'INVERTED_SLOW number: G -> 1.1 * G':
         "decided: all 43 readers ran and kept their verdicts; rho = xi + g0 sin(theta) stays far from 0 for any g0 near 9.81, every statement of section 5.2 about this motion is qualitative, and the paper prints no number computed from g. No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
     'INVERTED_SLOW number: 5.0 -> 5.5':
@@ -79,19 +73,19 @@ REVIEWED_CASES: dict[str, str] = {
     'INVERTED_SLOW number: 0.0 -> 0.1 #5':
         "decided: all 43 readers ran and kept their verdicts; the compensator values at the knots are free parameters of the method (section 5.1: any choice that keeps (27)-(29)); the mutated value is another regular choice, and what the paper says of the resulting motion is qualitative. No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
     'INVERTED_SLOW number: 10.0 -> 11.0':
-        'undecided: 6 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
+        'undecided: 3 readers left by the 10 s budget of the resumed run of 2026-12-18 19:50 UTC (scorecard-delay, scorecard-mujoco, scorecard-overall, ...)',
     'INVERTED_SLOW number: 5.0 -> 5.5 #2':
-        'undecided: 6 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
+        'undecided: 3 readers left by the 10 s budget of the resumed run of 2026-12-18 19:50 UTC (scorecard-delay, scorecard-mujoco, scorecard-overall, ...)',
     'INVERTED_SLOW number: 1.0 -> 1.1':
-        'undecided: 6 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
+        'undecided: 3 readers left by the 10 s budget of the resumed run of 2026-12-18 19:50 UTC (scorecard-delay, scorecard-mujoco, scorecard-overall, ...)',
     'INVERTED_SLOW number: 0.75 -> 0.825':
-        'undecided: 6 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
+        'undecided: 3 readers left by the 10 s budget of the resumed run of 2026-12-18 19:50 UTC (scorecard-delay, scorecard-mujoco, scorecard-overall, ...)',
     'INVERTED_SLOW number: 1.0 -> 1.1 #2':
-        'undecided: 6 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
+        'undecided: 3 readers left by the 10 s budget of the resumed run of 2026-12-18 19:50 UTC (scorecard-delay, scorecard-mujoco, scorecard-overall, ...)',
     'INVERTED_SLOW number: 1.75 -> 1.925':
-        'undecided: 6 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
+        'undecided: 3 readers left by the 10 s budget of the resumed run of 2026-12-18 19:50 UTC (scorecard-delay, scorecard-mujoco, scorecard-overall, ...)',
     'INVERTED_SLOW number: 1.0 -> 1.1 #3':
-        'undecided: 6 readers left at the deadline of the resumed run of 2026-12-18 (fig15-knot, opt-zero-gravity, opt-inverted, ...)',
+        'undecided: 3 readers left by the 10 s budget of the resumed run of 2026-12-18 19:50 UTC (scorecard-delay, scorecard-mujoco, scorecard-overall, ...)',
     'SWING_UP number: 0.0 -> 0.1 #3':
         "decided: all 45 readers ran and kept their verdicts; the compensator values at the knots are free parameters of the method (section 5.1: any choice that keeps (27)-(29)); the mutated value is another regular choice, and what the paper says of the resulting motion is qualitative. No evidence in the paper tells it from the printed number: equivalent for the paper's evidence, not in the computation",
     'SWING_UP number: 0.0 -> 0.1 #5':
