@@ -184,6 +184,19 @@ def test_printed_keys_are_recorded_per_claim():
     assert keys["eq14"] == {"14"} and keys["eq23"] == {"23"} and "15" in keys["eq15-16"]
 
 
+def test_a_mutant_leaves_the_mutation_machinerys_own_caches_in_place():
+    """The mutants and the readers describe the code and the paper as transcribed: a mutant that cleared them had
+    them computed again for every mutant (the readers' bytecode reading, and every reader of ``printed`` run again)."""
+    from passive_last_joint.claims import printed_readers
+
+    printed_readers.readers()
+    pm.mutants()
+    for target in ("printed", "SWING_UP", "LENGTHS"):
+        pm._clear_caches(target)
+    assert printed_readers.readers.cache_info().currsize == 1
+    assert pm.mutants.cache_info().currsize == 1
+
+
 def test_a_planted_equivalent_mutant_is_recognised_and_a_planted_wrong_one_killed():
     import ast
     import inspect

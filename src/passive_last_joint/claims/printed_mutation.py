@@ -214,11 +214,20 @@ def mutants():
 
 # ----------------------------------------------------------------------------- putting a mutant in place
 
+#: The mutation machinery's own caches (the mutants, the readers, the printed keys each claim takes) are facts about
+#: the code and the paper as transcribed, computed with no mutant in place: a mutant never clears them.  Cleared, they
+#: were computed again for every mutant (the readers' bytecode reading, and every reader of ``printed`` run once more).
+_OWN_MODULES = (__name__, f"{__package__}.printed_readers")
+
+
 def _caches():
-    """The in-process caches of the modules that import :mod:`paper`, each with the targets it can read."""
+    """The in-process caches of the modules that import :mod:`paper` (but :data:`_OWN_MODULES`), each with the
+    targets it can read."""
     modules = set(_dependent_modules())
     out = []
     for module in modules:
+        if module.__name__ in _OWN_MODULES:
+            continue
         for value in list(vars(module).values()):
             if callable(getattr(value, "cache_clear", None)) and getattr(value, "__module__", None) == module.__name__:
                 out.append((value, _targets(_paper_reads(value, modules))))
